@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(xgdrl LANGUAGES CXX)
+
+# Release by default: the simulator and the learner step are the product.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(XGDRL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(XGDRL_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+
+include(cmake/XgdrlHelpers.cmake)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(box2d REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+
+if(XGDRL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Dependency order: common -> proto -> env, nn -> roles -> tools, tests.
+foreach(dir common proto env nn replay actor learner explainer orchestration bench)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(XGDRL_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,3 @@
+xgdrl_add_library(xgdrl_common
+  SOURCES status.cc check.cc flags.cc
+  DEPS Threads::Threads)
