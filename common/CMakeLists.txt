@@ -1,3 +1,3 @@
 xgdrl_add_library(xgdrl_common
-  SOURCES status.cc check.cc flags.cc
+  SOURCES status.cc check.cc flags.cc resource_usage.cc
   DEPS Threads::Threads)

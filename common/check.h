@@ -25,9 +25,9 @@ struct Voidify {
 
 }  // namespace xgdrl::internal
 
-#define XG_CHECK(cond)                                                 \
-  (cond) ? (void)0                                                     \
-         : ::xgdrl::internal::Voidify() &                              \
+#define XG_CHECK(cond)                                                    \
+  (cond) ? (void)0                                                        \
+         : ::xgdrl::internal::Voidify() &                                 \
                ::xgdrl::internal::CheckFailure(__FILE__, __LINE__, #cond) \
                    .stream()
 

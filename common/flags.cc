@@ -7,7 +7,8 @@
 namespace xgdrl {
 namespace {
 
-Status ParseInt(const std::string& name, const std::string& text, int64_t* out) {
+Status ParseInt(const std::string& name, const std::string& text,
+                int64_t* out) {
   errno = 0;
   char* end = nullptr;
   long long v = std::strtoll(text.c_str(), &end, 10);
@@ -66,9 +67,12 @@ void FlagSet::AddString(const std::string& name, std::string* value,
        }});
 }
 
-void FlagSet::AddInt(const std::string& name, int64_t* value, std::string help) {
+void FlagSet::AddInt(const std::string& name, int64_t* value,
+                     std::string help) {
   Add({name, Kind::kInt, std::move(help), std::to_string(*value),
-       [name, value](const std::string& t) { return ParseInt(name, t, value); }});
+       [name, value](const std::string& t) {
+         return ParseInt(name, t, value);
+       }});
 }
 
 void FlagSet::AddDouble(const std::string& name, double* value,
@@ -136,9 +140,8 @@ Status FlagSet::Parse(const std::vector<std::string>& args) {
           } else if (value == "false" || value == "0") {
             *f->flag = false;
           } else {
-            return InvalidArgumentError("--" + name +
-                                        " expects true or false, got '" +
-                                        value + "'");
+            return InvalidArgumentError(
+                "--" + name + " expects true or false, got '" + value + "'");
           }
         } else {
           *f->flag = true;
@@ -151,7 +154,8 @@ Status FlagSet::Parse(const std::vector<std::string>& args) {
           f->list->push_back(args[++i]);
         }
         if (f->list->empty()) {
-          return InvalidArgumentError("--" + name + " needs at least one value");
+          return InvalidArgumentError("--" + name +
+                                      " needs at least one value");
         }
         break;
       default:
@@ -173,15 +177,26 @@ std::string FlagSet::Usage() const {
   for (const Flag& f : flags_) {
     std::string lhs = "  --" + f.name;
     switch (f.kind) {
-      case Kind::kString: lhs += " STR"; break;
-      case Kind::kInt: lhs += " INT"; break;
-      case Kind::kDouble: lhs += " NUM"; break;
-      case Kind::kList: lhs += " V..."; break;
-      case Kind::kBool: break;
+      case Kind::kString:
+        lhs += " STR";
+        break;
+      case Kind::kInt:
+        lhs += " INT";
+        break;
+      case Kind::kDouble:
+        lhs += " NUM";
+        break;
+      case Kind::kList:
+        lhs += " V...";
+        break;
+      case Kind::kBool:
+        break;
     }
     out << lhs;
-    if (lhs.size() < 26) out << std::string(26 - lhs.size(), ' ');
-    else out << "\n" << std::string(26, ' ');
+    if (lhs.size() < 26)
+      out << std::string(26 - lhs.size(), ' ');
+    else
+      out << "\n" << std::string(26, ' ');
     out << f.help;
     if (!f.default_text.empty() && f.kind != Kind::kBool) {
       out << " (default " << f.default_text << ")";

@@ -18,7 +18,8 @@ constexpr uint64_t MixSeed(uint64_t x) {
 
 // DeriveSeed(run_seed, {actor_id, env_index}) -> independent stream seed.
 // Different id lists give unrelated seeds; the same list, the same seed.
-constexpr uint64_t DeriveSeed(uint64_t base, std::initializer_list<uint64_t> ids) {
+constexpr uint64_t DeriveSeed(uint64_t base,
+                              std::initializer_list<uint64_t> ids) {
   uint64_t s = MixSeed(base);
   for (uint64_t id : ids) s = MixSeed(s ^ MixSeed(id + 0x632BE59BD9B4E019ull));
   return s;

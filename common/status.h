@@ -18,15 +18,15 @@ namespace xgdrl {
 
 enum class StatusCode {
   kOk = 0,
-  kInvalidArgument,   // the caller's input is wrong (flag, action, message)
-  kNotFound,          // a named thing does not exist (file, actor, key)
-  kOutOfRange,        // a value outside its documented range
-  kFailedPrecondition,// the system is not in a state to do this (no weights)
-  kDataLoss,          // a file or message is truncated or corrupt
-  kDeadlineExceeded,  // a blocking call ran out of time
-  kUnavailable,       // a peer is not reachable; retrying may help
-  kCancelled,         // shut down on request (SIGINT/SIGTERM)
-  kInternal,          // an invariant broke in a dependency
+  kInvalidArgument,     // the caller's input is wrong (flag, action, message)
+  kNotFound,            // a named thing does not exist (file, actor, key)
+  kOutOfRange,          // a value outside its documented range
+  kFailedPrecondition,  // the system is not in a state to do this (no weights)
+  kDataLoss,            // a file or message is truncated or corrupt
+  kDeadlineExceeded,    // a blocking call ran out of time
+  kUnavailable,         // a peer is not reachable; retrying may help
+  kCancelled,           // shut down on request (SIGINT/SIGTERM)
+  kInternal,            // an invariant broke in a dependency
 };
 
 const char* StatusCodeName(StatusCode code);
@@ -128,15 +128,16 @@ class [[nodiscard]] StatusOr {
 #define XG_STATUS_CONCAT_(a, b) XG_STATUS_CONCAT_INNER_(a, b)
 
 // Returns from the enclosing function if expr yields a non-OK Status.
-#define XG_RETURN_IF_ERROR(expr)                 \
-  do {                                           \
-    ::xgdrl::Status xg_status_ = (expr);         \
-    if (!xg_status_.ok()) return xg_status_;     \
+#define XG_RETURN_IF_ERROR(expr)             \
+  do {                                       \
+    ::xgdrl::Status xg_status_ = (expr);     \
+    if (!xg_status_.ok()) return xg_status_; \
   } while (0)
 
 // XG_ASSIGN_OR_RETURN(auto x, MakeX()); returns the error if MakeX() fails.
-#define XG_ASSIGN_OR_RETURN(lhs, expr) \
-  XG_ASSIGN_OR_RETURN_IMPL_(XG_STATUS_CONCAT_(xg_statusor_, __LINE__), lhs, expr)
+#define XG_ASSIGN_OR_RETURN(lhs, expr)                                      \
+  XG_ASSIGN_OR_RETURN_IMPL_(XG_STATUS_CONCAT_(xg_statusor_, __LINE__), lhs, \
+                            expr)
 #define XG_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
   auto tmp = (expr);                              \
   if (!tmp.ok()) return tmp.status();             \

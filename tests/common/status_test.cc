@@ -23,7 +23,8 @@ TEST(StatusTest, OkAndErrorsFormat) {
   EXPECT_FALSE(s.ok());
   EXPECT_EQ(s.code(), StatusCode::kDataLoss);
   EXPECT_EQ(s.ToString(), "DATA_LOSS: file truncated");
-  EXPECT_EQ(s.WithContext("track.json").message(), "track.json: file truncated");
+  EXPECT_EQ(s.WithContext("track.json").message(),
+            "track.json: file truncated");
 }
 
 TEST(StatusTest, AssignOrReturnPropagatesTheFirstError) {
