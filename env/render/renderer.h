@@ -11,7 +11,13 @@
 // smoothscale of a 1000x800 drawing. Rendering is a pure function of the
 // Scene: the same Scene gives bitwise the same image.
 //
-// Not thread-safe: one renderer per thread (each owns its GL context).
+// Geometry is drawn in the 1000x800 "surface" frame of Gymnasium (post-flip,
+// y down) and scaled to the output: x * w/1000, y * h/800. Vertices are not
+// snapped to integers as pygame does (a <= 0.1 state-pixel shift), and the
+// score uses 7-segment digits of freesansbold-42's size and place, not its
+// glyphs.
+//
+// Not thread-safe: one renderer per thread (each owns its GL contexts).
 #ifndef XGDRL_ENV_RENDER_RENDERER_H_
 #define XGDRL_ENV_RENDER_RENDERER_H_
 
@@ -33,7 +39,20 @@ inline constexpr int kHumanBytes = kHumanWidth * kHumanHeight * 3;
 
 struct RenderOptions {
   std::string backend = "osmesa";  // canvas backend name (see canvas.h)
+  // Samples per output pixel along each axis. Gymnasium's state pixel is the
+  // mean of ~10.4 x 8.3 pixels of a 1000x800 drawing; 2x2 puts the mean
+  // absolute difference to that at ~0.5/255 (3x3: ~0.3/255, at ~1.6x the
+  // cost; tests/render checks < 3/255).
+  int state_supersample = 2;
+  int human_supersample = 2;
+  // Applies smoothscale's truncation (flat colours ~2 lower, e.g. bg 204 ->
+  // 202) through a per-value table (render/smoothscale.h). Off: the plain
+  // rounded area average (what cv::resize INTER_AREA of a 1000x800 drawing
+  // gives).
+  bool smoothscale_offset = true;
 };
+
+class Canvas;  // env/render/canvas.h
 
 class SceneRenderer {
  public:
@@ -51,6 +70,11 @@ class SceneRenderer {
   // rgb_array view, with skid trails.
   virtual void RenderHuman(const Scene& scene, uint8_t* out) = 0;
 };
+
+// Queues the scene's frame on `canvas` (after Clear; ReadRgb is the caller's),
+// scaled from the 1000x800 surface to the canvas size. The building block of
+// both views, and of high-resolution reference renders (tests).
+void DrawSceneOnCanvas(const Scene& scene, bool draw_skids, Canvas* canvas);
 
 }  // namespace xgdrl::env
 
