@@ -1,0 +1,4 @@
+xgdrl_add_test(env_track_tests
+  SOURCES numpy_rng_test.cc track_test.cc track_io_test.cc
+  DEPS xgdrl_env_track
+  LABELS unit)
