@@ -1,0 +1,95 @@
+#include "transport/config_loader.h"
+
+#include <gtest/gtest.h>
+
+namespace xgdrl::transport {
+namespace {
+
+TEST(ConfigLoaderTest, PresetsLoadAndValidate) {
+  for (const char* path : {"orchestration/configs/paper.textproto",
+                           "orchestration/configs/smoke.textproto"}) {
+    auto config = LoadRunConfigFile(path);
+    ASSERT_TRUE(config.ok()) << config.status();
+    EXPECT_TRUE(ValidateRunConfig(*config).ok())
+        << path << ": " << ValidateRunConfig(*config);
+  }
+}
+
+TEST(ConfigLoaderTest, PaperPresetHasThePaperHyperparameters) {
+  auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->env().num_actions(), 12u);
+  EXPECT_EQ(c->env().frame_stack(), 3u);
+  EXPECT_EQ(c->env().frame_skip(), 3u);
+  EXPECT_FLOAT_EQ(c->env().gas_reward_scale(), 1.5f);
+  EXPECT_EQ(c->env().negative_streak_limit(), 25u);
+  EXPECT_EQ(c->env().negative_streak_after_steps(), 100u);
+  EXPECT_TRUE(c->env().end_on_negative_return());
+  EXPECT_DOUBLE_EQ(c->learner().gamma(), 0.95);
+  EXPECT_DOUBLE_EQ(c->learner().learning_rate(), 1e-3);
+  EXPECT_EQ(c->learner().batch_size(), 64u);
+  EXPECT_EQ(c->learner().target_update().every_episodes(), 5u);
+  EXPECT_EQ(c->replay().capacity(), 5000u);
+  EXPECT_DOUBLE_EQ(c->actor().epsilon().start(), 1.0);
+  EXPECT_DOUBLE_EQ(c->actor().epsilon().decay(), 0.9999);
+  EXPECT_DOUBLE_EQ(c->actor().epsilon().min(), 0.1);
+}
+
+TEST(ConfigLoaderTest, ParseErrorNamesLineAndColumn) {
+  auto c =
+      ParseRunConfig("seed: 3\nlearner {\n  batch_sise: 4\n}\n", "x.textproto");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(c.status().message().find("x.textproto:3:"), std::string::npos)
+      << c.status();
+  EXPECT_NE(c.status().message().find("batch_sise"), std::string::npos);
+  EXPECT_EQ(LoadRunConfigFile("/nonexistent/c.textproto").status().code(),
+            StatusCode::kNotFound);
+}
+
+TEST(ConfigLoaderTest, OverridesSetScalarsEnumsStringsAndOneofs) {
+  auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(ApplyConfigOverrides(
+                  {"learner.batch_size=32", "replay.sampler=PRIORITIZED",
+                   "endpoints.replay=tcp://10.0.0.1:7000",
+                   "learner.target_update.every_steps=100",
+                   "learner.double_dqn=true", "seed=9"},
+                  &*c)
+                  .ok());
+  EXPECT_EQ(c->learner().batch_size(), 32u);
+  EXPECT_EQ(c->replay().sampler(), proto::ReplayConfig::PRIORITIZED);
+  EXPECT_EQ(c->endpoints().replay(), "tcp://10.0.0.1:7000");
+  EXPECT_EQ(c->learner().target_update().every_steps(), 100u);
+  EXPECT_FALSE(c->learner().target_update().has_every_episodes());
+  EXPECT_TRUE(c->learner().double_dqn());
+  EXPECT_EQ(c->seed(), 9u);
+}
+
+TEST(ConfigLoaderTest, BadOverridesAreRejected) {
+  proto::RunConfig c;
+  for (const char* bad :
+       {"learner.batch_size", "learner.nope=1", "learner.batch_size=abc",
+        "learner=3", "seed.x=1", "replay.sampler=SOMETIMES",
+        "learner.batch_size=-1"}) {
+    Status s = ApplyConfigOverride(bad, &c);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad;
+  }
+}
+
+TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
+  auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(
+      ApplyConfigOverride("replay.samples_per_insert_tolerance=0.5", &*c).ok());
+  EXPECT_FALSE(ValidateReplayConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("replay.samples_per_insert=0", &*c).ok());
+  EXPECT_TRUE(ValidateReplayConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("replay.min_size_to_sample=6000", &*c).ok());
+  EXPECT_FALSE(ValidateReplayConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.gamma=1.5", &*c).ok());
+  EXPECT_FALSE(ValidateLearnerConfig(*c).ok());
+}
+
+}  // namespace
+}  // namespace xgdrl::transport
