@@ -7,3 +7,19 @@ foreach(sub render image)
 endforeach()
 
 # --- simulator targets (owned by the physics engineer) below ---
+
+# Track generation (numpy-exact seeding) and track files.
+xgdrl_add_library(xgdrl_env_track
+  SOURCES numpy_rng.cc track.cc track_io.cc
+  DEPS xgdrl_common
+  PRIVATE_DEPS opencv_core)
+# Seed parity with Gymnasium needs IEEE double arithmetic as Python does it:
+# no fused multiply-add contraction (which -march=native would allow).
+target_compile_options(xgdrl_env_track PRIVATE -ffp-contract=off)
+
+# The CarRacing-v3 simulator: actions, car dynamics and world on Box2D
+# (kept out of the public headers), episode logic, snapshots.
+xgdrl_add_library(xgdrl_env_sim
+  SOURCES action.cc car_dynamics.cc car_racing_sim.cc
+  DEPS xgdrl_common xgdrl_env_track
+  PRIVATE_DEPS box2d::box2d)

@@ -2,3 +2,8 @@ xgdrl_add_test(env_track_tests
   SOURCES numpy_rng_test.cc track_test.cc track_io_test.cc
   DEPS xgdrl_env_track
   LABELS unit)
+
+xgdrl_add_test(env_sim_tests
+  SOURCES car_racing_sim_test.cc
+  DEPS xgdrl_env_sim
+  LABELS unit)
