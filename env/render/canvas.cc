@@ -7,7 +7,14 @@
 namespace xgdrl::env {
 
 Canvas::Canvas(int width, int height, int supersample)
-    : width_(width), height_(height), supersample_(supersample) {}
+    : width_(width), height_(height), supersample_(supersample) {
+  // sum of ss*ss samples -> rounded mean: a table lookup instead of an
+  // integer division per byte (which cost ~100 us per 96x96 frame).
+  average_.resize(static_cast<size_t>(255 * supersample * supersample + 1));
+  std::array<uint8_t, 256> identity;
+  for (int v = 0; v < 256; ++v) identity[v] = static_cast<uint8_t>(v);
+  SetOutputLut(identity);
+}
 
 void Canvas::Clear(Rgb color) {
   clear_ = color;
@@ -48,22 +55,35 @@ void Canvas::FillPolygon(const Vec2* pts, int n, Rgb color) {
   ++queued_polygons_;
 }
 
+void Canvas::SetOutputLut(const std::array<uint8_t, 256>& lut) {
+  const int samples = supersample_ * supersample_;
+  for (int sum = 0; sum <= 255 * samples; ++sum) {
+    average_[sum] = lut[(sum + samples / 2) / samples];
+  }
+}
+
 void Canvas::ReadRgb(uint8_t* out) {
   const uint8_t* rgba = Draw(clear_, vertices_);
   const int ss = supersample_;
-  if (ss == 1) {
-    for (int i = 0, n = width_ * height_; i < n; ++i) {
-      out[3 * i + 0] = rgba[4 * i + 0];
-      out[3 * i + 1] = rgba[4 * i + 1];
-      out[3 * i + 2] = rgba[4 * i + 2];
+  const size_t src_stride = static_cast<size_t>(width_) * ss * 4;
+  if (ss == 2) {
+    // The default state path: a straight 2x2 loop the compiler keeps in
+    // registers (the generic loop below is ~3x slower).
+    for (int row = 0; row < height_; ++row) {
+      const uint8_t* a = rgba + 2 * row * src_stride;
+      const uint8_t* b = a + src_stride;
+      uint8_t* dst = out + static_cast<size_t>(row) * width_ * 3;
+      for (int col = 0; col < width_; ++col, a += 8, b += 8, dst += 3) {
+        dst[0] = average_[a[0] + a[4] + b[0] + b[4]];
+        dst[1] = average_[a[1] + a[5] + b[1] + b[5]];
+        dst[2] = average_[a[2] + a[6] + b[2] + b[6]];
+      }
     }
     return;
   }
-  // Box average: sum each block of ss rows into `sums`, then divide with
-  // rounding to nearest.
-  const int samples = ss * ss;
-  const int src_stride = width_ * ss * 4;
-  std::vector<uint32_t> sums(static_cast<size_t>(width_) * 3);
+  // Generic box average: sum each block of ss rows into `sums`, then map.
+  std::vector<uint32_t>& sums = row_sums_;
+  sums.resize(static_cast<size_t>(width_) * 3);
   for (int row = 0; row < height_; ++row) {
     std::fill(sums.begin(), sums.end(), 0u);
     for (int k = 0; k < ss; ++k) {
@@ -82,9 +102,7 @@ void Canvas::ReadRgb(uint8_t* out) {
       }
     }
     uint8_t* dst = out + static_cast<size_t>(row) * width_ * 3;
-    for (int i = 0; i < width_ * 3; ++i) {
-      dst[i] = static_cast<uint8_t>((sums[i] + samples / 2) / samples);
-    }
+    for (int i = 0; i < width_ * 3; ++i) dst[i] = average_[sums[i]];
   }
 }
 

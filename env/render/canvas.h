@@ -32,6 +32,7 @@
 #ifndef XGDRL_ENV_RENDER_CANVAS_H_
 #define XGDRL_ENV_RENDER_CANVAS_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -82,6 +83,10 @@ class Canvas {
   // Polygons queued since Clear (after culling).
   int queued_polygons() const { return queued_polygons_; }
 
+  // Maps every averaged channel value v to lut[v] in ReadRgb (default: the
+  // identity). Lets a caller fold a tone table into the averaging pass.
+  void SetOutputLut(const std::array<uint8_t, 256>& lut);
+
   // Draws the queued polygons and writes height x width x 3 bytes (RGB,
   // rows top first) to out. The queue stays; call Clear for a new frame.
   void ReadRgb(uint8_t* out);
@@ -109,6 +114,8 @@ class Canvas {
   Rgb clear_;
   std::vector<Vertex> vertices_;
   int queued_polygons_ = 0;
+  std::vector<uint8_t> average_;    // sample sum -> rounded mean
+  std::vector<uint32_t> row_sums_;  // ReadRgb scratch
 };
 
 // Creates a canvas; InvalidArgument for an unknown backend or bad sizes,

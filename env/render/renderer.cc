@@ -237,35 +237,28 @@ class CanvasSceneRenderer : public SceneRenderer {
  public:
   CanvasSceneRenderer(std::unique_ptr<Canvas> state,
                       std::unique_ptr<Canvas> human, bool offset)
-      : state_(std::move(state)), human_(std::move(human)), offset_(offset) {
-    state_lut_ = SmoothscaleFlatLut(1000, 800, kStateWidth, kStateHeight);
-    human_lut_ = SmoothscaleFlatLut(1000, 800, kHumanWidth, kHumanHeight);
-  }
-
-  void RenderState(const Scene& scene, uint8_t* out) override {
-    Render(scene, /*draw_skids=*/false, state_.get(), state_lut_, out);
-  }
-
-  void RenderHuman(const Scene& scene, uint8_t* out) override {
-    Render(scene, /*draw_skids=*/true, human_.get(), human_lut_, out);
-  }
-
- private:
-  void Render(const Scene& scene, bool draw_skids, Canvas* canvas,
-              const std::array<uint8_t, 256>& lut, uint8_t* out) {
-    DrawFrame(scene, draw_skids, canvas);
-    canvas->ReadRgb(out);
-    if (offset_) {
-      const int n = canvas->width() * canvas->height() * 3;
-      for (int i = 0; i < n; ++i) out[i] = lut[out[i]];
+      : state_(std::move(state)), human_(std::move(human)) {
+    if (offset) {
+      state_->SetOutputLut(
+          SmoothscaleFlatLut(1000, 800, kStateWidth, kStateHeight));
+      human_->SetOutputLut(
+          SmoothscaleFlatLut(1000, 800, kHumanWidth, kHumanHeight));
     }
   }
 
+  void RenderState(const Scene& scene, uint8_t* out) override {
+    DrawFrame(scene, /*draw_skids=*/false, state_.get());
+    state_->ReadRgb(out);
+  }
+
+  void RenderHuman(const Scene& scene, uint8_t* out) override {
+    DrawFrame(scene, /*draw_skids=*/true, human_.get());
+    human_->ReadRgb(out);
+  }
+
+ private:
   std::unique_ptr<Canvas> state_;
   std::unique_ptr<Canvas> human_;
-  bool offset_;
-  std::array<uint8_t, 256> state_lut_;
-  std::array<uint8_t, 256> human_lut_;
 };
 
 }  // namespace
