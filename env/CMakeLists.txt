@@ -23,3 +23,8 @@ xgdrl_add_library(xgdrl_env_sim
   SOURCES action.cc car_dynamics.cc car_racing_sim.cc
   DEPS xgdrl_common xgdrl_env_track
   PRIVATE_DEPS box2d::box2d)
+
+# The environment facade (sim + renderer + frame stack) and its wrappers.
+xgdrl_add_library(xgdrl_env
+  SOURCES car_racing_env.cc env_wrappers.cc
+  DEPS xgdrl_common xgdrl_env_sim xgdrl_render xgdrl_image)

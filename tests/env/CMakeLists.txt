@@ -7,3 +7,8 @@ xgdrl_add_test(env_sim_tests
   SOURCES car_racing_sim_test.cc
   DEPS xgdrl_env_sim
   LABELS unit)
+
+xgdrl_add_test(env_facade_tests
+  SOURCES car_racing_env_test.cc
+  DEPS xgdrl_env
+  LABELS unit)

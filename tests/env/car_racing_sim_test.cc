@@ -7,6 +7,7 @@
 
 #include "common/seed.h"
 #include "tests/env/pure_pursuit.h"
+#include "tests/env/test_tracks.h"
 
 namespace xgdrl::env {
 namespace {
@@ -23,19 +24,6 @@ class RandomPolicy {
  private:
   std::mt19937_64 rng_;
 };
-
-// A circle of radius 40 centred at (cx, 0), starting at angle 0.
-std::shared_ptr<const Track> CircleTrack(double cx) {
-  std::vector<TrackPoint> pts;
-  const int n = 72;
-  for (int i = 0; i < n; ++i) {
-    const double th = 2 * M_PI * i / n;
-    pts.push_back({th, th, cx + 40 * std::cos(th), 40 * std::sin(th)});
-  }
-  StatusOr<Track> t = TrackFromPoints(pts, std::nullopt);
-  XG_CHECK(t.ok()) << t.status();
-  return std::make_shared<const Track>(std::move(t).value());
-}
 
 TEST(CarRacingSimTest, ResetBanksTilesZeroAndOne) {
   CarRacingSim sim;

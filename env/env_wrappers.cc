@@ -1,0 +1,69 @@
+#include "env/env_wrappers.h"
+
+namespace xgdrl::env {
+
+FrameSkipEnv::FrameSkipEnv(CarRacingEnv* env, int repeat)
+    : env_(env), repeat_(repeat) {
+  XG_CHECK(env_ != nullptr);
+  XG_CHECK(repeat_ >= 1) << "repeat " << repeat_;
+}
+
+StatusOr<SkipStepResult> FrameSkipEnv::Step(const Action& action) {
+  SkipStepResult out;
+  for (int i = 0; i < repeat_; ++i) {
+    // Render the last repeat, or the step that ends the episode; the end is
+    // known only afterwards, so an early end renders after the fact.
+    const bool last = i == repeat_ - 1;
+    XG_ASSIGN_OR_RETURN(StepResult r, env_->Step(action, last));
+    out.reward += r.reward;
+    out.env_steps += 1;
+    out.terminated = r.terminated;
+    out.truncated = r.truncated;
+    out.lap_finished = r.lap_finished;
+    if (r.done()) {
+      if (!last && env_->options().render) {
+        XG_RETURN_IF_ERROR(env_->RenderLastStep());
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)
+    : skip_(env, options.repeat), options_(options) {}
+
+void PaperProtocol::BeginEpisode() {
+  agent_step_ = 0;
+  negative_run_ = 0;
+  total_ = 0;
+  ended_ = false;
+}
+
+StatusOr<ProtocolStepResult> PaperProtocol::Step(const Action& action) {
+  if (ended_) {
+    return FailedPreconditionError(
+        "the protocol ended this episode; Reset the env and BeginEpisode");
+  }
+  XG_ASSIGN_OR_RETURN(SkipStepResult s, skip_.Step(action));
+  agent_step_ += 1;  // the paper's time_frame_counter for this step
+  ProtocolStepResult out;
+  out.raw_reward = s.reward;
+  out.terminated = s.terminated;
+  out.truncated = s.truncated;
+  out.lap_finished = s.lap_finished;
+  negative_run_ = (agent_step_ > options_.negative_grace_steps && s.reward < 0)
+                      ? negative_run_ + 1
+                      : 0;
+  out.reward = s.reward;
+  if (action.gas == 1.0f && action.brake == 0.0f) {
+    out.reward *= options_.full_gas_bonus;
+  }
+  total_ += out.reward;
+  out.early_stop =
+      !s.done() && (negative_run_ >= options_.negative_patience || total_ < 0);
+  ended_ = out.done();
+  return out;
+}
+
+}  // namespace xgdrl::env

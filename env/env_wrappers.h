@@ -1,0 +1,92 @@
+// Wrappers over CarRacingEnv for agents.
+//
+// FrameSkipEnv repeats one action `repeat` times (the paper: SKIP_FRAMES 2,
+// i.e. repeat 3), sums the rewards, stops early when the episode ends, and
+// renders only the last executed step, so the frame stack sees one frame per
+// agent step.
+//
+// PaperProtocol is the andywu0913 / Portugal et al. training protocol on top
+// of a FrameSkipEnv (car_racing.md 8); it is opt-in and changes nothing
+// unless used: the summed reward is x1.5 when gas == 1 and brake == 0, and
+// the episode ends early after 25 consecutive negative agent-step rewards
+// past agent step 100, or as soon as the shaped total drops below 0. Early
+// ends are reported as early_stop (the paper stores them with done = false).
+//
+// Both hold a non-owning pointer to the env, which must outlive them. Not
+// thread-safe.
+#ifndef XGDRL_ENV_ENV_WRAPPERS_H_
+#define XGDRL_ENV_ENV_WRAPPERS_H_
+
+#include "common/status.h"
+#include "env/car_racing_env.h"
+
+namespace xgdrl::env {
+
+struct SkipStepResult {
+  double reward = 0;  // sum over the executed env steps
+  bool terminated = false;
+  bool truncated = false;
+  bool lap_finished = false;
+  int env_steps = 0;  // 1..repeat
+  bool done() const { return terminated || truncated; }
+};
+
+class FrameSkipEnv {
+ public:
+  // REQUIRES: env != nullptr, repeat >= 1.
+  FrameSkipEnv(CarRacingEnv* env, int repeat);
+
+  // Errors of the first env step pass through (the state is unchanged
+  // then); a later one cannot happen because the action was accepted.
+  StatusOr<SkipStepResult> Step(const Action& action);
+
+  CarRacingEnv* env() { return env_; }
+  int repeat() const { return repeat_; }
+
+ private:
+  CarRacingEnv* env_;
+  int repeat_;
+};
+
+struct ProtocolOptions {
+  int repeat = 3;                  // SKIP_FRAMES + 1
+  double full_gas_bonus = 1.5;     // reward factor for gas 1, brake 0
+  int negative_grace_steps = 100;  // agent steps before counting negatives
+  int negative_patience = 25;      // consecutive negatives that end it
+};
+
+struct ProtocolStepResult {
+  double reward = 0;      // shaped: what the learner stores
+  double raw_reward = 0;  // summed env reward
+  bool terminated = false;
+  bool truncated = false;
+  bool lap_finished = false;
+  bool early_stop = false;  // ended by the protocol, not the env
+  bool done() const { return terminated || truncated || early_stop; }
+};
+
+class PaperProtocol {
+ public:
+  // REQUIRES: env != nullptr, options.repeat >= 1.
+  PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options = {});
+
+  // Starts counting for a new episode; call after env->Reset().
+  void BeginEpisode();
+  // FailedPrecondition once the protocol ended the episode.
+  StatusOr<ProtocolStepResult> Step(const Action& action);
+
+  int agent_steps() const { return agent_step_; }
+  double shaped_total() const { return total_; }
+
+ private:
+  FrameSkipEnv skip_;
+  ProtocolOptions options_;
+  int agent_step_ = 0;  // agent steps taken (time_frame_counter - 1)
+  int negative_run_ = 0;
+  double total_ = 0;
+  bool ended_ = false;
+};
+
+}  // namespace xgdrl::env
+
+#endif  // XGDRL_ENV_ENV_WRAPPERS_H_
