@@ -1,5 +1,6 @@
 #include "transport/frame_codec.h"
 
+#include <algorithm>
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -123,6 +124,26 @@ Status DecodeGrayFrame(const proto::Frame& frame, uint32_t height,
         " does not decode to " + Shape(height, width) + " gray");
   }
   pixels->assign(image.data, image.data + size);
+  return Status::Ok();
+}
+
+Status DecodeStack(const proto::SampleBatch& batch,
+                   const google::protobuf::RepeatedField<uint32_t>& indices,
+                   uint32_t height, uint32_t width, std::vector<uint8_t>* out) {
+  const size_t frame_size = size_t{height} * width;
+  out->resize(frame_size * indices.size());
+  std::vector<uint8_t> pixels;
+  for (int i = 0; i < indices.size(); ++i) {
+    if (indices[i] >= static_cast<uint32_t>(batch.frames_size())) {
+      return InvalidArgumentError("frame index " + std::to_string(indices[i]) +
+                                  " outside the batch's " +
+                                  std::to_string(batch.frames_size()) +
+                                  " frames");
+    }
+    XG_RETURN_IF_ERROR(
+        DecodeGrayFrame(batch.frames(indices[i]), height, width, &pixels));
+    std::copy(pixels.begin(), pixels.end(), out->begin() + i * frame_size);
+  }
   return Status::Ok();
 }
 

@@ -32,6 +32,13 @@ Status ValidateFrameHeader(const proto::Frame& frame, uint32_t height,
 Status DecodeGrayFrame(const proto::Frame& frame, uint32_t height,
                        uint32_t width, std::vector<uint8_t>* pixels);
 
+// Rebuilds a stacked state from a SampleBatch: decodes batch.frames[i] for
+// each i in `indices` (oldest first) into stack * height * width pixels.
+// InvalidArgument on an index out of range or a bad frame.
+Status DecodeStack(const proto::SampleBatch& batch,
+                   const google::protobuf::RepeatedField<uint32_t>& indices,
+                   uint32_t height, uint32_t width, std::vector<uint8_t>* out);
+
 // Re-encodes `frame` in place as FRAME_PNG_GRAY8 if it is raw.
 Status CompressFrameToPng(int png_level, proto::Frame* frame);
 

@@ -1,0 +1,197 @@
+// xgdrl-replay-bench: in-process replay throughput on synthetic CarRacing-like
+// 96x96 gray frames (grass, a winding road, the car, the dashboard bar).
+// Prints PNG encode rate, insert rate, sample rate and bytes per stored
+// transition. Rates are wall-clock on this machine.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "common/flags.h"
+#include "replay/table.h"
+#include "transport/frame_codec.h"
+
+namespace xgdrl::replay {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// A frame of a road seen from above, scrolled by `t` agent steps.
+std::vector<uint8_t> SyntheticFrame(int size, int t) {
+  cv::Mat img(size, size, CV_8UC1, cv::Scalar(150));
+  // Grass squares, as CarRacing draws them.
+  const int cell = size / 6;
+  for (int y = -cell; y < size + cell; y += cell) {
+    for (int x = 0; x < size; x += cell) {
+      if (((x + y) / cell) % 2 == 0) {
+        const int yy = y + (t * 2) % cell;
+        cv::rectangle(img, cv::Rect(x, yy, cell, cell), cv::Scalar(160),
+                      cv::FILLED);
+      }
+    }
+  }
+  std::vector<cv::Point> road;
+  for (int y = 0; y <= size; y += 8) {
+    const double c = size / 2 + 20 * std::sin(0.05 * (y + 3 * t));
+    road.emplace_back(static_cast<int>(c - 14), y);
+  }
+  for (int y = size; y >= 0; y -= 8) {
+    const double c = size / 2 + 20 * std::sin(0.05 * (y + 3 * t));
+    road.emplace_back(static_cast<int>(c + 14), y);
+  }
+  cv::fillPoly(img, std::vector<std::vector<cv::Point>>{road}, cv::Scalar(105));
+  cv::rectangle(img, cv::Rect(size / 2 - 2, size * 2 / 3, 5, 9), cv::Scalar(76),
+                cv::FILLED);
+  const int bar = size / 8;
+  cv::rectangle(img, cv::Rect(0, size - bar, size, bar), cv::Scalar(0),
+                cv::FILLED);
+  cv::rectangle(img, cv::Rect(4, size - bar + 2, 2 + t % 20, 3),
+                cv::Scalar(255), cv::FILLED);
+  return std::vector<uint8_t>(img.data, img.data + size_t(size) * size);
+}
+
+Status Main(int argc, char** argv, bool* help) {
+  FlagSet flags(
+      "xgdrl-replay-bench",
+      "Measures replay insert/sample rates and bytes per transition.");
+  int64_t transitions = 20000, capacity = 5000, batch = 64, batches = 2000;
+  int64_t stack = 3, size = 96, chunk = 50, png_level = 6, episode = 300;
+  bool prioritized = false;
+  flags.AddInt("transitions", &transitions, "transitions to insert");
+  flags.AddInt("capacity", &capacity, "table capacity (transitions)");
+  flags.AddInt("batch", &batch, "sample batch size");
+  flags.AddInt("batches", &batches, "sample batches to draw");
+  flags.AddInt("stack", &stack, "frames per state");
+  flags.AddInt("frame-size", &size, "frame side in pixels");
+  flags.AddInt("chunk", &chunk, "transitions per chunk");
+  flags.AddInt("png-level", &png_level, "PNG compression 0..9");
+  flags.AddInt("episode", &episode, "agent steps per synthetic episode");
+  flags.AddBool("prioritized", &prioritized, "prioritized sampler");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    *help = true;
+    return Status::Ok();
+  }
+
+  TableOptions options;
+  options.capacity = capacity;
+  options.prioritized = prioritized;
+  options.min_size_to_sample = 1;
+  options.frame_stack = stack;
+  options.frame_size = size;
+  options.max_chunk_transitions = chunk;
+  options.max_batch_size = batch;
+  options.png_level = png_level;
+  Table table(options);
+
+  // Build the actor-side chunks first (PNG encoding is the actor's cost).
+  std::vector<proto::TransitionChunk> chunks;
+  auto encode_start = Clock::now();
+  uint64_t frame_id = 0, frames_encoded = 0, sequence = 0;
+  std::vector<uint64_t> window;  // the current stack, oldest first
+  proto::TransitionChunk current;
+  auto add_frame = [&](int t) {
+    proto::Frame* f = current.add_frames();
+    const auto pixels = SyntheticFrame(size, t);
+    Status s = transport::EncodeGrayFrame(pixels.data(), size, size,
+                                          proto::FRAME_PNG_GRAY8, png_level, f);
+    XG_CHECK(s.ok()) << s;
+    f->set_frame_id(frame_id);
+    ++frames_encoded;
+    return frame_id++;
+  };
+  int step = 0;
+  for (int64_t i = 0; i < transitions; ++i) {
+    if (current.transitions_size() == 0) {
+      current.set_actor_id(1);
+      current.set_sequence(sequence++);
+      // Self-contained chunk: resend the frames of the current stack.
+      for (uint64_t id : window) {
+        proto::Frame* f = current.add_frames();
+        const auto pixels = SyntheticFrame(size, step);
+        XG_CHECK(transport::EncodeGrayFrame(pixels.data(), size, size,
+                                            proto::FRAME_PNG_GRAY8, png_level,
+                                            f)
+                     .ok());
+        f->set_frame_id(id);
+      }
+    }
+    if (step == 0) window.assign(stack, add_frame(0));
+    std::vector<uint64_t> next(window.begin() + 1, window.end());
+    next.push_back(add_frame(step + 1));
+    proto::Transition* tr = current.add_transitions();
+    for (uint64_t id : window) tr->add_obs_frame_ids(id);
+    for (uint64_t id : next) tr->add_next_obs_frame_ids(id);
+    tr->set_action(i % 12);
+    tr->set_reward(0.5f);
+    tr->set_step(step);
+    window = next;
+    if (++step == episode) {
+      tr->set_terminal(true);
+      step = 0;
+      window.clear();
+    }
+    if (current.transitions_size() == chunk) {
+      chunks.push_back(std::move(current));
+      current.Clear();
+    }
+  }
+  if (current.transitions_size() > 0) chunks.push_back(std::move(current));
+  const double encode_s = Seconds(encode_start);
+
+  auto insert_start = Clock::now();
+  for (const auto& c : chunks) {
+    auto ack = table.InsertChunk(c);
+    if (!ack.ok()) return ack.status();
+    XG_CHECK(ack->result() == proto::ChunkAck::STORED) << ack->result();
+  }
+  const double insert_s = Seconds(insert_start);
+
+  auto sample_start = Clock::now();
+  uint64_t batch_bytes = 0;
+  for (int64_t b = 0; b < batches; ++b) {
+    XG_ASSIGN_OR_RETURN(proto::SampleBatch sampled,
+                        table.Sample(static_cast<uint32_t>(batch)));
+    batch_bytes += sampled.ByteSizeLong();
+  }
+  const double sample_s = Seconds(sample_start);
+
+  const proto::ReplayStats stats = table.Stats();
+  std::cout << "frames " << size << "x" << size << " gray, stack " << stack
+            << ", chunk " << chunk << ", capacity " << capacity
+            << (prioritized ? ", prioritized" : ", uniform") << "\n";
+  std::cout << "png encode: " << frames_encoded / encode_s << " frames/s ("
+            << frames_encoded << " frames, actor side)\n";
+  std::cout << "insert: " << transitions / insert_s << " transitions/s ("
+            << chunks.size() << " chunks)\n";
+  std::cout << "sample: " << batches / sample_s
+            << " batches/s = " << batches * batch / sample_s
+            << " transitions/s (batch " << batch << ", "
+            << batch_bytes / batches << " bytes/batch serialized)\n";
+  std::cout << "stored: " << stats.size() << " transitions, " << stats.frames()
+            << " frames, " << stats.bytes_per_transition()
+            << " bytes/transition (naive "
+            << "float stack pair: " << 2 * stack * size * size * 4
+            << " bytes)\n";
+  return Status::Ok();
+}
+
+}  // namespace
+}  // namespace xgdrl::replay
+
+int main(int argc, char** argv) {
+  bool help = false;
+  xgdrl::Status s = xgdrl::replay::Main(argc, argv, &help);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-replay-bench: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,90 @@
+// xgdrl-replay: serves the replay table on a ROUTER socket until SIGINT,
+// SIGTERM or a SHUTDOWN message; then checkpoints (if a path is configured)
+// and exits 0.
+#include <iostream>
+
+#include "common/flags.h"
+#include "replay/replay_service.h"
+#include "replay/table.h"
+#include "transport/config_loader.h"
+#include "transport/shutdown.h"
+
+namespace xgdrl::replay {
+namespace {
+
+Status Main(int argc, char** argv, bool* help) {
+  FlagSet flags("xgdrl-replay",
+                "Replay server: actors insert transition chunks, the learner "
+                "samples batches and updates priorities (proto/wire.proto).");
+  transport::ConfigFlags config_flags;
+  transport::RegisterConfigFlags(&flags, &config_flags);
+  std::string endpoint;
+  std::string checkpoint;
+  std::string restore;
+  flags.AddString("endpoint", &endpoint,
+                  "address to bind (default: endpoints.replay); "
+                  "tcp://127.0.0.1:* picks a free port");
+  flags.AddString("checkpoint", &checkpoint,
+                  "checkpoint file (default: replay.checkpoint_path)");
+  flags.AddString("restore", &restore, "load this checkpoint before serving");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    *help = true;
+    return Status::Ok();
+  }
+  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
+                      transport::LoadConfig(config_flags));
+  if (!endpoint.empty()) config.mutable_endpoints()->set_replay(endpoint);
+  if (!checkpoint.empty())
+    config.mutable_replay()->set_checkpoint_path(checkpoint);
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  XG_RETURN_IF_ERROR(transport::ValidateReplayConfig(config));
+  if (config.endpoints().replay().empty()) {
+    return InvalidArgumentError(
+        "no endpoint: set --endpoint or endpoints.replay");
+  }
+
+  transport::InstallShutdownHandlers();
+  Table table(TableOptions::FromConfig(config));
+  if (!restore.empty()) {
+    XG_RETURN_IF_ERROR(table.RestoreCheckpoint(restore));
+    std::cout << "xgdrl-replay: restored " << table.size()
+              << " transitions from " << restore << std::endl;
+  }
+  transport::Context context;
+  XG_ASSIGN_OR_RETURN(
+      auto service,
+      ReplayService::Create(config.replay(), config.endpoints().replay(),
+                            &table, &context, &std::cerr));
+  // Tests and scripts read this line to learn the bound port.
+  std::cout << "xgdrl-replay: listening on " << service->endpoint()
+            << std::endl;
+  XG_RETURN_IF_ERROR(
+      service->Run([] { return transport::ShutdownRequested(); }));
+  const std::string& path = config.replay().checkpoint_path();
+  if (!path.empty()) {
+    XG_RETURN_IF_ERROR(table.SaveCheckpoint(path));
+    std::cout << "xgdrl-replay: checkpoint of " << table.size()
+              << " transitions written to " << path << std::endl;
+  }
+  const proto::ReplayStats stats = table.Stats();
+  std::cout << "xgdrl-replay: stopped; size " << stats.size() << ", inserts "
+            << stats.inserts() << ", samples " << stats.samples()
+            << ", bytes/transition " << stats.bytes_per_transition()
+            << std::endl;
+  return Status::Ok();
+}
+
+}  // namespace
+}  // namespace xgdrl::replay
+
+int main(int argc, char** argv) {
+  bool help = false;
+  xgdrl::Status s = xgdrl::replay::Main(argc, argv, &help);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-replay: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,87 @@
+// The replay server's network adapter (Reverb's service layer): a ROUTER
+// socket that turns wire envelopes into Table calls and replies
+// (proto/wire.proto lists the request/reply pairs).
+//
+// - Inserts the rate limiter holds get RETRY_LATER at once (no chunk is
+//   buffered); sample requests it holds are queued (at most
+//   max_pending_sample_requests) and answered when allowed or with
+//   DEADLINE_EXCEEDED at their timeout.
+// - Malformed, oversized or wrong-version messages are answered with an
+//   ErrorReply and logged; the loop keeps serving.
+// - CHECKPOINT writes the table; SHUTDOWN makes Run return.
+//
+// Single-threaded: Run/ServeOnce and everything else on one thread. The
+// Table and Context are borrowed and must outlive the service.
+#ifndef XGDRL_REPLAY_REPLAY_SERVICE_H_
+#define XGDRL_REPLAY_REPLAY_SERVICE_H_
+
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <ostream>
+#include <string>
+
+#include "common/status.h"
+#include "proto/config.pb.h"
+#include "proto/wire.pb.h"
+#include "replay/table.h"
+#include "transport/socket.h"
+
+namespace xgdrl::replay {
+
+class ReplayService {
+ public:
+  // Binds `endpoint` ("tcp://127.0.0.1:*" picks a free port). `log` receives
+  // one line per rejected message (not owned; must outlive the service).
+  static StatusOr<std::unique_ptr<ReplayService>> Create(
+      const proto::ReplayConfig& config, const std::string& endpoint,
+      Table* table, transport::Context* context, std::ostream* log);
+
+  // The bound endpoint with its resolved port.
+  const std::string& endpoint() const { return endpoint_; }
+
+  // Serves until should_stop() is true (checked at least every 50 ms) or a
+  // SHUTDOWN control message arrives. Returns OK, or the socket error that
+  // stopped it.
+  Status Run(const std::function<bool()>& should_stop);
+  // One iteration: waits at most max_wait for a message, handles what
+  // arrived, answers or expires held sample requests.
+  Status ServeOnce(std::chrono::milliseconds max_wait);
+
+  bool shutdown_requested() const { return shutdown_requested_; }
+  uint64_t rejected_messages() const { return rejected_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct PendingSample {
+    std::string identity;
+    uint64_t request_id;
+    uint32_t batch_size;
+    Clock::time_point deadline;
+  };
+
+  ReplayService(const proto::ReplayConfig& config, transport::Socket socket,
+                Table* table, std::ostream* log);
+  void Handle(const transport::RoutedMessage& message);
+  proto::Envelope Dispatch(const std::string& identity,
+                           const proto::Envelope& request, bool* deferred);
+  void Reply(const std::string& identity, const proto::Envelope& reply);
+  void Reject(const std::string& identity, uint64_t request_id,
+              const Status& status);
+  void ServePendingSamples();
+
+  proto::ReplayConfig config_;
+  transport::Socket socket_;
+  Table* table_;
+  std::ostream* log_;
+  std::string endpoint_;
+  std::deque<PendingSample> pending_;
+  bool shutdown_requested_ = false;
+  uint64_t rejected_ = 0;
+  uint64_t retry_later_ = 0;
+};
+
+}  // namespace xgdrl::replay
+
+#endif  // XGDRL_REPLAY_REPLAY_SERVICE_H_

@@ -1,0 +1,544 @@
+#include "replay/table.h"
+
+#include <fcntl.h>
+#include <google/protobuf/io/zero_copy_stream_impl.h>
+#include <google/protobuf/util/delimited_message_util.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <tuple>
+#include <unordered_set>
+
+#include "common/seed.h"
+#include "transport/frame_codec.h"
+
+namespace xgdrl::replay {
+namespace {
+
+constexpr char kCheckpointMagic[8] = {'X', 'G', 'R', 'P', 'C', 'K', 'P', '1'};
+constexpr uint32_t kCheckpointFormat = 1;
+
+std::string Describe(const proto::TransitionChunk& c) {
+  return "chunk actor " + std::to_string(c.actor_id()) + "/" +
+         std::to_string(c.incarnation()) + " seq " +
+         std::to_string(c.sequence());
+}
+
+}  // namespace
+
+TableOptions TableOptions::FromConfig(const proto::RunConfig& config) {
+  const proto::ReplayConfig& r = config.replay();
+  TableOptions o;
+  o.capacity = r.capacity();
+  o.prioritized = r.sampler() == proto::ReplayConfig::PRIORITIZED;
+  o.priority_exponent = r.priority_exponent();
+  o.importance_exponent = r.importance_exponent();
+  o.min_size_to_sample = r.min_size_to_sample();
+  o.samples_per_insert = r.samples_per_insert();
+  o.samples_per_insert_tolerance = r.samples_per_insert_tolerance();
+  o.frame_stack = config.env().frame_stack();
+  o.frame_size = config.env().frame_size();
+  o.num_actions = config.env().num_actions();
+  o.compress_frames = r.compress_frames();
+  o.png_level = static_cast<int>(config.actor().png_compression());
+  o.max_chunk_transitions = r.max_chunk_transitions();
+  o.max_batch_size = r.max_batch_size();
+  o.seed = DeriveSeed(config.seed(), {0x5245504cu /* "REPL" */});
+  return o;
+}
+
+Table::Table(const TableOptions& options)
+    : options_(options),
+      sampler_(options.prioritized
+                   ? MakePrioritizedSampler(options.capacity,
+                                            options.priority_exponent)
+                   : MakeUniformSampler(options.capacity)),
+      rate_limiter_(options.samples_per_insert, options.min_size_to_sample,
+                    options.samples_per_insert_tolerance),
+      items_(options.capacity),
+      rng_(options.seed) {
+  XG_CHECK(options.capacity >= 1 && options.frame_stack >= 1)
+      << "bad table options";
+}
+
+Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
+  const int n = chunk.transitions_size();
+  if (n < 1 || static_cast<uint32_t>(n) > options_.max_chunk_transitions) {
+    return InvalidArgumentError(Describe(chunk) + ": " + std::to_string(n) +
+                                " transitions, allowed 1.." +
+                                std::to_string(options_.max_chunk_transitions));
+  }
+  if (static_cast<uint64_t>(n) > rate_limiter_.MaxInsertBatch()) {
+    return InvalidArgumentError(
+        Describe(chunk) + ": " + std::to_string(n) +
+        " transitions can never pass the rate limiter (max " +
+        std::to_string(rate_limiter_.MaxInsertBatch()) + ")");
+  }
+  const size_t max_frames = size_t{2} * options_.frame_stack * n;
+  if (static_cast<size_t>(chunk.frames_size()) > max_frames) {
+    return InvalidArgumentError(
+        Describe(chunk) + ": " + std::to_string(chunk.frames_size()) +
+        " frames for " + std::to_string(n) + " transitions");
+  }
+  std::unordered_set<uint64_t> ids;
+  for (const proto::Frame& f : chunk.frames()) {
+    if (!ids.insert(f.frame_id()).second) {
+      return InvalidArgumentError(Describe(chunk) + ": frame id " +
+                                  std::to_string(f.frame_id()) + " repeated");
+    }
+    XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(f, options_.frame_size,
+                                                      options_.frame_size)
+                           .WithContext(Describe(chunk)));
+  }
+  for (int i = 0; i < n; ++i) {
+    const proto::Transition& t = chunk.transitions(i);
+    const std::string where =
+        Describe(chunk) + " transition " + std::to_string(i);
+    if (static_cast<uint32_t>(t.obs_frame_ids_size()) != options_.frame_stack ||
+        static_cast<uint32_t>(t.next_obs_frame_ids_size()) !=
+            options_.frame_stack) {
+      return InvalidArgumentError(
+          where + ": stacks of " + std::to_string(t.obs_frame_ids_size()) +
+          " and " + std::to_string(t.next_obs_frame_ids_size()) +
+          " frames, expected " + std::to_string(options_.frame_stack));
+    }
+    for (uint64_t id : t.obs_frame_ids()) {
+      if (!ids.count(id)) {
+        return InvalidArgumentError(where + ": frame " + std::to_string(id) +
+                                    " not in the chunk");
+      }
+    }
+    for (uint64_t id : t.next_obs_frame_ids()) {
+      if (!ids.count(id)) {
+        return InvalidArgumentError(where + ": frame " + std::to_string(id) +
+                                    " not in the chunk");
+      }
+    }
+    if (t.action() >= options_.num_actions) {
+      return InvalidArgumentError(
+          where + ": action " + std::to_string(t.action()) +
+          " >= " + std::to_string(options_.num_actions));
+    }
+    if (!std::isfinite(t.reward()) || !std::isfinite(t.priority()) ||
+        t.priority() < 0) {
+      return InvalidArgumentError(where + ": non-finite reward or priority");
+    }
+  }
+  return Status::Ok();
+}
+
+StatusOr<proto::ChunkAck> Table::InsertChunk(
+    const proto::TransitionChunk& chunk) {
+  XG_RETURN_IF_ERROR(ValidateChunk(chunk));
+  const StreamKey stream{chunk.actor_id(), chunk.incarnation()};
+  auto [it, is_new] = streams_.try_emplace(stream);
+  StreamState& state = it->second;
+  // A stream we have never seen (fresh actor, or a replay restarted without
+  // restore) starts wherever the actor is.
+  if (is_new) state.next_sequence = chunk.sequence();
+
+  proto::ChunkAck ack;
+  ack.set_actor_id(chunk.actor_id());
+  ack.set_incarnation(chunk.incarnation());
+  ack.set_sequence(chunk.sequence());
+  const uint64_t n = chunk.transitions_size();
+  if (chunk.sequence() < state.next_sequence) {
+    ++state.duplicates;
+    ack.set_result(proto::ChunkAck::DUPLICATE);
+  } else if (chunk.sequence() > state.next_sequence) {
+    ack.set_result(proto::ChunkAck::OUT_OF_ORDER);
+  } else if (!rate_limiter_.CanInsert(size(), n)) {
+    ack.set_result(proto::ChunkAck::RETRY_LATER);
+  } else {
+    // Compress before touching the table so that a chunk is stored whole or
+    // not at all.
+    std::unordered_map<uint64_t, proto::Frame> prepared;
+    for (const proto::Frame& f : chunk.frames()) {
+      proto::Frame copy = f;
+      if (options_.compress_frames) {
+        XG_RETURN_IF_ERROR(
+            transport::CompressFrameToPng(options_.png_level, &copy));
+      }
+      prepared.emplace(f.frame_id(), std::move(copy));
+    }
+    // Handles are looked up per transition, after its eviction, so a frame
+    // freed by that eviction is stored again from this chunk's copy.
+    auto handle_for = [&](uint64_t id) {
+      const uint64_t h = frames_.Find(stream, id);
+      return h != 0 ? h : frames_.Intern(stream, prepared.at(id));
+    };
+    for (const proto::Transition& t : chunk.transitions()) {
+      if (size() == options_.capacity) EvictOldest();
+      Item item;
+      item.frames.reserve(2 * options_.frame_stack);
+      for (uint64_t id : t.obs_frame_ids()) {
+        const uint64_t h = handle_for(id);
+        frames_.Ref(h);
+        item.frames.push_back(h);
+      }
+      for (uint64_t id : t.next_obs_frame_ids()) {
+        const uint64_t h = handle_for(id);
+        frames_.Ref(h);
+        item.frames.push_back(h);
+      }
+      item.action = t.action();
+      item.reward = t.reward();
+      item.terminal = t.terminal();
+      item.truncated = t.truncated();
+      item.lap_finished = t.lap_finished();
+      item.actor_id = chunk.actor_id();
+      item.episode = t.episode();
+      item.step = t.step();
+      item.priority = t.priority() > 0 ? t.priority() : max_priority_;
+      max_priority_ = std::max(max_priority_, item.priority);
+      Append(std::move(item));
+    }
+    rate_limiter_.RecordInsert(n);
+    ++state.next_sequence;
+    ++state.chunks;
+    state.transitions += n;
+    ack.set_result(proto::ChunkAck::STORED);
+  }
+  ack.set_expected_sequence(state.next_sequence);
+  ack.set_table_size(size());
+  return ack;
+}
+
+void Table::EvictOldest() {
+  XG_CHECK(size() > 0) << "evicting from an empty table";
+  const size_t slot = oldest_key_ % options_.capacity;
+  Item& item = items_[slot];
+  for (uint64_t h : item.frames) frames_.Unref(h);
+  item.frames.clear();
+  item.frames.shrink_to_fit();
+  sampler_->Remove(slot);
+  ++oldest_key_;
+  ++evictions_;
+}
+
+void Table::Append(Item item) {
+  XG_CHECK(size() < options_.capacity) << "append to a full table";
+  item.key = next_key_++;
+  const size_t slot = item.key % options_.capacity;
+  sampler_->Set(slot, item.priority);
+  items_[slot] = std::move(item);
+}
+
+bool Table::CanSample(uint32_t n) const {
+  return size() > 0 && rate_limiter_.CanSample(size(), n);
+}
+
+StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
+  if (n == 0 || n > options_.max_batch_size) {
+    return InvalidArgumentError("batch size " + std::to_string(n) +
+                                " outside 1.." +
+                                std::to_string(options_.max_batch_size));
+  }
+  if (!CanSample(n)) {
+    return FailedPreconditionError(
+        "rate limiter holds sampling (size " + std::to_string(size()) +
+        ", min " + std::to_string(options_.min_size_to_sample) + ")");
+  }
+  proto::SampleBatch batch;
+  const double min_probability = sampler_->MinProbability();
+  std::unordered_map<uint64_t, uint32_t> frame_index;
+  auto index_of = [&](uint64_t handle) {
+    auto [it, inserted] = frame_index.try_emplace(
+        handle, static_cast<uint32_t>(batch.frames_size()));
+    if (inserted) {
+      proto::Frame* f = batch.add_frames();
+      *f = frames_.Get(handle).frame;
+      f->set_frame_id(handle);
+    }
+    return it->second;
+  };
+  for (uint32_t i = 0; i < n; ++i) {
+    const Sampler::Pick pick = sampler_->Sample(&rng_);
+    Item& item = items_[pick.slot];
+    ++item.times_sampled;
+    proto::SampledItem* out = batch.add_items();
+    out->set_key(item.key);
+    const uint32_t stack = options_.frame_stack;
+    for (uint32_t j = 0; j < stack; ++j) {
+      out->add_obs_frame_indices(index_of(item.frames[j]));
+    }
+    for (uint32_t j = 0; j < stack; ++j) {
+      out->add_next_obs_frame_indices(index_of(item.frames[stack + j]));
+    }
+    out->set_action(item.action);
+    out->set_reward(item.reward);
+    out->set_terminal(item.terminal);
+    out->set_truncated(item.truncated);
+    out->set_lap_finished(item.lap_finished);
+    out->set_actor_id(item.actor_id);
+    out->set_episode(item.episode);
+    out->set_step(item.step);
+    out->set_probability(pick.probability);
+    // (N P)^-beta / max_j (N P_j)^-beta = (P / P_min)^-beta.
+    out->set_importance_weight(static_cast<float>(std::pow(
+        pick.probability / min_probability, -options_.importance_exponent)));
+    out->set_times_sampled(item.times_sampled);
+  }
+  rate_limiter_.RecordSample(n);
+  batch.set_table_size(size());
+  return batch;
+}
+
+StatusOr<proto::PriorityUpdateAck> Table::UpdatePriorities(
+    const proto::PriorityUpdate& update) {
+  if (update.keys_size() != update.priorities_size()) {
+    return InvalidArgumentError(
+        "priority update with " + std::to_string(update.keys_size()) +
+        " keys and " + std::to_string(update.priorities_size()) +
+        " priorities");
+  }
+  for (float p : update.priorities()) {
+    if (!std::isfinite(p) || p < 0) {
+      return InvalidArgumentError("priority " + std::to_string(p) +
+                                  " is not finite and >= 0");
+    }
+  }
+  proto::PriorityUpdateAck ack;
+  for (int i = 0; i < update.keys_size(); ++i) {
+    const uint64_t key = update.keys(i);
+    if (key < oldest_key_ || key >= next_key_) {
+      ack.set_ignored_keys(ack.ignored_keys() + 1);
+      continue;
+    }
+    const size_t slot = key % options_.capacity;
+    items_[slot].priority = update.priorities(i);
+    max_priority_ = std::max(max_priority_, items_[slot].priority);
+    sampler_->Set(slot, items_[slot].priority);
+    ack.set_updated(ack.updated() + 1);
+  }
+  priority_updates_ += ack.updated();
+  ignored_priority_keys_ += ack.ignored_keys();
+  return ack;
+}
+
+double Table::BytesPerTransition() const {
+  if (size() == 0) return 0;
+  const uint64_t per_item =
+      sizeof(Item) + 2 * options_.frame_stack * sizeof(uint64_t) + 16;
+  return static_cast<double>(frames_.stored_bytes() + size() * per_item) /
+         static_cast<double>(size());
+}
+
+proto::ReplayStats Table::Stats() const {
+  proto::ReplayStats s;
+  s.set_size(size());
+  s.set_capacity(options_.capacity);
+  s.set_inserts(rate_limiter_.inserts());
+  s.set_samples(rate_limiter_.samples());
+  s.set_evictions(evictions_);
+  s.set_frames(frames_.size());
+  s.set_stored_bytes(static_cast<uint64_t>(BytesPerTransition() *
+                                           static_cast<double>(size())));
+  s.set_bytes_per_transition(BytesPerTransition());
+  s.set_priority_updates(priority_updates_);
+  s.set_ignored_priority_keys(ignored_priority_keys_);
+  for (const auto& [key, state] : streams_) {
+    proto::ActorCounts* a = s.add_actors();
+    a->set_actor_id(key.actor_id);
+    a->set_incarnation(key.incarnation);
+    a->set_chunks(state.chunks);
+    a->set_transitions(state.transitions);
+    a->set_duplicates(state.duplicates);
+    a->set_next_sequence(state.next_sequence);
+  }
+  std::sort(s.mutable_actors()->begin(), s.mutable_actors()->end(),
+            [](const proto::ActorCounts& a, const proto::ActorCounts& b) {
+              return std::make_tuple(a.actor_id(), a.incarnation()) <
+                     std::make_tuple(b.actor_id(), b.incarnation());
+            });
+  return s;
+}
+
+Status Table::SaveCheckpoint(const std::string& path) const {
+  namespace pbio = google::protobuf::io;
+  using google::protobuf::util::SerializeDelimitedToZeroCopyStream;
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) {
+    return UnavailableError("cannot write " + tmp + ": " +
+                            std::strerror(errno));
+  }
+  bool ok = ::write(fd, kCheckpointMagic, sizeof(kCheckpointMagic)) ==
+            static_cast<ssize_t>(sizeof(kCheckpointMagic));
+  {
+    pbio::FileOutputStream out(fd);
+    proto::ReplayCheckpointHeader header;
+    header.set_format_version(kCheckpointFormat);
+    header.set_capacity(options_.capacity);
+    header.set_frame_stack(options_.frame_stack);
+    header.set_num_frames(frames_.size());
+    header.set_num_items(size());
+    header.set_next_key(next_key_);
+    header.set_inserts(rate_limiter_.inserts());
+    header.set_samples(rate_limiter_.samples());
+    header.set_evictions(evictions_);
+    header.set_max_priority(max_priority_);
+    for (const auto& [key, state] : streams_) {
+      proto::StreamState* s = header.add_streams();
+      s->set_actor_id(key.actor_id);
+      s->set_incarnation(key.incarnation);
+      s->set_next_sequence(state.next_sequence);
+      s->set_chunks(state.chunks);
+      s->set_transitions(state.transitions);
+      s->set_duplicates(state.duplicates);
+    }
+    ok = ok && SerializeDelimitedToZeroCopyStream(header, &out);
+    for (const auto& [handle, stored] : frames_.frames()) {
+      if (!ok) break;
+      proto::ReplayCheckpointFrame record;
+      record.set_handle(handle);
+      record.set_actor_id(stored.stream.actor_id);
+      record.set_incarnation(stored.stream.incarnation);
+      *record.mutable_frame() = stored.frame;
+      ok = SerializeDelimitedToZeroCopyStream(record, &out);
+    }
+    for (uint64_t key = oldest_key_; ok && key < next_key_; ++key) {
+      const Item& item = items_[key % options_.capacity];
+      proto::ReplayCheckpointItem record;
+      record.set_key(item.key);
+      for (uint32_t j = 0; j < options_.frame_stack; ++j) {
+        record.add_obs_frame_handles(item.frames[j]);
+        record.add_next_obs_frame_handles(
+            item.frames[options_.frame_stack + j]);
+      }
+      record.set_action(item.action);
+      record.set_reward(item.reward);
+      record.set_terminal(item.terminal);
+      record.set_truncated(item.truncated);
+      record.set_lap_finished(item.lap_finished);
+      record.set_actor_id(item.actor_id);
+      record.set_episode(item.episode);
+      record.set_step(item.step);
+      record.set_priority(item.priority);
+      record.set_times_sampled(item.times_sampled);
+      ok = SerializeDelimitedToZeroCopyStream(record, &out);
+    }
+    ok = out.Flush() && ok;
+  }
+  ok = ::fsync(fd) == 0 && ok;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return UnavailableError("writing checkpoint " + path +
+                            " failed: " + std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
+Status Table::RestoreCheckpoint(const std::string& path) {
+  namespace pbio = google::protobuf::io;
+  using google::protobuf::util::ParseDelimitedFromZeroCopyStream;
+  XG_CHECK(size() == 0 && frames_.size() == 0) << "restore into a used table";
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) return NotFoundError("cannot open checkpoint " + path);
+  char magic[sizeof(kCheckpointMagic)];
+  const bool magic_ok =
+      ::read(fd, magic, sizeof(magic)) == static_cast<ssize_t>(sizeof(magic)) &&
+      std::memcmp(magic, kCheckpointMagic, sizeof(magic)) == 0;
+  pbio::FileInputStream in(fd);
+  in.SetCloseOnDelete(true);
+  if (!magic_ok) return DataLossError(path + " is not a replay checkpoint");
+  auto truncated = [&](const std::string& what) {
+    return DataLossError(path + ": truncated or corrupt at " + what);
+  };
+  proto::ReplayCheckpointHeader header;
+  bool eof = false;
+  if (!ParseDelimitedFromZeroCopyStream(&header, &in, &eof)) {
+    return truncated("the header");
+  }
+  if (header.format_version() != kCheckpointFormat) {
+    return FailedPreconditionError(path + ": format version " +
+                                   std::to_string(header.format_version()));
+  }
+  if (header.frame_stack() != options_.frame_stack) {
+    return FailedPreconditionError(
+        path + ": frame_stack " + std::to_string(header.frame_stack()) +
+        " != configured " + std::to_string(options_.frame_stack));
+  }
+  if (header.num_items() > options_.capacity ||
+      header.num_items() > header.next_key()) {
+    return FailedPreconditionError(
+        path + ": " + std::to_string(header.num_items()) +
+        " items do not fit capacity " + std::to_string(options_.capacity));
+  }
+  for (uint64_t i = 0; i < header.num_frames(); ++i) {
+    proto::ReplayCheckpointFrame record;
+    if (!ParseDelimitedFromZeroCopyStream(&record, &in, &eof)) {
+      return truncated("frame " + std::to_string(i));
+    }
+    if (record.handle() == 0 || frames_.frames().count(record.handle()) != 0) {
+      return DataLossError(path + ": bad frame handle " +
+                           std::to_string(record.handle()));
+    }
+    XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(record.frame(),
+                                                      options_.frame_size,
+                                                      options_.frame_size)
+                           .WithContext(path));
+    frames_.InsertWithHandle(record.handle(),
+                             {record.actor_id(), record.incarnation()},
+                             record.frame());
+  }
+  oldest_key_ = next_key_ = header.next_key() - header.num_items();
+  for (uint64_t i = 0; i < header.num_items(); ++i) {
+    proto::ReplayCheckpointItem record;
+    if (!ParseDelimitedFromZeroCopyStream(&record, &in, &eof)) {
+      return truncated("item " + std::to_string(i));
+    }
+    if (record.key() != next_key_ ||
+        static_cast<uint32_t>(record.obs_frame_handles_size()) !=
+            options_.frame_stack ||
+        static_cast<uint32_t>(record.next_obs_frame_handles_size()) !=
+            options_.frame_stack ||
+        record.action() >= options_.num_actions ||
+        !std::isfinite(record.priority()) || record.priority() < 0) {
+      return DataLossError(path + ": inconsistent item " + std::to_string(i));
+    }
+    Item item;
+    for (const auto* handles :
+         {&record.obs_frame_handles(), &record.next_obs_frame_handles()}) {
+      for (uint64_t h : *handles) {
+        if (frames_.frames().count(h) == 0) {
+          return DataLossError(path + ": item " + std::to_string(i) +
+                               " refers to missing frame " + std::to_string(h));
+        }
+        frames_.Ref(h);
+        item.frames.push_back(h);
+      }
+    }
+    item.action = record.action();
+    item.reward = record.reward();
+    item.terminal = record.terminal();
+    item.truncated = record.truncated();
+    item.lap_finished = record.lap_finished();
+    item.actor_id = record.actor_id();
+    item.episode = record.episode();
+    item.step = record.step();
+    item.priority = record.priority();
+    item.times_sampled = record.times_sampled();
+    Append(std::move(item));
+  }
+  // Frames no restored item refers to are dropped.
+  std::vector<uint64_t> unreferenced;
+  for (const auto& [handle, stored] : frames_.frames()) {
+    if (stored.refs == 0) unreferenced.push_back(handle);
+  }
+  for (uint64_t h : unreferenced) frames_.DropUnreferenced(h);
+  for (const proto::StreamState& s : header.streams()) {
+    streams_[{s.actor_id(), s.incarnation()}] = {
+        s.next_sequence(), s.chunks(), s.transitions(), s.duplicates()};
+  }
+  max_priority_ = std::max(1.0, header.max_priority());
+  evictions_ = header.evictions();
+  rate_limiter_.Restore(header.inserts(), header.samples());
+  return Status::Ok();
+}
+
+}  // namespace xgdrl::replay

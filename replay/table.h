@@ -1,0 +1,143 @@
+// The replay table (Reverb's Table, specialised to DQN transitions): a ring
+// of `capacity` items with FIFO eviction, a sampler (uniform or
+// proportional-prioritised), a rate limiter, and reference-counted frames
+// (each frame stored once; stacked states are rebuilt from frame handles on
+// sampling).
+//
+// Items get stable keys 0, 1, 2, ... in insertion order; the item with key k
+// lives in slot k % capacity while oldest_key() <= k < next_key(), so
+// priority updates for evicted keys are recognised and ignored.
+//
+// Chunks are admitted per stream (actor_id, incarnation) in sequence order
+// (go-back-N, see proto/wire.proto); a chunk is stored whole or not at all.
+//
+// Not thread-safe: one thread (the replay service loop) owns a Table. No call
+// blocks; waiting for the rate limiter is the caller's business.
+#ifndef XGDRL_REPLAY_TABLE_H_
+#define XGDRL_REPLAY_TABLE_H_
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "common/status.h"
+#include "proto/config.pb.h"
+#include "proto/wire.pb.h"
+#include "replay/frame_store.h"
+#include "replay/rate_limiter.h"
+#include "replay/selectors.h"
+
+namespace xgdrl::replay {
+
+struct TableOptions {
+  uint64_t capacity = 5000;  // transitions
+  bool prioritized = false;
+  double priority_exponent = 0.6;    // alpha
+  double importance_exponent = 0.4;  // beta
+  uint64_t min_size_to_sample = 1;
+  double samples_per_insert = 0;  // 0: no ratio
+  double samples_per_insert_tolerance = 1;
+  uint32_t frame_stack = 3;
+  uint32_t frame_size = 96;  // frames are frame_size x frame_size gray
+  uint32_t num_actions = 12;
+  bool compress_frames = true;
+  int png_level = 6;
+  uint32_t max_chunk_transitions = 1000;
+  uint32_t max_batch_size = 4096;
+  uint64_t seed = 0;  // sampler RNG seed
+
+  // From a validated RunConfig (transport::ValidateReplayConfig).
+  static TableOptions FromConfig(const proto::RunConfig& config);
+};
+
+class Table {
+ public:
+  explicit Table(const TableOptions& options);
+  Table(const Table&) = delete;
+  Table& operator=(const Table&) = delete;
+
+  // Validates the chunk against the wire invariants and the options
+  // (InvalidArgument, nothing stored), then applies the sequence and rate
+  // limiter rules. The ack says STORED, DUPLICATE, OUT_OF_ORDER or
+  // RETRY_LATER (retry_after_ms left 0 for the caller to fill).
+  StatusOr<proto::ChunkAck> InsertChunk(const proto::TransitionChunk& chunk);
+
+  // True if the rate limiter and min size allow `n` samples now.
+  bool CanSample(uint32_t n) const;
+  // Draws n items with replacement. InvalidArgument if n is 0 or above
+  // max_batch_size; FailedPrecondition if !CanSample(n).
+  StatusOr<proto::SampleBatch> Sample(uint32_t n);
+
+  // Validates all priorities (finite, >= 0) first, then applies them;
+  // evicted keys are counted as ignored.
+  StatusOr<proto::PriorityUpdateAck> UpdatePriorities(
+      const proto::PriorityUpdate& update);
+
+  proto::ReplayStats Stats() const;
+  uint64_t size() const { return next_key_ - oldest_key_; }
+  uint64_t oldest_key() const { return oldest_key_; }
+  uint64_t next_key() const { return next_key_; }
+  size_t num_frames() const { return frames_.size(); }
+  const TableOptions& options() const { return options_; }
+  // Bytes held per stored transition: frames (payload + bookkeeping) and
+  // items, divided by size(). 0 when empty.
+  double BytesPerTransition() const;
+
+  // Writes every item, frame, stream state and counter to `path`
+  // atomically (path.tmp, fsync, rename). Format: proto/wire.proto.
+  Status SaveCheckpoint(const std::string& path) const;
+  // Loads a checkpoint into this table. REQUIRES: the table is empty.
+  // FailedPrecondition if frame_stack differs or the items do not fit;
+  // DataLoss on a truncated or inconsistent file.
+  Status RestoreCheckpoint(const std::string& path);
+
+ private:
+  struct Item {
+    uint64_t key = 0;
+    // frame_stack handles of s, then frame_stack handles of s'.
+    std::vector<uint64_t> frames;
+    uint32_t action = 0;
+    float reward = 0;
+    bool terminal = false;
+    bool truncated = false;
+    bool lap_finished = false;
+    uint32_t actor_id = 0;
+    uint32_t episode = 0;
+    uint32_t step = 0;
+    double priority = 0;  // raw
+    uint32_t times_sampled = 0;
+  };
+  struct StreamState {
+    uint64_t next_sequence = 0;
+    uint64_t chunks = 0;
+    uint64_t transitions = 0;
+    uint64_t duplicates = 0;
+  };
+
+  Status ValidateChunk(const proto::TransitionChunk& chunk) const;
+  void EvictOldest();
+  // Stores one item at key next_key_ (evicting first when full). The item's
+  // frame handles must already be referenced.
+  void Append(Item item);
+
+  TableOptions options_;
+  std::unique_ptr<Sampler> sampler_;
+  RateLimiter rate_limiter_;
+  FrameStore frames_;
+  std::vector<Item> items_;  // slot = key % capacity
+  uint64_t oldest_key_ = 0;
+  uint64_t next_key_ = 0;
+  double max_priority_ = 1.0;
+  uint64_t evictions_ = 0;
+  uint64_t priority_updates_ = 0;
+  uint64_t ignored_priority_keys_ = 0;
+  std::unordered_map<StreamKey, StreamState, StreamKeyHash> streams_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace xgdrl::replay
+
+#endif  // XGDRL_REPLAY_TABLE_H_
