@@ -1,0 +1,5 @@
+xgdrl_add_test(nn_tests
+  SOURCES layers_test.cc adam_loss_test.cc network_test.cc
+  DEPS xgdrl_nn
+  LABELS unit nn)
+target_compile_options(nn_tests PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,333 @@
+// Whole-network gradient checks (double, a small configuration of the
+// paper's shape), training-step behaviour, determinism and fitting.
+#include "nn/network.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "nn/trainer.h"
+#include "tests/nn/gradcheck.h"
+
+namespace xgdrl::nn {
+namespace {
+
+// Same layer stack as the paper's, smaller: 3x32x32 -> 4@5x5/3 (10x10) ->
+// pool (5x5) -> 5@2x2 (4x4) -> pool (2x2) -> 20 -> 10 -> 4 actions.
+NetConfig SmallConfig(HeadKind head = HeadKind::kLinear, bool dueling = false) {
+  NetConfig c;
+  c.in_channels = 3;
+  c.in_size = 32;
+  c.conv1_filters = 4;
+  c.conv1_kernel = 5;
+  c.conv1_stride = 3;
+  c.conv2_filters = 5;
+  c.conv2_kernel = 2;
+  c.conv2_stride = 1;
+  c.hidden = 10;
+  c.num_actions = 4;
+  c.head = head;
+  c.dueling = dueling;
+  return c;
+}
+
+template <typename T>
+struct Data {
+  std::vector<T> states, targets, weights;
+  std::vector<int32_t> actions;
+  TrainBatchT<T> batch(bool weighted) const {
+    return {states.data(), actions.data(), targets.data(),
+            weighted ? weights.data() : nullptr,
+            static_cast<int>(actions.size())};
+  }
+};
+
+template <typename T>
+Data<T> RandomData(const NetConfig& c, int n, uint64_t seed, double tmin,
+                   double tmax) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Data<T> d;
+  d.states.resize(c.input_size() * n);
+  for (T& x : d.states) x = static_cast<T>(u(rng));
+  for (int i = 0; i < n; ++i) {
+    d.actions.push_back(static_cast<int32_t>(rng() % c.num_actions));
+    d.targets.push_back(static_cast<T>(tmin + (tmax - tmin) * u(rng)));
+    d.weights.push_back(static_cast<T>(0.2 + u(rng)));
+  }
+  return d;
+}
+
+struct GradCase {
+  const char* name;
+  HeadKind head;
+  bool dueling;
+  LossKind loss;
+  double tmin, tmax;
+};
+
+class NetworkGradientTest : public ::testing::TestWithParam<GradCase> {};
+
+TEST_P(NetworkGradientTest, MatchesFiniteDifferences) {
+  const GradCase& gc = GetParam();
+  auto net_or = NetworkT<double>::Create(SmallConfig(gc.head, gc.dueling), 11);
+  ASSERT_TRUE(net_or.ok()) << net_or.status();
+  NetworkT<double>& net = **net_or;
+  const Data<double> d =
+      RandomData<double>(net.config(), 5, 3, gc.tmin, gc.tmax);
+  const TrainBatchT<double> batch = d.batch(/*weighted=*/true);
+  const LossConfig loss{gc.loss, 0.5};
+  ASSERT_TRUE(net.ComputeGradients(batch, loss, nullptr).ok());
+  const std::vector<double> analytic(
+      net.flat_grads().data(), net.flat_grads().data() + net.num_params());
+  auto f = [&] { return *net.ComputeGradients(batch, loss, nullptr); };
+  std::mt19937_64 rng(5);
+  // Every parameter tensor, several random coordinates each.
+  for (const ParamView<double>& p : net.params()) {
+    for (int k = 0; k < 8; ++k) {
+      const int64_t j = rng() % p.size;
+      const int64_t flat = (p.value - net.flat_params().data()) + j;
+      const double num = testing::CentralDifference(f, &p.value[j]);
+      EXPECT_LT(testing::RelativeError(analytic[flat], num), 1e-6)
+          << gc.name << " " << p.name << "[" << j << "] analytic "
+          << analytic[flat] << " numeric " << num;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Heads, NetworkGradientTest,
+    ::testing::Values(
+        GradCase{"QMse", HeadKind::kLinear, false, LossKind::kMse, -2, 2},
+        GradCase{"QHuber", HeadKind::kLinear, false, LossKind::kHuber, -3, 3},
+        GradCase{"QDuelingMse", HeadKind::kLinear, true, LossKind::kMse, -2, 2},
+        GradCase{"PMse", HeadKind::kSigmoid, false, LossKind::kMse, 0, 1.5},
+        GradCase{"PBce", HeadKind::kSigmoid, false,
+                 LossKind::kBinaryCrossEntropy, 0, 1}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(NetworkTest, PaperArchitectureHasTheKerasParameterCount) {
+  auto net = Network::Create(PaperQConfig(), 1);
+  ASSERT_TRUE(net.ok());
+  // 6*3*49+6 + 12*6*16+12 + 432*216+216 + 216*12+12 = 98,184.
+  EXPECT_EQ((*net)->num_params(), 98184);
+  EXPECT_EQ((*net)->params().front().name, "conv1/weight");
+  EXPECT_EQ((*net)->params().back().name, "head/bias");
+}
+
+TEST(NetworkTest, InvalidConfigIsRejected) {
+  NetConfig c = SmallConfig();
+  c.in_size = 4;
+  EXPECT_EQ(Network::Create(c, 1).status().code(),
+            StatusCode::kInvalidArgument);
+  c = SmallConfig(HeadKind::kSigmoid, /*dueling=*/true);
+  EXPECT_EQ(Network::Create(c, 1).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(NetworkTest, GlorotInitIsBoundedAndBiasesZero) {
+  auto net = Network::Create(PaperQConfig(), 9);
+  ASSERT_TRUE(net.ok());
+  for (const ParamView<float>& p : (*net)->params()) {
+    ConstVectorMapT<float> v(p.value, p.size);
+    if (p.shape.size() == 1) {
+      EXPECT_EQ(v.cwiseAbs().maxCoeff(), 0.0f) << p.name;
+      continue;
+    }
+    const double fan = p.name == "conv1/weight"   ? (3 + 6) * 49
+                       : p.name == "conv2/weight" ? (6 + 12) * 16
+                       : p.name == "fc1/weight"   ? 432 + 216
+                                                  : 216 + 12;
+    const float limit = static_cast<float>(std::sqrt(6.0 / fan));
+    EXPECT_LE(v.cwiseAbs().maxCoeff(), limit) << p.name;
+    EXPECT_GT(v.cwiseAbs().maxCoeff(), 0.9f * limit) << p.name;
+    EXPECT_LT(std::abs(v.mean()), 0.1f * limit) << p.name;
+  }
+}
+
+TEST(NetworkTest, BatchedForwardEqualsPerSampleForward) {
+  ThreadPool pool(2);
+  auto net = Network::Create(PaperQConfig(), 4);
+  ASSERT_TRUE(net.ok());
+  const Data<float> d = RandomData<float>(PaperQConfig(), 7, 1, 0, 1);
+  MatrixT<float> batched = (*net)->Forward(d.states.data(), 7);
+  (*net)->set_thread_pool(&pool);
+  MatrixT<float> threaded = (*net)->Forward(d.states.data(), 7);
+  (*net)->set_thread_pool(nullptr);
+  for (int i = 0; i < 7; ++i) {
+    MatrixT<float> one =
+        (*net)->Forward(d.states.data() + i * PaperQConfig().input_size(), 1);
+    EXPECT_LT((one.col(0) - batched.col(i)).cwiseAbs().maxCoeff(), 1e-5f);
+  }
+  // A different split may change GEMM blocking (last-bit differences); the
+  // result for a fixed thread count is deterministic (tested below).
+  EXPECT_LT((threaded - batched).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
+TEST(NetworkTest, SameSeedSameWeightsAndSameOutputsAfterSteps) {
+  auto run = [](uint64_t seed) {
+    auto net = Network::Create(SmallConfig(), seed);
+    XG_CHECK(net.ok());
+    Trainer trainer(net->get(), TrainerConfig{});
+    const Data<float> d = RandomData<float>(SmallConfig(), 16, 2, -1, 1);
+    std::vector<float> initial(
+        (*net)->flat_params().data(),
+        (*net)->flat_params().data() + (*net)->num_params());
+    for (int k = 0; k < 5; ++k)
+      XG_CHECK(trainer.Step(d.batch(true), nullptr).ok());
+    MatrixT<float> out = (*net)->Forward(d.states.data(), 16);
+    return std::make_pair(initial, out);
+  };
+  const auto a = run(42), b = run(42), c = run(43);
+  EXPECT_EQ(a.first, b.first);
+  EXPECT_EQ(a.second, b.second);
+  EXPECT_NE(a.first, c.first);
+}
+
+TEST(NetworkTest, TdErrorsAreTargetMinusTakenActionPrediction) {
+  auto net = Network::Create(SmallConfig(), 3);
+  ASSERT_TRUE(net.ok());
+  const Data<float> d = RandomData<float>(SmallConfig(), 6, 8, -1, 1);
+  MatrixT<float> q = (*net)->Forward(d.states.data(), 6);
+  std::vector<float> td(6);
+  auto loss = (*net)->ComputeGradients(d.batch(false), LossConfig{}, td.data());
+  ASSERT_TRUE(loss.ok());
+  double mse = 0;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_FLOAT_EQ(td[i], d.targets[i] - q(d.actions[i], i));
+    mse += td[i] * td[i] / 6;
+  }
+  EXPECT_NEAR(*loss, mse, 1e-5);
+}
+
+TEST(NetworkTest, OnlyTheTakenActionGetsAGradient) {
+  // All samples take action 1: the head rows of the other actions get none.
+  auto net = Network::Create(SmallConfig(), 3);
+  ASSERT_TRUE(net.ok());
+  Data<float> d = RandomData<float>(SmallConfig(), 6, 8, -1, 1);
+  std::fill(d.actions.begin(), d.actions.end(), 1);
+  ASSERT_TRUE(
+      (*net)->ComputeGradients(d.batch(false), LossConfig{}, nullptr).ok());
+  const ParamView<float>& bias = (*net)->params().back();
+  ASSERT_EQ(bias.name, "head/bias");
+  EXPECT_EQ(bias.grad[0], 0.0f);
+  EXPECT_NE(bias.grad[1], 0.0f);
+  EXPECT_EQ(bias.grad[2], 0.0f);
+  EXPECT_EQ(bias.grad[3], 0.0f);
+}
+
+TEST(NetworkTest, BadBatchesAreInvalidArgument) {
+  auto net = Network::Create(SmallConfig(), 3);
+  ASSERT_TRUE(net.ok());
+  Data<float> d = RandomData<float>(SmallConfig(), 4, 8, -1, 1);
+  d.actions[2] = 4;
+  auto s = (*net)->ComputeGradients(d.batch(false), LossConfig{}, nullptr);
+  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status().message().find("action 4 of sample 2"),
+            std::string::npos);
+  d.actions[2] = 0;
+  d.targets[1] = std::nanf("");
+  EXPECT_FALSE(
+      (*net)->ComputeGradients(d.batch(false), LossConfig{}, nullptr).ok());
+  TrainBatch empty;
+  EXPECT_FALSE((*net)->ComputeGradients(empty, LossConfig{}, nullptr).ok());
+}
+
+TEST(NetworkTest, POutputsStayInUnitInterval) {
+  NetConfig c = PaperPConfig();
+  auto net = Network::Create(c, 5);
+  ASSERT_TRUE(net.ok());
+  // Push the head towards saturation with large weights.
+  for (const ParamView<float>& p : (*net)->params()) {
+    if (p.name == "head/weight") VectorMapT<float>(p.value, p.size) *= 200.0f;
+  }
+  const Data<float> d = RandomData<float>(c, 8, 6, 0, 1);
+  MatrixT<float> y = (*net)->Forward(d.states.data(), 8);
+  EXPECT_GE(y.minCoeff(), 0.0f);
+  EXPECT_LE(y.maxCoeff(), 1.0f);
+}
+
+// A fixed batch of 32 states with regression targets that are a smooth
+// function of the state: the network must fit it (training loss falls from
+// its initial value to below 2% of the target variance).
+void ExpectFits(HeadKind head, LossKind loss_kind, double tmin, double tmax) {
+  auto net = Network::Create(SmallConfig(head), 21);
+  ASSERT_TRUE(net.ok());
+  Data<float> d = RandomData<float>(SmallConfig(head), 32, 4, 0, 1);
+  const int64_t in = SmallConfig().input_size();
+  double mean = 0, var = 0;
+  for (int i = 0; i < 32; ++i) {
+    double s = 0;
+    for (int64_t j = 0; j < in; ++j) s += d.states[i * in + j] * ((j % 7) - 3);
+    d.targets[i] = static_cast<float>(
+        tmin +
+        (tmax - tmin) / (1 + std::exp(-0.05 * s - 0.7 * d.actions[i] + 1)));
+    mean += d.targets[i] / 32;
+  }
+  for (float t : d.targets) var += (t - mean) * (t - mean) / 32;
+  TrainerConfig tc;
+  tc.loss.kind = loss_kind;
+  tc.adam.learning_rate = 3e-3;
+  Trainer trainer(net->get(), tc);
+  std::vector<float> td(32);
+  double mse = 0;
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_TRUE(trainer.Step(d.batch(false), td.data()).ok());
+  }
+  (void)trainer.Step(d.batch(false), td.data());
+  for (float e : td) mse += e * e / 32;
+  EXPECT_LT(mse, 0.02 * var) << "variance " << var;
+}
+
+TEST(NetworkFitTest, QFitsRegressionTargets) {
+  ExpectFits(HeadKind::kLinear, LossKind::kMse, -2.0, 3.0);
+}
+
+TEST(NetworkFitTest, PFitsProbabilities) {
+  ExpectFits(HeadKind::kSigmoid, LossKind::kBinaryCrossEntropy, 0.05, 0.95);
+}
+
+TEST(TrainerTest, MinibatchSplitMakesOneAdamStepPerMinibatch) {
+  auto a = Network::Create(SmallConfig(), 8);
+  auto b = Network::Create(SmallConfig(), 8);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const Data<float> d = RandomData<float>(SmallConfig(), 64, 9, -1, 1);
+  TrainerConfig split;
+  split.minibatch_size = 32;
+  Trainer ta(a->get(), split);
+  ASSERT_TRUE(ta.Step(d.batch(false), nullptr).ok());
+  EXPECT_EQ(ta.adam().step(), 2);
+  // The same as two whole-batch steps on the two halves.
+  Trainer tb(b->get(), TrainerConfig{});
+  Data<float> h1 = d, h2 = d;
+  const int64_t in = SmallConfig().input_size();
+  h1.states.resize(32 * in);
+  h1.actions.resize(32);
+  h1.targets.resize(32);
+  h2.states.erase(h2.states.begin(), h2.states.begin() + 32 * in);
+  h2.actions.erase(h2.actions.begin(), h2.actions.begin() + 32);
+  h2.targets.erase(h2.targets.begin(), h2.targets.begin() + 32);
+  ASSERT_TRUE(tb.Step(h1.batch(false), nullptr).ok());
+  ASSERT_TRUE(tb.Step(h2.batch(false), nullptr).ok());
+  EXPECT_EQ(MatrixT<float>((*a)->flat_params()),
+            MatrixT<float>((*b)->flat_params()));
+}
+
+TEST(TrainerTest, TargetNetworkCopyGivesIdenticalOutputs) {
+  auto online = Network::Create(SmallConfig(), 1);
+  auto target = Network::Create(SmallConfig(), 2);
+  ASSERT_TRUE(online.ok() && target.ok());
+  const Data<float> d = RandomData<float>(SmallConfig(), 4, 9, -1, 1);
+  Trainer t(online->get(), TrainerConfig{});
+  ASSERT_TRUE(t.Step(d.batch(false), nullptr).ok());
+  (*target)->CopyParamsFrom(**online);
+  MatrixT<float> yo = (*online)->Forward(d.states.data(), 4);
+  EXPECT_EQ(MatrixT<float>((*target)->Forward(d.states.data(), 4)), yo);
+}
+
+}  // namespace
+}  // namespace xgdrl::nn
