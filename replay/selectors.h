@@ -25,8 +25,8 @@ class Sampler {
   virtual size_t size() const = 0;
   // One draw with replacement. REQUIRES: size() > 0.
   virtual Pick Sample(std::mt19937_64* rng) const = 0;
-  // The smallest single-draw probability over live slots (for importance
-  // weight normalisation). REQUIRES: size() > 0.
+  // The smallest non-zero single-draw probability over live slots (for
+  // importance weight normalisation). REQUIRES: size() > 0.
   virtual double MinProbability() const = 0;
 };
 

@@ -20,7 +20,7 @@ SumTree::SumTree(size_t capacity) : capacity_(capacity), leaves_(1) {
 
 void SumTree::Set(size_t index, double value) {
   XG_CHECK(value >= 0 && std::isfinite(value)) << "priority " << value;
-  Update(index, value, value);
+  Update(index, value, value > 0 ? value : kInf);
 }
 
 void SumTree::Clear(size_t index) { Update(index, 0.0, kInf); }

@@ -11,17 +11,18 @@ namespace xgdrl::replay {
 
 class SumTree {
  public:
-  // All leaves start empty (value 0, excluded from Min()).
+  // All leaves start empty (value 0).
   explicit SumTree(size_t capacity);
 
   size_t capacity() const { return capacity_; }
   // REQUIRES: index < capacity, value >= 0 and finite.
   void Set(size_t index, double value);
-  // Empties a leaf (value 0, excluded from Min()).
+  // Empties a leaf (value 0).
   void Clear(size_t index);
   double Get(size_t index) const;
   double Total() const { return sum_[1]; }
-  // Smallest value among set leaves; +inf when none is set.
+  // Smallest positive leaf value (zero leaves are never drawn, so they do not
+  // bound importance weights); +inf when there is none.
   double Min() const { return min_[1]; }
   // The leaf i with prefix(i) <= mass < prefix(i) + value(i), where
   // prefix(i) is the sum of leaves before i. REQUIRES: Total() > 0;
