@@ -28,3 +28,11 @@ xgdrl_add_library(xgdrl_env_sim
 xgdrl_add_library(xgdrl_env
   SOURCES car_racing_env.cc env_wrappers.cc
   DEPS xgdrl_common xgdrl_env_sim xgdrl_render xgdrl_image)
+
+# xgdrl-env: rollouts and benchmarks (logic in a library, thin main).
+xgdrl_add_library(xgdrl_env_cli
+  SOURCES tools/env_cli.cc
+  DEPS xgdrl_common xgdrl_env xgdrl_env_track xgdrl_image)
+xgdrl_add_binary(xgdrl-env
+  SOURCES tools/xgdrl_env_main.cc
+  DEPS xgdrl_env_cli)

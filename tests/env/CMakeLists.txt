@@ -12,3 +12,8 @@ xgdrl_add_test(env_facade_tests
   SOURCES car_racing_env_test.cc
   DEPS xgdrl_env
   LABELS unit)
+
+xgdrl_add_test(env_cli_tests
+  SOURCES env_cli_test.cc
+  DEPS xgdrl_env_cli
+  LABELS unit)
