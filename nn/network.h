@@ -75,7 +75,7 @@ class NetworkT {
 
   // Named views of every parameter, in a fixed order (conv1/weight,
   // conv1/bias, conv2/..., fc1/..., head/...). Views into the flat buffers.
-  const std::vector<ParamView<T>>& params() { return params_; }
+  const std::vector<ParamView<T>>& params() const { return params_; }
   int64_t num_params() const { return static_cast<int64_t>(values_.size()); }
   VectorMapT<T> flat_params() {
     return VectorMapT<T>(values_.data(), num_params());

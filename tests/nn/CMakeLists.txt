@@ -3,3 +3,9 @@ xgdrl_add_test(nn_tests
   DEPS xgdrl_nn
   LABELS unit nn)
 target_compile_options(nn_tests PRIVATE -Wno-maybe-uninitialized)
+
+xgdrl_add_test(nn_io_tests
+  SOURCES io_test.cc
+  DEPS xgdrl_nn_proto
+  LABELS unit nn)
+target_compile_options(nn_io_tests PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,6 @@
+# xgdrl_nn_proto: nn <-> proto/nn.proto conversion and weight files. The only
+# nn code that links protobuf.
+xgdrl_add_library(xgdrl_nn_proto
+  SOURCES proto_convert.cc weights_file.cc
+  DEPS xgdrl_nn xgdrl_proto xgdrl_common)
+target_compile_options(xgdrl_nn_proto PRIVATE -Wno-maybe-uninitialized)
