@@ -36,9 +36,9 @@ ReplayService::ReplayService(const proto::ReplayConfig& config,
 Status ReplayService::Run(const std::function<bool()>& should_stop) {
   while (!should_stop() && !shutdown_requested_) {
     Status s = ServeOnce(milliseconds(50));
-    // A signal interrupting the poll is how SIGINT/SIGTERM arrive.
+    // Cancelled means a signal interrupted the poll (SIGINT/SIGTERM); the
+    // loop condition decides whether to stop.
     if (!s.ok() && s.code() != StatusCode::kCancelled) return s;
-    if (!s.ok() && should_stop()) break;
   }
   return Status::Ok();
 }

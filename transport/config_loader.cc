@@ -129,7 +129,8 @@ void RegisterConfigFlags(FlagSet* flags, ConfigFlags* config_flags) {
   flags->AddString("config", &config_flags->path,
                    "RunConfig text file (orchestration/configs/*.textproto)");
   flags->AddList("set", &config_flags->sets,
-                 "config overrides field.path=value, e.g. "
+                 "config overrides field.path=value, all after one --set "
+                 "(a second --set replaces the list), e.g. --set "
                  "learner.batch_size=32 replay.sampler=PRIORITIZED");
 }
 

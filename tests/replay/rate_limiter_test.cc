@@ -55,7 +55,9 @@ void Simulate(int actors, uint64_t seed) {
     }
     // The invariant Reverb guarantees, checked at every step.
     ASSERT_LE(limiter.Error(), buffer);
-    if (size >= min_size) ASSERT_GE(limiter.Error(), -buffer);
+    if (size >= min_size) {
+      ASSERT_GE(limiter.Error(), -buffer);
+    }
   }
   EXPECT_GT(blocked_inserts, 0) << "actors never had to wait";
   const double inserts = static_cast<double>(limiter.inserts());

@@ -264,7 +264,9 @@ TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
                                        kSize, &obs)
                     .ok());
     EXPECT_EQ(obs, ExpectedStack(t.obs_frame_ids()));
-    if (item.key() == 25) EXPECT_GT(item.probability(), 0.1);
+    if (item.key() == 25) {
+      EXPECT_GT(item.probability(), 0.1);
+    }
   }
 
   // Truncated and foreign files are DataLoss; the wrong stack size is a
