@@ -22,10 +22,10 @@ Conv2D<T>::Conv2D(std::string name, Shape in, int filters, int kernel,
       filters_(filters),
       kernel_(kernel),
       stride_(stride),
-      positions_(this->output_shape().h * this->output_shape().w),
       patch_(in.c * kernel * kernel),
       plane_h_((in.h + stride - 1) / stride),
-      plane_w_((in.w + stride - 1) / stride) {}
+      plane_w_((in.w + stride - 1) / stride),
+      padded_(this->output_shape().h * plane_w_) {}
 
 template <typename T>
 std::vector<ParamSpec> Conv2D<T>::param_specs() const {
@@ -49,83 +49,111 @@ template <typename T>
 void Conv2D<T>::EnsureScratch(int threads) {
   if (static_cast<int>(scratch_.size()) >= threads) return;
   scratch_.resize(threads);
-  const size_t pk = size_t{static_cast<size_t>(positions_)} * patch_;
-  for (Scratch& s : scratch_) {
-    s.patches.resize(pk);
-    s.dpatches.resize(pk);
-    s.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
-    s.dbias.resize(filters_);
-    if (stride_ > 1) {
-      s.planes.assign(size_t{static_cast<size_t>(this->input_shape().c)} *
-                          stride_ * stride_ * plane_h_ * plane_w_,
-                      T(0));
-    }
-  }
-}
-
-// Column kk = (c, kh, kw) of A holds in[c][oh*s + kh][ow*s + kw] for all
-// output positions (oh, ow). With phase planes that element is
-// plane(c, kh % s, kw % s)[oh + kh / s][ow + kw / s]: each (kk, oh) is one
-// contiguous run of OW values (a strided gather costs several times more).
-template <typename T>
-void Conv2D<T>::Im2Col(const T* in, Scratch& scratch) const {
-  const Shape& is = this->input_shape();
-  const int oh_n = this->output_shape().h;
-  const int ow_n = this->output_shape().w;
+  const size_t qk = size_t{static_cast<size_t>(padded_)} * patch_;
   const int s = stride_;
-  const T* base = in;
-  int pw_stride = is.w;
-  int64_t plane_size = int64_t{is.h} * is.w;
-  if (s > 1) {
-    T* planes = scratch.planes.data();
-    plane_size = int64_t{plane_h_} * plane_w_;
-    for (int c = 0; c < is.c; ++c) {
-      for (int h = 0; h < is.h; ++h) {
-        const T* src = in + (int64_t{c} * is.h + h) * is.w;
-        T* row = planes + ((int64_t{c} * s + h % s) * s) * plane_size +
-                 int64_t{h / s} * plane_w_;
-        for (int pw = 0; pw < s; ++pw) {
-          T* dst = row + pw * plane_size;
-          const int count = (is.w - pw + s - 1) / s;
-          for (int j = 0; j < count; ++j) dst[j] = src[j * s + pw];
-        }
-      }
-    }
-    base = planes;
-    pw_stride = plane_w_;
+  // The slice of the last padded row may run up to PW + k past the planes.
+  const size_t planes = size_t{static_cast<size_t>(this->input_shape().c)} * s *
+                            s * plane_h_ * plane_w_ +
+                        plane_w_ + kernel_;
+  for (Scratch& sc : scratch_) {
+    sc.planes.assign(planes, T(0));
+    sc.dplanes.assign(planes, T(0));
+    sc.patches.resize(qk);
+    sc.dpatches.resize(qk);
+    sc.y.assign(size_t{static_cast<size_t>(padded_)} * filters_, T(0));
+    sc.dy.assign(sc.y.size(), T(0));
+    sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
+    sc.dbias.resize(filters_);
   }
-  T* dst = scratch.patches.data();
+}
+
+// Space-to-depth; cells of a plane beyond the input stay zero (they are
+// only ever read for discarded padded positions).
+template <typename T>
+void Conv2D<T>::ToPlanes(const T* in, T* planes) const {
+  const Shape& is = this->input_shape();
+  const int s = stride_;
+  const int64_t plane_size = int64_t{plane_h_} * plane_w_;
   for (int c = 0; c < is.c; ++c) {
-    for (int kh = 0; kh < kernel_; ++kh) {
-      for (int kw = 0; kw < kernel_; ++kw) {
-        const T* plane =
-            base + ((int64_t{c} * s + kh % s) * s + kw % s) * plane_size;
-        const T* src = plane + int64_t{kh / s} * pw_stride + kw / s;
-        for (int oh = 0; oh < oh_n; ++oh) {
-          for (int ow = 0; ow < ow_n; ++ow) dst[ow] = src[ow];
-          src += pw_stride;
-          dst += ow_n;
-        }
+    for (int h = 0; h < is.h; ++h) {
+      const T* src = in + (int64_t{c} * is.h + h) * is.w;
+      T* row = planes + ((int64_t{c} * s + h % s) * s) * plane_size +
+               int64_t{h / s} * plane_w_;
+      if (s == 1) {
+        std::copy(src, src + is.w, row);
+        continue;
+      }
+      for (int pw = 0; pw < s; ++pw) {
+        T* dst = row + pw * plane_size;
+        const int count = (is.w - pw + s - 1) / s;
+        for (int j = 0; j < count; ++j) dst[j] = src[j * s + pw];
       }
     }
   }
 }
 
 template <typename T>
-void Conv2D<T>::Col2Im(const T* dpatches, T* grad_in) const {
+void Conv2D<T>::FromPlanes(const T* planes, T* grad_in) const {
   const Shape& is = this->input_shape();
-  const int oh_n = this->output_shape().h;
-  const int ow_n = this->output_shape().w;
-  std::fill(grad_in, grad_in + is.size(), T(0));
-  const T* src = dpatches;
+  const int s = stride_;
+  const int64_t plane_size = int64_t{plane_h_} * plane_w_;
   for (int c = 0; c < is.c; ++c) {
+    for (int h = 0; h < is.h; ++h) {
+      T* dst = grad_in + (int64_t{c} * is.h + h) * is.w;
+      const T* row = planes + ((int64_t{c} * s + h % s) * s) * plane_size +
+                     int64_t{h / s} * plane_w_;
+      if (s == 1) {
+        std::copy(row, row + is.w, dst);
+        continue;
+      }
+      for (int pw = 0; pw < s; ++pw) {
+        const T* src = row + pw * plane_size;
+        const int count = (is.w - pw + s - 1) / s;
+        for (int j = 0; j < count; ++j) dst[j * s + pw] = src[j];
+      }
+    }
+  }
+}
+
+// A(q, (c, kh, kw)) = plane(c, kh % s, kw % s)[q + (kh / s) * PW + kw / s]
+// for padded position q = oh * PW + ow: each column is one contiguous copy.
+template <typename T>
+void Conv2D<T>::Im2Col(const T* planes, T* patches) const {
+  const int c_n = this->input_shape().c;
+  const int s = stride_;
+  const int64_t plane_size = int64_t{plane_h_} * plane_w_;
+  T* dst = patches;
+  for (int c = 0; c < c_n; ++c) {
     for (int kh = 0; kh < kernel_; ++kh) {
       for (int kw = 0; kw < kernel_; ++kw) {
-        for (int oh = 0; oh < oh_n; ++oh) {
-          T* dst = grad_in + (c * is.h + oh * stride_ + kh) * is.w + kw;
-          for (int ow = 0; ow < ow_n; ++ow) dst[ow * stride_] += src[ow];
-          src += ow_n;
-        }
+        const T* src = planes +
+                       ((int64_t{c} * s + kh % s) * s + kw % s) * plane_size +
+                       int64_t{kh / s} * plane_w_ + kw / s;
+        std::copy(src, src + padded_, dst);
+        dst += padded_;
+      }
+    }
+  }
+}
+
+// The adjoint of Im2Col. Rows of dA at discarded positions are zero (their
+// dY is zero), so adding whole slices is exact.
+template <typename T>
+void Conv2D<T>::Col2Im(const T* dpatches, T* planes) const {
+  const int c_n = this->input_shape().c;
+  const int s = stride_;
+  const int64_t plane_size = int64_t{plane_h_} * plane_w_;
+  std::fill(planes, planes + c_n * s * s * plane_size + plane_w_ + kernel_,
+            T(0));
+  const T* src = dpatches;
+  for (int c = 0; c < c_n; ++c) {
+    for (int kh = 0; kh < kernel_; ++kh) {
+      for (int kw = 0; kw < kernel_; ++kw) {
+        T* dst = planes +
+                 ((int64_t{c} * s + kh % s) * s + kw % s) * plane_size +
+                 int64_t{kh / s} * plane_w_ + kw / s;
+        for (int q = 0; q < padded_; ++q) dst[q] += src[q];
+        src += padded_;
       }
     }
   }
@@ -136,15 +164,25 @@ void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
   EnsureScratch(NumThreads(pool));
   const int64_t in_size = this->input_shape().size();
   const int64_t out_size = this->output_shape().size();
+  const int oh_n = this->output_shape().h;
+  const int ow_n = this->output_shape().w;
   ConstMatrixMapT<T> w(weight_, patch_, filters_);
   ForRange(pool, n, [&](int begin, int end, int thread) {
     Scratch& s = scratch_[thread];
-    MatrixMapT<T> a(s.patches.data(), positions_, patch_);
+    MatrixMapT<T> a(s.patches.data(), padded_, patch_);
+    MatrixMapT<T> y(s.y.data(), padded_, filters_);
     for (int i = begin; i < end; ++i) {
-      Im2Col(in + i * in_size, s);
-      MatrixMapT<T> y(out + i * out_size, positions_, filters_);
+      ToPlanes(in + i * in_size, s.planes.data());
+      Im2Col(s.planes.data(), s.patches.data());
       y.noalias() = a * w;
-      for (int f = 0; f < filters_; ++f) y.col(f).array() += bias_[f];
+      T* o = out + i * out_size;
+      for (int f = 0; f < filters_; ++f) {
+        const T b = bias_[f];
+        for (int oh = 0; oh < oh_n; ++oh) {
+          const T* src = s.y.data() + int64_t{f} * padded_ + oh * plane_w_;
+          for (int ow = 0; ow < ow_n; ++ow) *o++ = src[ow] + b;
+        }
+      }
     }
   });
 }
@@ -158,6 +196,8 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
   EnsureScratch(threads);
   const int64_t in_size = this->input_shape().size();
   const int64_t out_size = this->output_shape().size();
+  const int oh_n = this->output_shape().h;
+  const int ow_n = this->output_shape().w;
   ConstMatrixMapT<T> w(weight_, patch_, filters_);
   for (Scratch& s : scratch_) {
     std::fill(s.dweight.begin(), s.dweight.end(), T(0));
@@ -165,18 +205,31 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
   }
   ForRange(pool, n, [&](int begin, int end, int thread) {
     Scratch& s = scratch_[thread];
-    MatrixMapT<T> a(s.patches.data(), positions_, patch_);
-    MatrixMapT<T> da(s.dpatches.data(), positions_, patch_);
+    MatrixMapT<T> a(s.patches.data(), padded_, patch_);
+    MatrixMapT<T> da(s.dpatches.data(), padded_, patch_);
+    MatrixMapT<T> dy(s.dy.data(), padded_, filters_);
     MatrixMapT<T> dw(s.dweight.data(), patch_, filters_);
-    VectorMapT<T> db(s.dbias.data(), filters_);
     for (int i = begin; i < end; ++i) {
-      Im2Col(in + i * in_size, s);
-      ConstMatrixMapT<T> dy(grad_out + i * out_size, positions_, filters_);
+      ToPlanes(in + i * in_size, s.planes.data());
+      Im2Col(s.planes.data(), s.patches.data());
+      // dY on the padded grid; the discarded columns stay zero.
+      const T* g = grad_out + i * out_size;
+      for (int f = 0; f < filters_; ++f) {
+        T sum = 0;
+        for (int oh = 0; oh < oh_n; ++oh) {
+          T* dst = s.dy.data() + int64_t{f} * padded_ + oh * plane_w_;
+          for (int ow = 0; ow < ow_n; ++ow) {
+            dst[ow] = *g;
+            sum += *g++;
+          }
+        }
+        s.dbias[f] += sum;
+      }
       dw.noalias() += a.transpose() * dy;
-      db += dy.colwise().sum().transpose();
       if (grad_in != nullptr) {
         da.noalias() = dy * w.transpose();
-        Col2Im(s.dpatches.data(), grad_in + i * in_size);
+        Col2Im(s.dpatches.data(), s.dplanes.data());
+        FromPlanes(s.dplanes.data(), grad_in + i * in_size);
       }
     }
   });

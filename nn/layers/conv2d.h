@@ -2,14 +2,17 @@
 //
 // Input C x H x W, output F x OH x OW with OH = (H - k) / stride + 1 (floor).
 // Parameters: "weight" {F, C, k, k} (row-major, PyTorch order; not Keras'
-// {k, k, C, F}) and "bias" {F}. Computed per sample as an im2col GEMM: the
-// patch matrix A (OH*OW x C*k*k, column-major) times the weight viewed as a
-// C*k*k x F column-major matrix gives the output directly in channel-major
-// layout. For stride s > 1 the input is first split into s*s phase planes
-// (space-to-depth: plane (ph, pw) holds x[s*i + ph][s*j + pw]), so every
-// im2col row is a contiguous copy. A is rebuilt in Backward instead of being
-// kept, so the layer holds only per-thread scratch (one A, one dA, partial
-// gradients per thread).
+// {k, k, C, F}) and "bias" {F}.
+//
+// Computed per sample as one GEMM. The input is split into s*s phase planes
+// of PH x PW = ceil(H/s) x ceil(W/s) (space-to-depth: plane (c, ph, pw) holds
+// x[c][s*i + ph][s*j + pw]), which turns the strided convolution into a
+// stride-1 one. Output positions are enumerated on a padded grid of OH x PW
+// (columns ow >= OW are discarded), so column (c, kh, kw) of the patch
+// matrix A is one contiguous slice of plane (c, kh % s, kw % s) starting at
+// (kh / s) * PW + kw / s. Y = A W (A: OH*PW x C*k*k, W viewed as C*k*k x F
+// column-major) is then already channel-major. A is rebuilt in Backward
+// instead of being kept, so the layer holds only per-thread scratch.
 #ifndef XGDRL_NN_LAYERS_CONV2D_H_
 #define XGDRL_NN_LAYERS_CONV2D_H_
 
@@ -36,24 +39,28 @@ class Conv2D : public Layer<T> {
 
  private:
   struct Scratch {
-    AlignedVector<T> patches;   // P x K
-    AlignedVector<T> dpatches;  // P x K
-    AlignedVector<T> dweight;   // K x F
-    AlignedVector<T> dbias;     // F
-    AlignedVector<T> planes;    // stride > 1: C*s*s phase planes
+    AlignedVector<T> planes;    // phase planes (+ zero tail for over-reads)
+    AlignedVector<T> dplanes;   // gradient w.r.t. the phase planes
+    AlignedVector<T> patches;   // A: Q x K, Q = OH * PW
+    AlignedVector<T> dpatches;  // dA: Q x K
+    AlignedVector<T> y;         // Y on the padded grid: Q x F
+    AlignedVector<T> dy;        // dY on the padded grid, 0 where discarded
+    AlignedVector<T> dweight;   // K x F partial sum
+    AlignedVector<T> dbias;     // F partial sum
   };
-  // Builds A for one sample; uses s.planes when stride > 1.
-  void Im2Col(const T* in, Scratch& s) const;
-  void Col2Im(const T* dpatches, T* grad_in) const;
+  void ToPlanes(const T* in, T* planes) const;
+  void FromPlanes(const T* planes, T* grad_in) const;
+  void Im2Col(const T* planes, T* patches) const;
+  void Col2Im(const T* dpatches, T* planes) const;
   void EnsureScratch(int threads);
 
   const int filters_;
   const int kernel_;
   const int stride_;
-  const int positions_;  // P = OH * OW
-  const int patch_;      // K = C * k * k
-  const int plane_h_;    // phase plane size: ceil(H / stride)
-  const int plane_w_;
+  const int patch_;    // K = C * k * k
+  const int plane_h_;  // phase plane size: ceil(H / stride)
+  const int plane_w_;  // ... ceil(W / stride); also the padded row length
+  const int padded_;   // Q = OH * PW padded output positions
   T* weight_ = nullptr;
   T* bias_ = nullptr;
   T* dweight_ = nullptr;

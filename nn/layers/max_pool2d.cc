@@ -24,27 +24,19 @@ void MaxPool2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
   const Shape os = this->output_shape();
   const int64_t in_size = is.size();
   const int64_t out_size = os.size();
-  if (argmax_.size() < static_cast<size_t>(out_size * n)) {
-    argmax_.resize(out_size * n);
-  }
   ForRange(pool, n, [&](int begin, int end, int) {
     for (int i = begin; i < end; ++i) {
       const T* x = in + i * in_size;
       T* y = out + i * out_size;
-      int32_t* arg = argmax_.data() + i * out_size;
       for (int c = 0; c < os.c; ++c) {
         for (int oh = 0; oh < os.h; ++oh) {
-          const int32_t row0 = (c * is.h + 2 * oh) * is.w;
-          const int32_t row1 = row0 + is.w;
+          const T* r0 = x + (int64_t{c} * is.h + 2 * oh) * is.w;
+          const T* r1 = r0 + is.w;
           for (int ow = 0; ow < os.w; ++ow) {
-            int32_t best = row0 + 2 * ow;
-            for (int32_t cand :
-                 {row0 + 2 * ow + 1, row1 + 2 * ow, row1 + 2 * ow + 1}) {
-              if (x[cand] > x[best]) best = cand;
-            }
-            *arg++ = best;
-            *y++ = x[best];
+            y[ow] = std::max(std::max(r0[2 * ow], r0[2 * ow + 1]),
+                             std::max(r1[2 * ow], r1[2 * ow + 1]));
           }
+          y += os.w;
         }
       }
     }
@@ -52,19 +44,44 @@ void MaxPool2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
 }
 
 template <typename T>
-void MaxPool2D<T>::Backward(const T* /*in*/, const T* /*out*/,
-                            const T* grad_out, int n, T* grad_in,
-                            ThreadPool* pool) {
+void MaxPool2D<T>::Backward(const T* in, const T* out, const T* grad_out, int n,
+                            T* grad_in, ThreadPool* pool) {
   if (grad_in == nullptr) return;
-  const int64_t in_size = this->input_shape().size();
-  const int64_t out_size = this->output_shape().size();
+  const Shape is = this->input_shape();
+  const Shape os = this->output_shape();
+  const int64_t in_size = is.size();
+  const int64_t out_size = os.size();
+  const bool covered = is.h == 2 * os.h && is.w == 2 * os.w;
   ForRange(pool, n, [&](int begin, int end, int) {
     for (int i = begin; i < end; ++i) {
-      T* dx = grad_in + i * in_size;
-      std::fill(dx, dx + in_size, T(0));
+      const T* x = in + i * in_size;
+      const T* y = out + i * out_size;
       const T* dy = grad_out + i * out_size;
-      const int32_t* arg = argmax_.data() + i * out_size;
-      for (int64_t j = 0; j < out_size; ++j) dx[arg[j]] += dy[j];
+      T* dx = grad_in + i * in_size;
+      // An odd last row/column is not in any window: its gradient is 0.
+      if (!covered) std::fill(dx, dx + in_size, T(0));
+      for (int c = 0; c < os.c; ++c) {
+        for (int oh = 0; oh < os.h; ++oh) {
+          const int64_t row0 = (int64_t{c} * is.h + 2 * oh) * is.w;
+          const T* x0 = x + row0;
+          const T* x1 = x0 + is.w;
+          T* d0 = dx + row0;
+          T* d1 = d0 + is.w;
+          for (int ow = 0; ow < os.w; ++ow) {
+            const T m = *y++;
+            const T g = *dy++;
+            const int j = 2 * ow;
+            const bool a = x0[j] == m;
+            const bool b = !a && x0[j + 1] == m;
+            const bool c2 = !a && !b && x1[j] == m;
+            const bool d = !a && !b && !c2;
+            d0[j] = a ? g : T(0);
+            d0[j + 1] = b ? g : T(0);
+            d1[j] = c2 ? g : T(0);
+            d1[j + 1] = d ? g : T(0);
+          }
+        }
+      }
     }
   });
 }

@@ -1,12 +1,11 @@
 // 2x2 max pooling with stride 2 (Keras MaxPooling2D(2), valid: an odd last
 // row/column is dropped). Output C x floor(H/2) x floor(W/2).
-// Forward records, per output, the index of the winning input within the
-// sample (first maximum on ties); Backward routes the gradient there.
+// Forward stores nothing extra (branch-free max); Backward finds the winner
+// by comparing the inputs with the output (first maximum in the order
+// top-left, top-right, bottom-left, bottom-right) and routes the gradient
+// there.
 #ifndef XGDRL_NN_LAYERS_MAX_POOL2D_H_
 #define XGDRL_NN_LAYERS_MAX_POOL2D_H_
-
-#include <cstdint>
-#include <vector>
 
 #include "nn/layer.h"
 
@@ -21,9 +20,6 @@ class MaxPool2D : public Layer<T> {
   void Forward(const T* in, int n, T* out, ThreadPool* pool) override;
   void Backward(const T* in, const T* out, const T* grad_out, int n, T* grad_in,
                 ThreadPool* pool) override;
-
- private:
-  std::vector<int32_t> argmax_;  // output size x n, grown on demand
 };
 
 }  // namespace xgdrl::nn
