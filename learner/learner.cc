@@ -1,0 +1,380 @@
+#include "learner/learner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+
+#include "learner/checkpoint.h"
+#include "transport/config_loader.h"
+#include "transport/envelope.h"
+
+namespace xgdrl::learner {
+namespace {
+
+using std::chrono::milliseconds;
+
+constexpr milliseconds kReplyMargin{1000};
+constexpr milliseconds kMinBackoff{100};
+constexpr milliseconds kMaxBackoff{5000};
+constexpr auto kRepublishPeriod = std::chrono::seconds(2);
+constexpr auto kFlushPeriod = std::chrono::seconds(1);
+constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
+
+double Seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Learner>> Learner::Create(
+    const proto::RunConfig& config, const LearnerOptions& options,
+    transport::Context* context) {
+  XG_CHECK(options.log != nullptr) << "LearnerOptions.log is required";
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  XG_RETURN_IF_ERROR(transport::ValidateLearnerConfig(config));
+  const proto::Endpoints& ep = config.endpoints();
+  if (ep.replay().empty() || ep.weights().empty() ||
+      ep.learner_stats().empty()) {
+    return InvalidArgumentError(
+        "endpoints.replay, endpoints.weights and endpoints.learner_stats are "
+        "required");
+  }
+  if (options.resume && options.checkpoint_path.empty()) {
+    return InvalidArgumentError("--resume needs a checkpoint path");
+  }
+  std::unique_ptr<Learner> l(new Learner(config, options));
+  const proto::LearnerConfig& lc = config.learner();
+  l->pool_ = std::make_unique<nn::ThreadPool>(
+      std::max<int>(1, static_cast<int>(lc.num_threads())));
+  XG_ASSIGN_OR_RETURN(CoreConfig core_config, CoreConfigFromRunConfig(config));
+  XG_ASSIGN_OR_RETURN(l->core_,
+                      UpdateCore::Create(core_config, l->pool_.get()));
+  l->decoder_ = std::make_unique<BatchDecoder>(
+      config.env().frame_stack(), config.env().frame_size(),
+      static_cast<int>(config.env().num_actions()), l->pool_.get());
+  l->prioritized_ =
+      config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
+  l->request_items_ =
+      lc.batch_size() * (lc.train_p() && lc.p_own_batch() ? 2 : 1);
+
+  if (options.resume) {
+    XG_ASSIGN_OR_RETURN(
+        proto::LearnerCheckpointHeader h,
+        LoadLearnerCheckpoint(options.checkpoint_path, l->core_.get()));
+    l->step_ = h.learner_step();
+    l->weights_version_ = h.weights_version();
+    l->episodes_ = h.episodes();
+    l->episodes_at_target_copy_ = h.episodes_at_target_copy();
+    l->step_at_target_copy_ = h.step_at_target_copy();
+    l->target_copies_ = h.target_copies();
+    l->wall_offset_s_ = h.wall_time_s();
+    l->samples_ = h.samples();
+    *options.log << "xgdrl-learner: resumed from " << options.checkpoint_path
+                 << " at step " << l->step_ << ", weights version "
+                 << l->weights_version_ << ", " << l->episodes_ << " episodes"
+                 << std::endl;
+  }
+  if (!options.metrics_dir.empty()) {
+    XG_RETURN_IF_ERROR(l->metrics_.Open(options.metrics_dir, options.resume));
+    l->metrics_open_ = true;
+  }
+  if (!options.checkpoint_path.empty()) {
+    const std::filesystem::path dir =
+        std::filesystem::path(options.checkpoint_path).parent_path();
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  }
+
+  XG_ASSIGN_OR_RETURN(l->publisher_,
+                      WeightsPublisher::Create(context, ep.weights()));
+  Learner* self = l.get();
+  StatsServer::Handlers handlers;
+  handlers.on_episode = [self](const proto::EpisodeStats& s) {
+    self->OnEpisode(s);
+  };
+  handlers.on_resources = [self](const proto::ResourceReport& r) {
+    if (!self->metrics_open_) return;
+    const Status s = self->metrics_.WriteResources(r, self->WallTime());
+    if (!s.ok()) *self->options_.log << "xgdrl-learner: " << s << std::endl;
+  };
+  handlers.on_control = [self](const proto::Control& c) {
+    return self->OnControl(c);
+  };
+  XG_ASSIGN_OR_RETURN(l->stats_,
+                      StatsServer::Create(context, ep.learner_stats(),
+                                          std::move(handlers), options.log));
+  XG_ASSIGN_OR_RETURN(
+      l->replay_,
+      ReplayClient::Create(
+          context, ep.replay(),
+          static_cast<int64_t>(config.replay().max_message_bytes() > 0
+                                   ? config.replay().max_message_bytes()
+                                   : (64ll << 20)),
+          options.log));
+  StatsServer* stats = l->stats_.get();
+  l->replay_->AddSideSocket(stats->socket(),
+                            [stats] { stats->HandleReadable(); });
+  l->replay_->set_idle([self] { self->OnIdle(); });
+  l->replay_->set_should_stop([self] { return self->Stopping(); });
+  return l;
+}
+
+double Learner::WallTime() const {
+  return wall_offset_s_ + Seconds(Clock::now() - start_);
+}
+
+bool Learner::Stopping() const {
+  return shutdown_message_ || (should_stop_ && should_stop_());
+}
+
+double Learner::updates_per_second() const {
+  const double t = Seconds(Clock::now() - start_);
+  return t > 0 ? (step_ - run_start_step_) / t : 0.0;
+}
+
+void Learner::CopyTargets() {
+  core_->CopyTargets();
+  ++target_copies_;
+  step_at_target_copy_ = step_;
+  episodes_at_target_copy_ = episodes_;
+}
+
+void Learner::OnEpisode(const proto::EpisodeStats& stats) {
+  ++episodes_;
+  if (metrics_open_) {
+    const Status s = metrics_.WriteEpisode(episodes_, stats, step_, WallTime());
+    if (!s.ok()) *options_.log << "xgdrl-learner: " << s << std::endl;
+  }
+  const proto::TargetUpdate& t = config_.learner().target_update();
+  if (t.period_case() == proto::TargetUpdate::kEveryEpisodes &&
+      episodes_ - episodes_at_target_copy_ >= t.every_episodes()) {
+    CopyTargets();
+  }
+}
+
+StatusOr<std::string> Learner::OnControl(const proto::Control& control) {
+  switch (control.command()) {
+    case proto::Control::CHECKPOINT:
+      if (options_.checkpoint_path.empty()) {
+        return FailedPreconditionError("the learner has no checkpoint path");
+      }
+      XG_RETURN_IF_ERROR(Checkpoint());
+      return options_.checkpoint_path;
+    case proto::Control::SHUTDOWN:
+      shutdown_message_ = true;
+      return std::string("shutting down");
+    default:
+      return InvalidArgumentError("unsupported control command " +
+                                  std::to_string(control.command()));
+  }
+}
+
+void Learner::OnIdle() {
+  const Clock::time_point now = Clock::now();
+  if (now - last_republish_ >= kRepublishPeriod) {
+    last_republish_ = now;
+    const Status s = publisher_->Republish();
+    if (!s.ok())
+      *options_.log << "xgdrl-learner: republish: " << s << std::endl;
+  }
+  if (metrics_open_ && now - last_flush_ >= kFlushPeriod) {
+    last_flush_ = now;
+    const Status s = metrics_.Flush();
+    if (!s.ok()) *options_.log << "xgdrl-learner: " << s << std::endl;
+  }
+  const uint32_t period = config_.learner().checkpoint_period_s();
+  if (!options_.checkpoint_path.empty() && period > 0 &&
+      now - last_checkpoint_ >= std::chrono::seconds(period)) {
+    const Status s = Checkpoint();
+    if (!s.ok())
+      *options_.log << "xgdrl-learner: checkpoint: " << s << std::endl;
+  }
+  if (options_.progress != nullptr &&
+      Seconds(now - last_progress_) >= options_.progress_period_s) {
+    const double dt = Seconds(now - last_progress_);
+    *options_.progress << "xgdrl-learner: step " << step_ << ", "
+                       << (step_ - progress_step_) / dt << " updates/s, "
+                       << episodes_ << " episodes, weights v"
+                       << weights_version_ << ", replay size "
+                       << batch_.table_size << std::endl;
+    last_progress_ = now;
+    progress_step_ = step_;
+  }
+}
+
+Status Learner::Broadcast() {
+  ++weights_version_;
+  broadcast_step_ = step_;
+  last_republish_ = Clock::now();
+  return publisher_->Publish(weights_version_, step_, core_.get());
+}
+
+Status Learner::Checkpoint() {
+  last_checkpoint_ = Clock::now();
+  proto::LearnerCheckpointHeader h;
+  h.set_learner_step(step_);
+  h.set_weights_version(weights_version_);
+  h.set_episodes(episodes_);
+  h.set_episodes_at_target_copy(episodes_at_target_copy_);
+  h.set_step_at_target_copy(step_at_target_copy_);
+  h.set_target_copies(target_copies_);
+  h.set_wall_time_s(WallTime());
+  h.set_samples(samples_);
+  if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
+  return SaveLearnerCheckpoint(options_.checkpoint_path, h, core_.get());
+}
+
+Status Learner::RequestSample(uint64_t* request_id) {
+  proto::Envelope request;
+  proto::SampleRequest* sample = request.mutable_sample_request();
+  sample->set_batch_size(request_items_);
+  sample->set_timeout_ms(config_.learner().sample_timeout_ms());
+  return replay_->Send(std::move(request), request_id);
+}
+
+StatusOr<proto::Envelope> Learner::ObtainBatch(uint64_t* request_id) {
+  const milliseconds timeout =
+      milliseconds(config_.learner().sample_timeout_ms()) + kReplyMargin;
+  milliseconds backoff = kMinBackoff;
+  while (true) {
+    StatusOr<proto::Envelope> reply = replay_->Await(*request_id, timeout);
+    if (reply.ok() && reply->has_sample_batch()) return reply;
+    if (!reply.ok() && reply.status().code() == StatusCode::kCancelled) {
+      return reply.status();
+    }
+    bool reconnect = false;
+    if (reply.ok()) {
+      const Status error =
+          reply->has_error()
+              ? transport::StatusFromErrorReply(reply->error())
+              : InternalError("unexpected reply body " +
+                              std::to_string(reply->body_case()));
+      if (error.code() == StatusCode::kDeadlineExceeded) {
+        // The rate limiter or min size held the request: ask again at once.
+        const Clock::time_point now = Clock::now();
+        if (now - last_wait_log_ >= kWaitLogPeriod) {
+          last_wait_log_ = now;
+          *options_.log << "xgdrl-learner: waiting for the replay: " << error
+                        << std::endl;
+        }
+        backoff = kMinBackoff;
+      } else {
+        *options_.log << "xgdrl-learner: sample request failed: " << error
+                      << "; retrying in " << backoff.count() << " ms"
+                      << std::endl;
+        replay_->Wait(backoff);
+        backoff = std::min(backoff * 2, kMaxBackoff);
+      }
+    } else {
+      *options_.log << "xgdrl-learner: " << reply.status()
+                    << "; reconnecting in " << backoff.count() << " ms"
+                    << std::endl;
+      reconnect = true;
+    }
+    if (reconnect) {
+      replay_->Wait(backoff);
+      backoff = std::min(backoff * 2, kMaxBackoff);
+      XG_RETURN_IF_ERROR(replay_->Reset());
+    }
+    if (Stopping()) return CancelledError("shutdown requested");
+    const Status sent = RequestSample(request_id);
+    if (!sent.ok()) {
+      *options_.log << "xgdrl-learner: cannot send a sample request: " << sent
+                    << std::endl;
+    }
+  }
+}
+
+Status Learner::Update(const proto::SampleBatch& batch) {
+  const Status decoded = decoder_->Decode(batch, &batch_);
+  if (!decoded.ok()) {
+    *options_.log << "xgdrl-learner: dropped a bad sample batch: " << decoded
+                  << std::endl;
+    return Status::Ok();
+  }
+  const int n = batch_.scalars.n();
+  const int q_count = std::min<int>(n, config_.learner().batch_size());
+  const bool own =
+      core_->has_p() && config_.learner().p_own_batch() && n >= 2 * q_count;
+  const int p_begin = own ? q_count : 0;
+  StatusOr<UpdateCore::Result> r =
+      core_->Step(batch_, q_count, p_begin, q_count, &td_);
+  if (!r.ok()) {
+    *options_.log << "xgdrl-learner: update rejected: " << r.status()
+                  << std::endl;
+    return Status::Ok();
+  }
+  ++step_;
+  samples_ += n;
+  if (prioritized_) {
+    proto::Envelope request;
+    proto::PriorityUpdate* update = request.mutable_priority_update();
+    const float eps = static_cast<float>(config_.learner().priority_epsilon());
+    for (int i = 0; i < q_count; ++i) {
+      update->add_keys(batch_.scalars.keys[i]);
+      update->add_priorities(std::fabs(td_[i]) + eps);
+    }
+    uint64_t id = 0;
+    const Status sent = replay_->Send(std::move(request), &id);
+    if (!sent.ok()) {
+      *options_.log << "xgdrl-learner: priority update not sent: " << sent
+                    << std::endl;
+    }
+  }
+  if (metrics_open_) {
+    XG_RETURN_IF_ERROR(metrics_.WriteLosses(
+        step_, r->q_loss,
+        core_->has_p() ? std::optional<float>(r->p_loss) : std::nullopt,
+        r->mean_abs_td, batch_.table_size, WallTime()));
+  }
+  const proto::TargetUpdate& t = config_.learner().target_update();
+  if (t.period_case() == proto::TargetUpdate::kEverySteps &&
+      step_ - step_at_target_copy_ >= t.every_steps()) {
+    CopyTargets();
+  }
+  if (step_ % config_.learner().weights_broadcast_period() == 0) {
+    XG_RETURN_IF_ERROR(Broadcast());
+  }
+  return Status::Ok();
+}
+
+Status Learner::Run(const std::function<bool()>& should_stop) {
+  should_stop_ = should_stop;
+  start_ = Clock::now();
+  last_checkpoint_ = last_flush_ = last_progress_ = start_;
+  run_start_step_ = progress_step_ = step_;
+  XG_RETURN_IF_ERROR(Broadcast());  // actors get weights before any update
+  const uint64_t max_updates = config_.learner().max_updates();
+  auto done = [&] {
+    return Stopping() || (max_updates > 0 && step_ >= max_updates);
+  };
+  uint64_t request_id = 0;
+  Status loop_status = Status::Ok();
+  if (!done()) {
+    const Status sent = RequestSample(&request_id);
+    if (!sent.ok()) *options_.log << "xgdrl-learner: " << sent << std::endl;
+  }
+  while (!done()) {
+    StatusOr<proto::Envelope> reply = ObtainBatch(&request_id);
+    if (!reply.ok()) {
+      if (reply.status().code() != StatusCode::kCancelled) {
+        loop_status = reply.status();
+      }
+      break;
+    }
+    if (!(max_updates > 0 && step_ + 1 >= max_updates)) {
+      const Status sent = RequestSample(&request_id);  // prefetch
+      if (!sent.ok()) *options_.log << "xgdrl-learner: " << sent << std::endl;
+    }
+    loop_status = Update(reply->sample_batch());
+    if (!loop_status.ok()) break;
+    OnIdle();
+  }
+  if (broadcast_step_ != step_) XG_RETURN_IF_ERROR(Broadcast());  // final
+  if (!options_.checkpoint_path.empty()) XG_RETURN_IF_ERROR(Checkpoint());
+  if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
+  return loop_status;
+}
+
+}  // namespace xgdrl::learner

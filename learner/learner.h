@@ -1,0 +1,150 @@
+// xgdrl-learner's training loop: sample from the replay, update Q and P
+// (learner/update_core.h), send priorities, broadcast weights, count episodes
+// for target copies, write metrics and checkpoints.
+//
+// Per update:
+//   1. Await the SampleBatch requested last time and request the next one at
+//      once (the replay samples while the learner trains). With
+//      learner.p_own_batch the request is for 2 x batch_size items: the first
+//      half trains Q, the second P (each frame still decoded once).
+//   2. Decode (learner/batch_decoder.h), UpdateCore::Step.
+//   3. Prioritised replay: PriorityUpdate{keys, |TD| + priority_epsilon} for
+//      Q's items (not awaited; an ErrorReply is logged).
+//   4. Targets: hard copy every target_update.every_steps updates, or every
+//      every_episodes EpisodeStats counted (checked as reports arrive).
+//   5. Weights: broadcast every weights_broadcast_period updates (version
+//      +1); the newest broadcast is republished every 2 s.
+// While waiting for the replay it serves the stats ROUTER, republishes and
+// checkpoints. A replay that does not answer within sample_timeout_ms + 1 s
+// is reconnected with exponential backoff (100 ms .. 5 s), logged; the
+// learner never exits because of the replay. A rate-limited request
+// (DEADLINE_EXCEEDED from the replay) is simply repeated.
+//
+// Checkpoints (learner/checkpoint.h) every checkpoint_period_s, on a
+// CHECKPOINT control message, and when Run returns (SIGINT/SIGTERM,
+// max_updates, SHUTDOWN control message). A resumed learner continues the
+// step count, weights (bitwise), Adam state, counters and wall time; it then
+// broadcasts version saved + 1. Versions published after the last
+// checkpoint and before a crash are reused, so subscribers should switch on
+// any version different from theirs.
+//
+// Single-threaded (plus the nn ThreadPool's workers). The Context is
+// borrowed.
+#ifndef XGDRL_LEARNER_LEARNER_H_
+#define XGDRL_LEARNER_LEARNER_H_
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "learner/batch_decoder.h"
+#include "learner/metrics.h"
+#include "learner/replay_client.h"
+#include "learner/stats_server.h"
+#include "learner/update_core.h"
+#include "learner/weights_publisher.h"
+#include "nn/thread_pool.h"
+#include "proto/config.pb.h"
+
+namespace xgdrl::learner {
+
+struct LearnerOptions {
+  // Outputs: episodes.csv, losses.csv, resources.csv; empty: none.
+  std::string metrics_dir;
+  // Empty: no checkpoints (and --resume is refused).
+  std::string checkpoint_path;
+  bool resume = false;
+  std::ostream* log = nullptr;       // errors, retries (required)
+  std::ostream* progress = nullptr;  // progress lines (may be null)
+  double progress_period_s = 10;
+};
+
+class Learner {
+ public:
+  // Validates the config, builds the networks, loads the checkpoint on
+  // resume, binds the weights PUB and stats ROUTER, connects to the replay.
+  static StatusOr<std::unique_ptr<Learner>> Create(
+      const proto::RunConfig& config, const LearnerOptions& options,
+      transport::Context* context);
+
+  // Trains until should_stop(), a SHUTDOWN message or learner.max_updates;
+  // then checkpoints and flushes. Errors: only local ones (files, sockets
+  // that cannot be bound); the replay being away is not an error.
+  Status Run(const std::function<bool()>& should_stop);
+
+  uint64_t step() const { return step_; }
+  uint64_t weights_version() const { return weights_version_; }
+  uint64_t episodes() const { return episodes_; }
+  uint64_t target_copies() const { return target_copies_; }
+  const std::string& weights_endpoint() const { return publisher_->endpoint(); }
+  const std::string& stats_endpoint() const { return stats_->endpoint(); }
+  UpdateCore& core() { return *core_; }
+  // Updates per second of wall time inside Run so far.
+  double updates_per_second() const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  Learner(const proto::RunConfig& config, const LearnerOptions& options)
+      : config_(config), options_(options) {}
+
+  Status RequestSample(uint64_t* request_id);
+  // Waits for the batch of *request_id, re-requesting as needed; returns
+  // Cancelled on shutdown.
+  StatusOr<proto::Envelope> ObtainBatch(uint64_t* request_id);
+  Status Update(const proto::SampleBatch& batch);
+  void OnEpisode(const proto::EpisodeStats& stats);
+  StatusOr<std::string> OnControl(const proto::Control& control);
+  void OnIdle();
+  Status Broadcast();
+  Status Checkpoint();
+  void CopyTargets();
+  double WallTime() const;
+  bool Stopping() const;
+
+  proto::RunConfig config_;
+  LearnerOptions options_;
+  std::unique_ptr<nn::ThreadPool> pool_;
+  std::unique_ptr<UpdateCore> core_;
+  std::unique_ptr<BatchDecoder> decoder_;
+  std::unique_ptr<ReplayClient> replay_;
+  std::unique_ptr<StatsServer> stats_;
+  std::unique_ptr<WeightsPublisher> publisher_;
+  MetricsWriter metrics_;
+  bool metrics_open_ = false;
+
+  DecodedBatch batch_;
+  std::vector<float> td_;
+  bool prioritized_ = false;
+  uint32_t request_items_ = 0;
+
+  uint64_t step_ = 0;
+  uint64_t weights_version_ = 0;
+  uint64_t episodes_ = 0;
+  uint64_t episodes_at_target_copy_ = 0;
+  uint64_t step_at_target_copy_ = 0;
+  uint64_t target_copies_ = 0;
+  uint64_t samples_ = 0;
+  double wall_offset_s_ = 0;
+  uint64_t run_start_step_ = 0;
+  uint64_t broadcast_step_ = 0;  // step_ at the last broadcast
+
+  Clock::time_point start_;
+  Clock::time_point last_republish_;
+  Clock::time_point last_checkpoint_;
+  Clock::time_point last_flush_;
+  Clock::time_point last_progress_;
+  uint64_t progress_step_ = 0;
+  Clock::time_point last_wait_log_;
+  bool shutdown_message_ = false;
+  std::function<bool()> should_stop_;
+};
+
+}  // namespace xgdrl::learner
+
+#endif  // XGDRL_LEARNER_LEARNER_H_

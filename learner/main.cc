@@ -1,0 +1,102 @@
+// xgdrl-learner: trains the Q- and P-networks from the replay until SIGINT,
+// SIGTERM, a SHUTDOWN message or learner.max_updates; checkpoints and exits
+// 0. See learner/learner.h for the loop and proto/wire.proto for sockets.
+#include <iostream>
+
+#include "common/flags.h"
+#include "learner/learner.h"
+#include "transport/config_loader.h"
+#include "transport/shutdown.h"
+
+namespace xgdrl::learner {
+namespace {
+
+Status Main(int argc, char** argv, bool* help) {
+  FlagSet flags("xgdrl-learner",
+                "Learner: samples the replay, trains Q and P, broadcasts "
+                "weights, writes metrics CSVs and checkpoints.");
+  transport::ConfigFlags config_flags;
+  transport::RegisterConfigFlags(&flags, &config_flags);
+  std::string run_dir, checkpoint, metrics_dir, replay, weights, stats;
+  bool resume = false;
+  double progress_period_s = 10;
+  flags.AddString("run-dir", &run_dir,
+                  "output directory: episodes.csv, losses.csv, resources.csv, "
+                  "learner.ckpt (unless learner.metrics_dir / "
+                  "learner.checkpoint_path say otherwise)");
+  flags.AddString("checkpoint", &checkpoint,
+                  "checkpoint file (default: learner.checkpoint_path, else "
+                  "RUN_DIR/learner.ckpt)");
+  flags.AddString("metrics-dir", &metrics_dir,
+                  "CSV directory (default: learner.metrics_dir, else RUN_DIR)");
+  flags.AddBool("resume", &resume,
+                "continue from the checkpoint (step count, weights, Adam, "
+                "counters); appends to the CSVs");
+  flags.AddString("replay", &replay, "replay endpoint (endpoints.replay)");
+  flags.AddString("weights", &weights,
+                  "weights PUB endpoint to bind (endpoints.weights)");
+  flags.AddString("stats", &stats,
+                  "stats ROUTER endpoint to bind (endpoints.learner_stats)");
+  flags.AddDouble("progress-period", &progress_period_s,
+                  "seconds between progress lines on stdout");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    *help = true;
+    return Status::Ok();
+  }
+  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
+                      transport::LoadConfig(config_flags));
+  proto::Endpoints* ep = config.mutable_endpoints();
+  if (!replay.empty()) ep->set_replay(replay);
+  if (!weights.empty()) ep->set_weights(weights);
+  if (!stats.empty()) ep->set_learner_stats(stats);
+
+  LearnerOptions options;
+  options.metrics_dir = !metrics_dir.empty() ? metrics_dir
+                        : !config.learner().metrics_dir().empty()
+                            ? config.learner().metrics_dir()
+                            : run_dir;
+  options.checkpoint_path = !checkpoint.empty() ? checkpoint
+                            : !config.learner().checkpoint_path().empty()
+                                ? config.learner().checkpoint_path()
+                            : !run_dir.empty() ? run_dir + "/learner.ckpt"
+                                               : "";
+  options.resume = resume;
+  options.log = &std::cerr;
+  options.progress = &std::cout;
+  options.progress_period_s = progress_period_s;
+  if (options.checkpoint_path.empty()) {
+    std::cerr << "xgdrl-learner: no checkpoint path; nothing will be saved"
+              << std::endl;
+  }
+
+  transport::InstallShutdownHandlers();
+  transport::Context context;
+  XG_ASSIGN_OR_RETURN(auto learner, Learner::Create(config, options, &context));
+  // Tests and scripts read this line to learn the bound ports.
+  std::cout << "xgdrl-learner: weights on " << learner->weights_endpoint()
+            << ", stats on " << learner->stats_endpoint() << ", replay "
+            << config.endpoints().replay() << ", step " << learner->step()
+            << std::endl;
+  const Status run =
+      learner->Run([] { return transport::ShutdownRequested(); });
+  std::cout << "xgdrl-learner: stopped at step " << learner->step()
+            << ", weights v" << learner->weights_version() << ", "
+            << learner->episodes() << " episodes, "
+            << learner->updates_per_second() << " updates/s" << std::endl;
+  return run;
+}
+
+}  // namespace
+}  // namespace xgdrl::learner
+
+int main(int argc, char** argv) {
+  bool help = false;
+  xgdrl::Status s = xgdrl::learner::Main(argc, argv, &help);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-learner: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,114 @@
+#include "learner/metrics.h"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+namespace xgdrl::learner {
+namespace {
+
+std::string Errno(const std::string& what, const std::string& path) {
+  return what + " " + path + ": " + std::strerror(errno);
+}
+
+// Shortest round-trip text of a double (max_digits10), as CSV cells.
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+CsvFile::~CsvFile() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+Status CsvFile::Open(const std::string& path, const std::string& header,
+                     bool append) {
+  path_ = path;
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
+  if (file_ == nullptr) return UnavailableError(Errno("cannot open", path));
+  if (std::ftell(file_) == 0) return WriteRow(header);
+  return Status::Ok();
+}
+
+Status CsvFile::WriteRow(const std::string& row) {
+  if (std::fputs(row.c_str(), file_) < 0 || std::fputc('\n', file_) < 0) {
+    return UnavailableError(Errno("cannot write", path_));
+  }
+  return Status::Ok();
+}
+
+Status CsvFile::Flush() {
+  if (file_ != nullptr && std::fflush(file_) != 0) {
+    return UnavailableError(Errno("cannot flush", path_));
+  }
+  return Status::Ok();
+}
+
+Status MetricsWriter::Open(const std::string& dir, bool append) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    return UnavailableError("cannot create " + dir + ": " + ec.message());
+  }
+  XG_RETURN_IF_ERROR(episodes_.Open(
+      dir + "/episodes.csv",
+      "episode,actor,actor_episode,return,length,lap_finished,epsilon,mean_q,"
+      "mean_p_learning,mean_p_introspection,tiles_visited,tiles_total,"
+      "weights_version,learner_step,wall_time_s",
+      append));
+  XG_RETURN_IF_ERROR(losses_.Open(
+      dir + "/losses.csv",
+      "step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s", append));
+  return resources_.Open(dir + "/resources.csv",
+                         "wall_time_s,role,role_index,pid,cpu_percent,"
+                         "rss_bytes,peak_rss_bytes,vms_bytes,threads",
+                         append);
+}
+
+Status MetricsWriter::WriteEpisode(uint64_t episode,
+                                   const proto::EpisodeStats& s,
+                                   uint64_t learner_step, double wall_time_s) {
+  std::ostringstream row;
+  row << episode << ',' << s.actor_id() << ',' << s.episode() << ','
+      << Num(s.episode_return()) << ',' << s.length() << ','
+      << (s.lap_finished() ? 1 : 0) << ',' << Num(s.epsilon()) << ','
+      << (s.has_mean_q() ? Num(s.mean_q()) : "") << ','
+      << (s.has_mean_p_learning() ? Num(s.mean_p_learning()) : "") << ','
+      << (s.has_mean_p_introspection() ? Num(s.mean_p_introspection()) : "")
+      << ',' << s.tiles_visited() << ',' << s.tiles_total() << ','
+      << s.weights_version() << ',' << learner_step << ',' << Num(wall_time_s);
+  return episodes_.WriteRow(row.str());
+}
+
+Status MetricsWriter::WriteLosses(uint64_t step, float q_loss,
+                                  std::optional<float> p_loss,
+                                  float mean_abs_td, uint64_t replay_size,
+                                  double wall_time_s) {
+  std::ostringstream row;
+  row << step << ',' << Num(q_loss) << ',' << (p_loss ? Num(*p_loss) : "")
+      << ',' << Num(mean_abs_td) << ',' << replay_size << ','
+      << Num(wall_time_s);
+  return losses_.WriteRow(row.str());
+}
+
+Status MetricsWriter::WriteResources(const proto::ResourceReport& r,
+                                     double wall_time_s) {
+  std::ostringstream row;
+  row << Num(wall_time_s) << ',' << r.role() << ',' << r.role_index() << ','
+      << r.pid() << ',' << Num(r.cpu_percent()) << ',' << r.rss_bytes() << ','
+      << r.peak_rss_bytes() << ',' << r.vms_bytes() << ',' << r.threads();
+  return resources_.WriteRow(row.str());
+}
+
+Status MetricsWriter::Flush() {
+  XG_RETURN_IF_ERROR(episodes_.Flush());
+  XG_RETURN_IF_ERROR(losses_.Flush());
+  return resources_.Flush();
+}
+
+}  // namespace xgdrl::learner

@@ -1,0 +1,71 @@
+// The learner's CSV outputs (one row per line, comma separated, header row
+// first; empty cells for values an actor did not send):
+//   episodes.csv  episode,actor,actor_episode,return,length,lap_finished,
+//                 epsilon,mean_q,mean_p_learning,mean_p_introspection,
+//                 tiles_visited,tiles_total,weights_version,learner_step,
+//                 wall_time_s
+//     episode = 1-based count of episodes the learner received; wall_time_s
+//     = training wall time (continues across --resume).
+//   losses.csv    step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s
+//     one row per learner update (p_loss empty when P is not trained).
+//   resources.csv wall_time_s,role,role_index,pid,cpu_percent,rss_bytes,
+//                 peak_rss_bytes,vms_bytes,threads
+//
+// On resume the files are appended to (no second header). Rows are buffered
+// and written out by Flush() (the learner flushes every second and at
+// checkpoints). Blocking file I/O; not thread-safe.
+#ifndef XGDRL_LEARNER_METRICS_H_
+#define XGDRL_LEARNER_METRICS_H_
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "common/status.h"
+#include "proto/wire.pb.h"
+
+namespace xgdrl::learner {
+
+class CsvFile {
+ public:
+  CsvFile() = default;
+  ~CsvFile();
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+
+  // append: keep existing rows (write the header only if the file is empty).
+  Status Open(const std::string& path, const std::string& header, bool append);
+  bool is_open() const { return file_ != nullptr; }
+  Status WriteRow(const std::string& row);  // without the newline
+  Status Flush();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+class MetricsWriter {
+ public:
+  // Opens the three files in `dir` (created if missing).
+  Status Open(const std::string& dir, bool append);
+
+  Status WriteEpisode(uint64_t episode, const proto::EpisodeStats& stats,
+                      uint64_t learner_step, double wall_time_s);
+  Status WriteLosses(uint64_t step, float q_loss, std::optional<float> p_loss,
+                     float mean_abs_td, uint64_t replay_size,
+                     double wall_time_s);
+  Status WriteResources(const proto::ResourceReport& report,
+                        double wall_time_s);
+  Status Flush();
+
+ private:
+  CsvFile episodes_;
+  CsvFile losses_;
+  CsvFile resources_;
+};
+
+}  // namespace xgdrl::learner
+
+#endif  // XGDRL_LEARNER_METRICS_H_

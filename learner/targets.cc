@@ -1,0 +1,82 @@
+#include "learner/targets.h"
+
+#include "common/check.h"
+
+namespace xgdrl::learner {
+
+void BatchScalars::Resize(int n) {
+  keys.resize(n);
+  actions.resize(n);
+  rewards.resize(n);
+  terminal.resize(n);
+  truncated.resize(n);
+  lap_finished.resize(n);
+  importance_weights.resize(n);
+}
+
+ScalarsView MakeView(const BatchScalars& s, int begin, int n) {
+  XG_CHECK(begin >= 0 && n >= 0 && begin + n <= s.n())
+      << "view [" << begin << ", " << begin + n << ") of " << s.n();
+  ScalarsView v;
+  v.actions = s.actions.data() + begin;
+  v.rewards = s.rewards.data() + begin;
+  v.terminal = s.terminal.data() + begin;
+  v.truncated = s.truncated.data() + begin;
+  v.lap_finished = s.lap_finished.data() + begin;
+  v.importance_weights = s.importance_weights.data() + begin;
+  v.n = n;
+  return v;
+}
+
+void ArgmaxPerColumn(const nn::ConstMatrixMapT<float>& values,
+                     std::vector<int32_t>* argmax) {
+  argmax->resize(values.cols());
+  for (Eigen::Index i = 0; i < values.cols(); ++i) {
+    Eigen::Index best = 0;
+    values.col(i).maxCoeff(&best);  // first maximum on ties
+    (*argmax)[i] = static_cast<int32_t>(best);
+  }
+}
+
+void ComputeQTargets(const ScalarsView& batch, float gamma,
+                     const nn::ConstMatrixMapT<float>& next_q_target,
+                     const std::vector<int32_t>* greedy,
+                     std::vector<float>* targets) {
+  const int n = batch.n;
+  XG_CHECK(next_q_target.cols() == n)
+      << "next_q_target has " << next_q_target.cols() << " columns";
+  XG_CHECK(greedy == nullptr || static_cast<int>(greedy->size()) == n);
+  targets->resize(n);
+  for (int i = 0; i < n; ++i) {
+    float y = batch.rewards[i];
+    if (!batch.terminal[i]) {
+      const float next = greedy != nullptr ? next_q_target((*greedy)[i], i)
+                                           : next_q_target.col(i).maxCoeff();
+      y += gamma * next;
+    }
+    (*targets)[i] = y;
+  }
+}
+
+void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
+                     const nn::ConstMatrixMapT<float>& next_p_target,
+                     std::vector<float>* targets) {
+  const int n = batch.n;
+  XG_CHECK(next_p_target.cols() == n)
+      << "next_p_target has " << next_p_target.cols() << " columns";
+  targets->resize(n);
+  for (int i = 0; i < n; ++i) {
+    const float next = gamma_p * next_p_target.col(i).maxCoeff();
+    float y = 0.0f;
+    if (mode == PTargetMode::kPaper) {
+      y = batch.rewards[i] + (batch.terminal[i] ? 0.0f : next);
+    } else if (batch.lap_finished[i]) {
+      y = 1.0f;
+    } else if (!batch.terminal[i] && !batch.truncated[i]) {
+      y = next;
+    }
+    (*targets)[i] = y;
+  }
+}
+
+}  // namespace xgdrl::learner

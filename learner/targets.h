@@ -1,0 +1,81 @@
+// Regression targets of the Q- and P-networks for one sampled batch.
+//
+// Bootstrapping rules (SampledItem flags, proto/wire.proto):
+// * Q, both P modes' Q:  y = r                                if terminal
+//                        y = r + gamma * Q_target(s', a*)     otherwise
+//   with a* = argmax_a Q_target(s', a) (DQN) or argmax_a Q_online(s', a)
+//   (Double DQN). A truncated transition (time limit or the paper's early-end
+//   rules) bootstraps: the authors' code stored early ends with done=False,
+//   and a time limit is not a property of the state.
+// * P, kPaper:           y = r                                if terminal
+//                        y = r + gamma_p * max_a P_target(s', a) otherwise
+//   (the authors' learning-based P: phi is the step reward; truncated
+//   bootstraps as for Q).
+// * P, kSuccess:         y = 1                                if lap_finished
+//                        y = 0                   if terminal or truncated
+//                        y = gamma_p * max_a P_target(s', a)  otherwise
+//   so P(s, a) is the (gamma_p-discounted) probability of finishing the lap
+//   before the episode ends. A lap finish ends the episode (no bootstrap),
+//   and every other end of an episode, including a truncation by the time
+//   limit or an early-end rule, is a failure: the episode did not succeed.
+//
+// Network outputs are num_actions x n column-major (nn::Network::Forward).
+// Pure functions; thread-compatible.
+#ifndef XGDRL_LEARNER_TARGETS_H_
+#define XGDRL_LEARNER_TARGETS_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "nn/types.h"
+
+namespace xgdrl::learner {
+
+enum class PTargetMode { kPaper, kSuccess };
+
+// The per-transition scalars of a batch (no pixels). Parallel vectors of
+// length n(); flags are 0/1.
+struct BatchScalars {
+  std::vector<uint64_t> keys;
+  std::vector<int32_t> actions;
+  std::vector<float> rewards;
+  std::vector<uint8_t> terminal;
+  std::vector<uint8_t> truncated;
+  std::vector<uint8_t> lap_finished;
+  std::vector<float> importance_weights;
+  int n() const { return static_cast<int>(actions.size()); }
+  void Resize(int n);
+};
+
+// Borrowed view of items [begin, begin + n) of a BatchScalars.
+struct ScalarsView {
+  const int32_t* actions = nullptr;
+  const float* rewards = nullptr;
+  const uint8_t* terminal = nullptr;
+  const uint8_t* truncated = nullptr;
+  const uint8_t* lap_finished = nullptr;
+  const float* importance_weights = nullptr;
+  int n = 0;
+};
+// REQUIRES: 0 <= begin, begin + n <= scalars.n().
+ScalarsView MakeView(const BatchScalars& scalars, int begin, int n);
+
+// Greedy action per column: argmax_a values(a, i), lowest index on ties.
+void ArgmaxPerColumn(const nn::ConstMatrixMapT<float>& values,
+                     std::vector<int32_t>* argmax);
+
+// y_i for Q. next_q_target: Q_target(s'_i, .). greedy: a*_i, or null to use
+// argmax of next_q_target (plain DQN). targets gets n values.
+void ComputeQTargets(const ScalarsView& batch, float gamma,
+                     const nn::ConstMatrixMapT<float>& next_q_target,
+                     const std::vector<int32_t>* greedy,
+                     std::vector<float>* targets);
+
+// y_i for P. next_p_target: P_target(s'_i, .).
+void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
+                     const nn::ConstMatrixMapT<float>& next_p_target,
+                     std::vector<float>* targets);
+
+}  // namespace xgdrl::learner
+
+#endif  // XGDRL_LEARNER_TARGETS_H_

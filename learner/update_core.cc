@@ -1,0 +1,146 @@
+#include "learner/update_core.h"
+
+#include <cmath>
+
+#include "common/seed.h"
+#include "nn/loss.h"
+
+namespace xgdrl::learner {
+namespace {
+
+// Seed streams of the learner's networks (DeriveSeed ids).
+constexpr uint64_t kLearnerStream = 0x4c52;  // "LR"
+constexpr uint64_t kQNetwork = 0;
+constexpr uint64_t kPNetwork = 1;
+
+StatusOr<nn::LossKind> LossOrDefault(const std::string& name,
+                                     const char* field) {
+  if (name.empty()) return nn::LossKind::kMse;
+  StatusOr<nn::LossKind> kind = nn::ParseLossKind(name);
+  if (!kind.ok()) return kind.status().WithContext(field);
+  return kind;
+}
+
+}  // namespace
+
+StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& run) {
+  const proto::LearnerConfig& l = run.learner();
+  CoreConfig c;
+  c.q_net = nn::PaperQConfig();
+  c.q_net.in_channels = static_cast<int>(run.env().frame_stack());
+  c.q_net.in_size = static_cast<int>(run.env().frame_size());
+  c.q_net.num_actions = static_cast<int>(run.env().num_actions());
+  c.p_net = c.q_net;
+  c.p_net.head = nn::HeadKind::kSigmoid;
+  XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.q_net));
+  XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.p_net));
+  XG_ASSIGN_OR_RETURN(c.q_trainer.loss.kind,
+                      LossOrDefault(l.q_loss(), "learner.q_loss"));
+  XG_ASSIGN_OR_RETURN(c.p_trainer.loss.kind,
+                      LossOrDefault(l.p_loss(), "learner.p_loss"));
+  if (c.q_trainer.loss.kind == nn::LossKind::kBinaryCrossEntropy) {
+    return InvalidArgumentError("learner.q_loss: bce needs a sigmoid head");
+  }
+  for (nn::TrainerConfig* t : {&c.q_trainer, &c.p_trainer}) {
+    t->adam.learning_rate = l.learning_rate();
+    if (l.adam_epsilon() > 0) t->adam.epsilon = l.adam_epsilon();
+    t->minibatch_size = static_cast<int>(l.minibatch_size());
+  }
+  c.gamma = static_cast<float>(l.gamma());
+  c.gamma_p = static_cast<float>(l.gamma_p());
+  c.double_dqn = l.double_dqn();
+  c.p_mode = l.p_target_mode() == proto::LearnerConfig::P_SUCCESS
+                 ? PTargetMode::kSuccess
+                 : PTargetMode::kPaper;
+  c.train_p = l.train_p();
+  c.seed = run.seed();
+  return c;
+}
+
+StatusOr<std::unique_ptr<UpdateCore>> UpdateCore::Create(
+    const CoreConfig& config, nn::ThreadPool* pool) {
+  std::unique_ptr<UpdateCore> core(new UpdateCore(config));
+  const uint64_t q_seed = DeriveSeed(config.seed, {kLearnerStream, kQNetwork});
+  XG_ASSIGN_OR_RETURN(core->q_, nn::Network::Create(config.q_net, q_seed));
+  XG_ASSIGN_OR_RETURN(core->q_target_,
+                      nn::Network::Create(config.q_net, q_seed));
+  core->q_trainer_ =
+      std::make_unique<nn::Trainer>(core->q_.get(), config.q_trainer);
+  if (config.train_p) {
+    const uint64_t p_seed =
+        DeriveSeed(config.seed, {kLearnerStream, kPNetwork});
+    XG_ASSIGN_OR_RETURN(core->p_, nn::Network::Create(config.p_net, p_seed));
+    XG_ASSIGN_OR_RETURN(core->p_target_,
+                        nn::Network::Create(config.p_net, p_seed));
+    core->p_trainer_ =
+        std::make_unique<nn::Trainer>(core->p_.get(), config.p_trainer);
+  }
+  for (nn::Network* net : {core->q_.get(), core->q_target_.get(),
+                           core->p_.get(), core->p_target_.get()}) {
+    if (net != nullptr) net->set_thread_pool(pool);
+  }
+  return core;
+}
+
+void UpdateCore::CopyTargets() {
+  q_target_->CopyParamsFrom(*q_);
+  if (has_p()) p_target_->CopyParamsFrom(*p_);
+}
+
+StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
+                                              int q_count, int p_begin,
+                                              int p_count,
+                                              std::vector<float>* td_errors) {
+  const int n = batch.scalars.n();
+  if (q_count < 1 || q_count > n ||
+      (has_p() && (p_count < 1 || p_begin < 0 || p_begin + p_count > n))) {
+    return InvalidArgumentError("batch of " + std::to_string(n) +
+                                " items is too small for the update");
+  }
+  const int64_t in = q_->input_size();
+  if (static_cast<int64_t>(batch.states.size()) < int64_t{n} * in ||
+      static_cast<int64_t>(batch.next_states.size()) < int64_t{n} * in) {
+    return InvalidArgumentError("batch states do not match the network input");
+  }
+  Result result;
+
+  const ScalarsView qv = MakeView(batch.scalars, 0, q_count);
+  const float* q_next = batch.next_states.data();
+  const std::vector<int32_t>* greedy = nullptr;
+  if (config_.double_dqn) {
+    ArgmaxPerColumn(q_->Forward(q_next, q_count), &greedy_);
+    greedy = &greedy_;
+  }
+  ComputeQTargets(qv, config_.gamma, q_target_->Forward(q_next, q_count),
+                  greedy, &q_targets_);
+  nn::TrainBatch qb;
+  qb.states = batch.states.data();
+  qb.actions = qv.actions;
+  qb.targets = q_targets_.data();
+  qb.weights = qv.importance_weights;
+  qb.n = q_count;
+  td_.resize(q_count);
+  XG_ASSIGN_OR_RETURN(result.q_loss, q_trainer_->Step(qb, td_.data()));
+  double abs_sum = 0;
+  for (float e : td_) abs_sum += std::fabs(e);
+  result.mean_abs_td = static_cast<float>(abs_sum / q_count);
+  if (td_errors != nullptr) *td_errors = td_;
+
+  if (has_p()) {
+    const ScalarsView pv = MakeView(batch.scalars, p_begin, p_count);
+    const float* p_states = batch.states.data() + int64_t{p_begin} * in;
+    const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
+    ComputePTargets(pv, config_.p_mode, config_.gamma_p,
+                    p_target_->Forward(p_next, p_count), &p_targets_);
+    nn::TrainBatch pb;
+    pb.states = p_states;
+    pb.actions = pv.actions;
+    pb.targets = p_targets_.data();
+    pb.weights = pv.importance_weights;
+    pb.n = p_count;
+    XG_ASSIGN_OR_RETURN(result.p_loss, p_trainer_->Step(pb, nullptr));
+  }
+  return result;
+}
+
+}  // namespace xgdrl::learner

@@ -1,0 +1,94 @@
+// The learner's arithmetic, without sockets: the online and target Q- and
+// P-networks, their Trainers (Adam state) and one update on a decoded batch.
+//
+// One Step = for Q: targets from the target network (learner/targets.h),
+// then nn::Trainer::Step with the items' importance weights (the TD errors
+// are returned for priorities); for P (if trained): targets from P's target
+// network, then P's Trainer::Step. Q and P may use different items of the
+// same decoded batch (the paper's P had its own minibatch).
+//
+// Networks are created from seeds derived from the run seed, so two cores
+// built from the same config start bit-identical.
+//
+// Not thread-safe. The optional ThreadPool is borrowed and shared by all
+// four networks (they run one after another).
+#ifndef XGDRL_LEARNER_UPDATE_CORE_H_
+#define XGDRL_LEARNER_UPDATE_CORE_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/status.h"
+#include "learner/batch_decoder.h"
+#include "learner/targets.h"
+#include "nn/network.h"
+#include "nn/thread_pool.h"
+#include "nn/trainer.h"
+#include "proto/config.pb.h"
+
+namespace xgdrl::learner {
+
+struct CoreConfig {
+  nn::NetConfig q_net;
+  nn::NetConfig p_net;
+  nn::TrainerConfig q_trainer;
+  nn::TrainerConfig p_trainer;
+  float gamma = 0.95f;
+  float gamma_p = 0.95f;
+  bool double_dqn = false;
+  PTargetMode p_mode = PTargetMode::kPaper;
+  bool train_p = true;
+  uint64_t seed = 0;  // run seed
+};
+
+// Paper architecture sized by env (frame_stack channels, frame_size pixels,
+// num_actions); losses, Adam and the minibatch split from the learner
+// section. InvalidArgument on an unknown loss name or a bad architecture.
+StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& config);
+
+class UpdateCore {
+ public:
+  struct Result {
+    float q_loss = 0;
+    float p_loss = 0;       // 0 when P is not trained
+    float mean_abs_td = 0;  // Q's |target - prediction| over its items
+  };
+
+  static StatusOr<std::unique_ptr<UpdateCore>> Create(const CoreConfig& config,
+                                                      nn::ThreadPool* pool);
+
+  // Trains Q on items [0, q_count) and P on [p_begin, p_begin + p_count).
+  // td_errors (if not null) gets Q's q_count TD errors. InvalidArgument on a
+  // bad batch (the networks are then unchanged, see nn::Trainer).
+  StatusOr<Result> Step(const DecodedBatch& batch, int q_count, int p_begin,
+                        int p_count, std::vector<float>* td_errors);
+
+  // Hard copy online -> target for Q and P.
+  void CopyTargets();
+
+  const CoreConfig& config() const { return config_; }
+  bool has_p() const { return config_.train_p; }
+  nn::Network& q() { return *q_; }
+  nn::Network& q_target() { return *q_target_; }
+  nn::Trainer& q_trainer() { return *q_trainer_; }
+  // REQUIRES: has_p().
+  nn::Network& p() { return *p_; }
+  nn::Network& p_target() { return *p_target_; }
+  nn::Trainer& p_trainer() { return *p_trainer_; }
+
+ private:
+  explicit UpdateCore(const CoreConfig& config) : config_(config) {}
+
+  CoreConfig config_;
+  std::unique_ptr<nn::Network> q_, q_target_, p_, p_target_;
+  std::unique_ptr<nn::Trainer> q_trainer_, p_trainer_;
+  std::vector<int32_t> greedy_;
+  std::vector<float> q_targets_;
+  std::vector<float> p_targets_;
+  std::vector<float> td_;
+};
+
+}  // namespace xgdrl::learner
+
+#endif  // XGDRL_LEARNER_UPDATE_CORE_H_
