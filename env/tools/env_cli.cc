@@ -239,6 +239,36 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
     PrintRate(out, "physics only:", Median(rates), o);
   }
 
+  // Restore of a 500-step snapshot into a sim on another state: the cost
+  // an explainer pays per Monte-Carlo rollout (rebuild + replay).
+  {
+    CarRacingSim sim;
+    XG_RETURN_IF_ERROR(sim.Reset(o.seed));
+    RandomActions policy(DeriveSeed(o.seed, {4}));
+    while (sim.steps() < 500) {
+      XG_ASSIGN_OR_RETURN(StepResult r, sim.Step(policy.Next()));
+      if (r.done()) return InternalError("bench episode ended before step 500");
+    }
+    const SimSnapshot snap = sim.Snapshot();
+    std::vector<double> rates;
+    for (int i = 0; i < o.repeats; ++i) {
+      XG_ASSIGN_OR_RETURN(
+          auto rate, TimeRun(
+                         run_seconds,
+                         [&]() -> StatusOr<std::pair<int, bool>> {
+                           XG_RETURN_IF_ERROR(sim.Step(policy.Next()).status());
+                           XG_RETURN_IF_ERROR(sim.Restore(snap));
+                           return std::make_pair(1, false);
+                         },
+                         [] { return Status::Ok(); }));
+      rates.push_back(rate.first);
+    }
+    char line[160];
+    std::snprintf(line, sizeof(line), "%-34s %9.2f ms/restore\n",
+                  "restore of a 500-step snapshot:", 1e3 / Median(rates));
+    out << line;
+  }
+
   EnvOptions env_options;
   XG_ASSIGN_OR_RETURN(std::unique_ptr<CarRacingEnv> env,
                       CarRacingEnv::Create(env_options));

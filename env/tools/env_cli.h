@@ -57,7 +57,8 @@ struct BenchOptions {
 };
 
 // Prints median steps/s of: physics only; physics + state image each step;
-// frame skip (env steps/s and agent steps/s). Random actions, resets
+// frame skip (env steps/s and agent steps/s); and ms per Restore of a
+// 500-step snapshot (a sim one step past it). Random actions, resets
 // included. Pin to one core (taskset -c 0) for comparable figures.
 Status RunBench(const BenchOptions& options, std::ostream& out);
 
