@@ -86,6 +86,19 @@ TEST(CarRacingSimTest, VisitedTilesAreRepaintedRoadColour) {
   EXPECT_GT(after.t, 2.0);
 }
 
+// car_racing.md 10: Gymnasium shows the score "0045" at step 80 of seed 0
+// with gas 0.5 for 60 steps, then coasting. The frame is drawn before the
+// step's -0.1, so the scene carries the total from before it.
+TEST(CarRacingSimTest, ScoreAtStepEightyMatchesGymnasium) {
+  CarRacingSim sim;
+  ASSERT_TRUE(sim.Reset(0).ok());
+  for (int i = 0; i < 80; ++i) {
+    ASSERT_TRUE(sim.Step({0, i < 60 ? 0.5f : 0.0f, 0}).ok());
+  }
+  EXPECT_EQ(static_cast<int>(sim.scene().total_reward), 45);
+  EXPECT_NEAR(sim.scene().total_reward, sim.total_reward() + 0.1, 1e-9);
+}
+
 TEST(CarRacingSimTest, SameSeedSameActionsSameEverything) {
   CarRacingSim a, b;
   ASSERT_TRUE(a.Reset(11).ok());
