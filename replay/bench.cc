@@ -2,15 +2,19 @@
 // 96x96 gray frames (grass, a winding road, the car, the dashboard bar).
 // Prints PNG encode rate, insert rate, sample rate and bytes per stored
 // transition. Rates are wall-clock on this machine.
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iostream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 #include <vector>
 
 #include "common/flags.h"
+#include "replay/replay_service.h"
 #include "replay/table.h"
+#include "transport/envelope.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::replay {
@@ -56,13 +60,105 @@ std::vector<uint8_t> SyntheticFrame(int size, int t) {
   return std::vector<uint8_t>(img.data, img.data + size_t(size) * size);
 }
 
+// The same inserts and samples through a ReplayService on loopback TCP (the
+// service on its own thread, one DEALER client keeping `window` requests in
+// flight).
+Status BenchSocket(const TableOptions& options,
+                   const std::vector<proto::TransitionChunk>& chunks,
+                   int64_t transitions, int64_t batch, int64_t batches,
+                   int window) {
+  Table table(options);
+  proto::ReplayConfig config;
+  config.set_max_message_bytes(64 << 20);
+  config.set_max_batch_size(static_cast<uint32_t>(batch));
+  config.set_max_pending_sample_requests(16);
+  config.set_sndhwm(100);
+  config.set_rcvhwm(100);
+  transport::Context context;
+  XG_ASSIGN_OR_RETURN(auto service,
+                      ReplayService::Create(config, "tcp://127.0.0.1:*", &table,
+                                            &context, &std::cerr));
+  std::atomic<bool> stop{false};
+  Status served;
+  std::thread server(
+      [&] { served = service->Run([&] { return stop.load(); }); });
+  XG_ASSIGN_OR_RETURN(
+      transport::Socket client,
+      transport::Socket::Create(&context, transport::SocketKind::kDealer));
+  XG_RETURN_IF_ERROR(client.Connect(service->endpoint()));
+  // Sends requests[i] keeping `window` in flight; checks every reply.
+  auto run = [&](size_t count, auto make_request, auto check_reply) -> Status {
+    size_t sent = 0, received = 0;
+    while (received < count) {
+      while (sent < count && sent - received < static_cast<size_t>(window)) {
+        proto::Envelope e = make_request(sent);
+        e.set_request_id(sent++);
+        XG_RETURN_IF_ERROR(transport::SendEnvelope(&client, std::move(e)));
+      }
+      XG_ASSIGN_OR_RETURN(
+          proto::Envelope reply,
+          transport::ReceiveEnvelope(&client, std::chrono::seconds(10),
+                                     size_t{64} << 20));
+      if (reply.has_error()) {
+        return transport::StatusFromErrorReply(reply.error());
+      }
+      XG_RETURN_IF_ERROR(check_reply(reply));
+      ++received;
+    }
+    return Status::Ok();
+  };
+  auto insert_start = Clock::now();
+  Status inserted = run(
+      chunks.size(),
+      [&](size_t i) {
+        proto::Envelope e;
+        *e.mutable_transition_chunk() = chunks[i];
+        return e;
+      },
+      [](const proto::Envelope& r) {
+        return r.chunk_ack().result() == proto::ChunkAck::STORED
+                   ? Status::Ok()
+                   : InternalError("chunk not stored");
+      });
+  const double insert_s = Seconds(insert_start);
+  auto sample_start = Clock::now();
+  Status sampled = inserted.ok()
+                       ? run(
+                             static_cast<size_t>(batches),
+                             [&](size_t) {
+                               proto::Envelope e;
+                               e.mutable_sample_request()->set_batch_size(
+                                   static_cast<uint32_t>(batch));
+                               e.mutable_sample_request()->set_timeout_ms(1000);
+                               return e;
+                             },
+                             [&](const proto::Envelope& r) {
+                               return r.sample_batch().items_size() == batch
+                                          ? Status::Ok()
+                                          : InternalError("short batch");
+                             })
+                       : inserted;
+  const double sample_s = Seconds(sample_start);
+  stop = true;
+  server.join();
+  XG_RETURN_IF_ERROR(sampled);
+  XG_RETURN_IF_ERROR(served);
+  std::cout << "socket insert: " << transitions / insert_s
+            << " transitions/s (loopback TCP, window " << window << ")\n";
+  std::cout << "socket sample: " << batches / sample_s
+            << " batches/s = " << batches * batch / sample_s
+            << " transitions/s\n";
+  return Status::Ok();
+}
+
 Status Main(int argc, char** argv, bool* help) {
   FlagSet flags(
       "xgdrl-replay-bench",
       "Measures replay insert/sample rates and bytes per transition.");
   int64_t transitions = 20000, capacity = 5000, batch = 64, batches = 2000;
   int64_t stack = 3, size = 96, chunk = 50, png_level = 6, episode = 300;
-  bool prioritized = false;
+  bool prioritized = false, socket = false;
+  int64_t in_flight = 8;
   flags.AddInt("transitions", &transitions, "transitions to insert");
   flags.AddInt("capacity", &capacity, "table capacity (transitions)");
   flags.AddInt("batch", &batch, "sample batch size");
@@ -73,6 +169,9 @@ Status Main(int argc, char** argv, bool* help) {
   flags.AddInt("png-level", &png_level, "PNG compression 0..9");
   flags.AddInt("episode", &episode, "agent steps per synthetic episode");
   flags.AddBool("prioritized", &prioritized, "prioritized sampler");
+  flags.AddBool("socket", &socket,
+                "also measure through the ZeroMQ service on loopback");
+  flags.AddInt("window", &in_flight, "socket mode: requests in flight");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -180,6 +279,10 @@ Status Main(int argc, char** argv, bool* help) {
             << " bytes/transition (naive "
             << "float stack pair: " << 2 * stack * size * size * 4
             << " bytes)\n";
+  if (socket) {
+    XG_RETURN_IF_ERROR(BenchSocket(options, chunks, transitions, batch, batches,
+                                   static_cast<int>(in_flight)));
+  }
   return Status::Ok();
 }
 

@@ -98,7 +98,7 @@ void ReplayService::Handle(const transport::RoutedMessage& message) {
           << reply.error().code() << ": " << reply.error().message()
           << std::endl;
   }
-  Reply(message.identity, reply);
+  Reply(message.identity, std::move(reply));
 }
 
 proto::Envelope ReplayService::Dispatch(const std::string& identity,
@@ -204,7 +204,7 @@ void ReplayService::ServePendingSamples() {
                          : transport::MakeErrorEnvelope(0, batch.status());
       if (batch.ok()) *reply.mutable_sample_batch() = std::move(batch).value();
       reply.set_request_id(p.request_id);
-      Reply(p.identity, reply);
+      Reply(p.identity, std::move(reply));
       pending_.pop_front();
     } else if (p.deadline <= now) {
       Reply(p.identity,
@@ -238,9 +238,9 @@ void ReplayService::Reject(const std::string& identity, uint64_t request_id,
   Reply(identity, transport::MakeErrorEnvelope(request_id, status));
 }
 
-void ReplayService::Reply(const std::string& identity,
-                          const proto::Envelope& reply) {
-  Status s = socket_.SendTo(identity, transport::EncodeEnvelope(reply));
+void ReplayService::Reply(const std::string& identity, proto::Envelope reply) {
+  Status s =
+      socket_.SendTo(identity, transport::EncodeEnvelope(std::move(reply)));
   if (!s.ok()) *log_ << "replay: reply dropped: " << s << std::endl;
 }
 

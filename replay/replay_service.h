@@ -66,7 +66,7 @@ class ReplayService {
   void Handle(const transport::RoutedMessage& message);
   proto::Envelope Dispatch(const std::string& identity,
                            const proto::Envelope& request, bool* deferred);
-  void Reply(const std::string& identity, const proto::Envelope& reply);
+  void Reply(const std::string& identity, proto::Envelope reply);
   void Reject(const std::string& identity, uint64_t request_id,
               const Status& status);
   void ServePendingSamples();
