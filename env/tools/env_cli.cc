@@ -1,5 +1,7 @@
 #include "env/tools/env_cli.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -7,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "common/flags.h"
 #include "common/seed.h"
@@ -171,12 +174,25 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Runs `step` (which returns the env steps it took and whether the episode
-// ended) for `seconds`; returns env steps and calls per second.
+// CPU seconds of this process (all threads, e.g. the GL rasteriser's).
+double ProcessCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Per-run rates, per wall second and per CPU second. On a shared machine
+// the CPU-second figure is what one uncontended core would do.
+struct Rates {
+  std::vector<double> wall, cpu;              // env steps
+  std::vector<double> calls_wall, calls_cpu;  // step() calls
+};
+
+// One timed run: `step` returns (env steps taken, episode ended).
 template <typename StepFn, typename ResetFn>
-StatusOr<std::pair<double, double>> TimeRun(double seconds, StepFn step,
-                                            ResetFn reset) {
+Status TimeRun(double seconds, StepFn step, ResetFn reset, Rates* rates) {
   int64_t env_steps = 0, calls = 0;
+  const double cpu_start = ProcessCpuSeconds();
   const Clock::time_point start = Clock::now();
   const Clock::time_point end =
       start + std::chrono::duration_cast<Clock::duration>(
@@ -189,17 +205,22 @@ StatusOr<std::pair<double, double>> TimeRun(double seconds, StepFn step,
     if (r.second) XG_RETURN_IF_ERROR(reset());
     now = Clock::now();
   }
-  const double s = std::chrono::duration<double>(now - start).count();
-  return std::make_pair(env_steps / s, calls / s);
+  const double wall = std::chrono::duration<double>(now - start).count();
+  const double cpu = std::max(ProcessCpuSeconds() - cpu_start, 1e-9);
+  rates->wall.push_back(env_steps / wall);
+  rates->cpu.push_back(env_steps / cpu);
+  rates->calls_wall.push_back(calls / wall);
+  rates->calls_cpu.push_back(calls / cpu);
+  return Status::Ok();
 }
 
-void PrintRate(std::ostream& out, const char* what, double rate,
-               const BenchOptions& o) {
-  char line[160];
-  std::snprintf(line, sizeof(line), "%-34s %9.0f steps/s  (%.1f us/step)\n",
-                what, rate, 1e6 / rate);
+void PrintRate(std::ostream& out, const std::string& what, double wall,
+               double cpu) {
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "%-34s %9.0f steps/s  (%6.1f us/step; %9.0f per CPU-s)\n",
+                what.c_str(), wall, 1e6 / wall, cpu);
   out << line;
-  (void)o;
 }
 
 }  // namespace
@@ -207,8 +228,9 @@ void PrintRate(std::ostream& out, const char* what, double rate,
 Status RunBench(const BenchOptions& o, std::ostream& out) {
   if (o.seconds <= 0) return InvalidArgumentError("--seconds must be > 0");
   if (o.repeats < 1) return InvalidArgumentError("--repeats must be >= 1");
-  if (o.frame_skip < 1)
+  if (o.frame_skip < 1) {
     return InvalidArgumentError("--frame-skip must be >= 1");
+  }
   const double run_seconds = o.seconds / o.repeats;
   char head[160];
   std::snprintf(head, sizeof(head),
@@ -223,23 +245,20 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
     uint64_t episode = 0;
     XG_RETURN_IF_ERROR(sim.Reset(o.seed));
     RandomActions policy(DeriveSeed(o.seed, {1}));
-    std::vector<double> rates;
+    Rates rates;
     for (int i = 0; i < o.repeats; ++i) {
-      XG_ASSIGN_OR_RETURN(auto rate,
-                          TimeRun(
-                              run_seconds,
-                              [&]() -> StatusOr<std::pair<int, bool>> {
-                                XG_ASSIGN_OR_RETURN(StepResult r,
-                                                    sim.Step(policy.Next()));
-                                return std::make_pair(1, r.done());
-                              },
-                              [&] { return sim.Reset(o.seed + ++episode); }));
-      rates.push_back(rate.first);
+      XG_RETURN_IF_ERROR(TimeRun(
+          run_seconds,
+          [&]() -> StatusOr<std::pair<int, bool>> {
+            XG_ASSIGN_OR_RETURN(StepResult r, sim.Step(policy.Next()));
+            return std::make_pair(1, r.done());
+          },
+          [&] { return sim.Reset(o.seed + ++episode); }, &rates));
     }
-    PrintRate(out, "physics only:", Median(rates), o);
+    PrintRate(out, "physics only:", Median(rates.wall), Median(rates.cpu));
   }
 
-  // Restore of a 500-step snapshot into a sim on another state: the cost
+  // Restore of a 500-step snapshot into a sim one step past it: the cost
   // an explainer pays per Monte-Carlo rollout (rebuild + replay).
   {
     CarRacingSim sim;
@@ -250,22 +269,22 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
       if (r.done()) return InternalError("bench episode ended before step 500");
     }
     const SimSnapshot snap = sim.Snapshot();
-    std::vector<double> rates;
+    Rates rates;
     for (int i = 0; i < o.repeats; ++i) {
-      XG_ASSIGN_OR_RETURN(
-          auto rate, TimeRun(
-                         run_seconds,
-                         [&]() -> StatusOr<std::pair<int, bool>> {
-                           XG_RETURN_IF_ERROR(sim.Step(policy.Next()).status());
-                           XG_RETURN_IF_ERROR(sim.Restore(snap));
-                           return std::make_pair(1, false);
-                         },
-                         [] { return Status::Ok(); }));
-      rates.push_back(rate.first);
+      XG_RETURN_IF_ERROR(TimeRun(
+          run_seconds,
+          [&]() -> StatusOr<std::pair<int, bool>> {
+            XG_RETURN_IF_ERROR(sim.Step(policy.Next()).status());
+            XG_RETURN_IF_ERROR(sim.Restore(snap));
+            return std::make_pair(1, false);
+          },
+          [] { return Status::Ok(); }, &rates));
     }
-    char line[160];
-    std::snprintf(line, sizeof(line), "%-34s %9.2f ms/restore\n",
-                  "restore of a 500-step snapshot:", 1e3 / Median(rates));
+    char line[200];
+    std::snprintf(line, sizeof(line),
+                  "%-34s %9.2f ms/restore (%.2f ms per CPU)\n",
+                  "restore of a 500-step snapshot:", 1e3 / Median(rates.wall),
+                  1e3 / Median(rates.cpu));
     out << line;
   }
 
@@ -277,20 +296,18 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
     uint64_t episode = 0;
     XG_RETURN_IF_ERROR(env->Reset(o.seed));
     RandomActions policy(DeriveSeed(o.seed, {2}));
-    std::vector<double> rates;
+    Rates rates;
     for (int i = 0; i < o.repeats; ++i) {
-      XG_ASSIGN_OR_RETURN(auto rate,
-                          TimeRun(
-                              run_seconds,
-                              [&]() -> StatusOr<std::pair<int, bool>> {
-                                XG_ASSIGN_OR_RETURN(StepResult r,
-                                                    env->Step(policy.Next()));
-                                return std::make_pair(1, r.done());
-                              },
-                              [&] { return env->Reset(o.seed + ++episode); }));
-      rates.push_back(rate.first);
+      XG_RETURN_IF_ERROR(TimeRun(
+          run_seconds,
+          [&]() -> StatusOr<std::pair<int, bool>> {
+            XG_ASSIGN_OR_RETURN(StepResult r, env->Step(policy.Next()));
+            return std::make_pair(1, r.done());
+          },
+          [&] { return env->Reset(o.seed + ++episode); }, &rates));
     }
-    PrintRate(out, "physics + state image every step:", Median(rates), o);
+    PrintRate(out, "physics + state image every step:", Median(rates.wall),
+              Median(rates.cpu));
   }
   // Frame skip: repeat each action, render the last step only.
   {
@@ -298,27 +315,22 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
     XG_RETURN_IF_ERROR(env->Reset(o.seed));
     FrameSkipEnv skip(env.get(), o.frame_skip);
     RandomActions policy(DeriveSeed(o.seed, {3}));
-    std::vector<double> env_rates, agent_rates;
+    Rates rates;
     for (int i = 0; i < o.repeats; ++i) {
-      XG_ASSIGN_OR_RETURN(auto rate,
-                          TimeRun(
-                              run_seconds,
-                              [&]() -> StatusOr<std::pair<int, bool>> {
-                                XG_ASSIGN_OR_RETURN(SkipStepResult r,
-                                                    skip.Step(policy.Next()));
-                                return std::make_pair(r.env_steps, r.done());
-                              },
-                              [&] { return env->Reset(o.seed + ++episode); }));
-      env_rates.push_back(rate.first);
-      agent_rates.push_back(rate.second);
+      XG_RETURN_IF_ERROR(TimeRun(
+          run_seconds,
+          [&]() -> StatusOr<std::pair<int, bool>> {
+            XG_ASSIGN_OR_RETURN(SkipStepResult r, skip.Step(policy.Next()));
+            return std::make_pair(r.env_steps, r.done());
+          },
+          [&] { return env->Reset(o.seed + ++episode); }, &rates));
     }
-    char what[64];
-    std::snprintf(what, sizeof(what),
-                  "frame skip %d (env steps):", o.frame_skip);
-    PrintRate(out, what, Median(env_rates), o);
-    std::snprintf(what, sizeof(what),
-                  "frame skip %d (agent steps):", o.frame_skip);
-    PrintRate(out, what, Median(agent_rates), o);
+    const std::string k = std::to_string(o.frame_skip);
+    PrintRate(out, "frame skip " + k + " (env steps):", Median(rates.wall),
+              Median(rates.cpu));
+    PrintRate(out,
+              "frame skip " + k + " (agent steps):", Median(rates.calls_wall),
+              Median(rates.calls_cpu));
   }
   return Status::Ok();
 }
