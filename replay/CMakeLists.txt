@@ -8,4 +8,4 @@ xgdrl_add_library(xgdrl_replay
 
 xgdrl_add_binary(xgdrl-replay SOURCES main.cc DEPS xgdrl_replay)
 xgdrl_add_binary(xgdrl-replay-bench SOURCES bench.cc
-  DEPS xgdrl_replay opencv_core opencv_imgproc)
+  DEPS xgdrl_replay opencv_core opencv_imgproc opencv_imgcodecs)

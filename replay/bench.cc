@@ -2,11 +2,15 @@
 // 96x96 gray frames (grass, a winding road, the car, the dashboard bar).
 // Prints PNG encode rate, insert rate, sample rate and bytes per stored
 // transition. Rates are wall-clock on this machine.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <map>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 #include <vector>
@@ -151,6 +155,31 @@ Status BenchSocket(const TableOptions& options,
   return Status::Ok();
 }
 
+// Frames from a directory of images (e.g. `xgdrl-env rollout --frames DIR`),
+// converted to gray and resized to size x size, in file name order.
+StatusOr<std::vector<std::vector<uint8_t>>> LoadFrames(const std::string& dir,
+                                                       int size) {
+  std::vector<std::string> paths;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+    if (entry.path().extension() == ".png") paths.push_back(entry.path());
+  }
+  if (error)
+    return NotFoundError("cannot list " + dir + ": " + error.message());
+  std::sort(paths.begin(), paths.end());
+  std::vector<std::vector<uint8_t>> frames;
+  for (const std::string& path : paths) {
+    cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) return InvalidArgumentError("cannot read " + path);
+    if (gray.rows != size || gray.cols != size) {
+      cv::resize(gray, gray, cv::Size(size, size), 0, 0, cv::INTER_AREA);
+    }
+    frames.emplace_back(gray.data, gray.data + size_t(size) * size);
+  }
+  if (frames.empty()) return NotFoundError("no .png files in " + dir);
+  return frames;
+}
+
 Status Main(int argc, char** argv, bool* help) {
   FlagSet flags(
       "xgdrl-replay-bench",
@@ -169,6 +198,9 @@ Status Main(int argc, char** argv, bool* help) {
   flags.AddInt("png-level", &png_level, "PNG compression 0..9");
   flags.AddInt("episode", &episode, "agent steps per synthetic episode");
   flags.AddBool("prioritized", &prioritized, "prioritized sampler");
+  std::string frames_dir;
+  flags.AddString("frames-dir", &frames_dir,
+                  "use these PNG frames (cycled) instead of synthetic ones");
   flags.AddBool("socket", &socket,
                 "also measure through the ZeroMQ service on loopback");
   flags.AddInt("window", &in_flight, "socket mode: requests in flight");
@@ -190,19 +222,32 @@ Status Main(int argc, char** argv, bool* help) {
   options.png_level = png_level;
   Table table(options);
 
+  std::vector<std::vector<uint8_t>> real_frames;
+  if (!frames_dir.empty()) {
+    XG_ASSIGN_OR_RETURN(real_frames, LoadFrames(frames_dir, size));
+  }
+  auto frame_pixels = [&](int t) {
+    return real_frames.empty() ? SyntheticFrame(size, t)
+                               : real_frames[t % real_frames.size()];
+  };
   // Build the actor-side chunks first (PNG encoding is the actor's cost).
   std::vector<proto::TransitionChunk> chunks;
   auto encode_start = Clock::now();
   uint64_t frame_id = 0, frames_encoded = 0, sequence = 0;
-  std::vector<uint64_t> window;  // the current stack, oldest first
+  std::vector<uint64_t> window;             // the current stack, oldest first
+  std::map<uint64_t, proto::Frame> recent;  // encoded frames of the stack
   proto::TransitionChunk current;
   auto add_frame = [&](int t) {
     proto::Frame* f = current.add_frames();
-    const auto pixels = SyntheticFrame(size, t);
+    const auto pixels = frame_pixels(t);
     Status s = transport::EncodeGrayFrame(pixels.data(), size, size,
                                           proto::FRAME_PNG_GRAY8, png_level, f);
     XG_CHECK(s.ok()) << s;
     f->set_frame_id(frame_id);
+    recent[frame_id] = *f;
+    if (frame_id > static_cast<uint64_t>(stack)) {
+      recent.erase(frame_id - stack - 1);
+    }
     ++frames_encoded;
     return frame_id++;
   };
@@ -212,15 +257,10 @@ Status Main(int argc, char** argv, bool* help) {
       current.set_actor_id(1);
       current.set_sequence(sequence++);
       // Self-contained chunk: resend the frames of the current stack.
-      for (uint64_t id : window) {
-        proto::Frame* f = current.add_frames();
-        const auto pixels = SyntheticFrame(size, step);
-        XG_CHECK(transport::EncodeGrayFrame(pixels.data(), size, size,
-                                            proto::FRAME_PNG_GRAY8, png_level,
-                                            f)
-                     .ok());
-        f->set_frame_id(id);
-      }
+      std::vector<uint64_t> distinct = window;
+      distinct.erase(std::unique(distinct.begin(), distinct.end()),
+                     distinct.end());
+      for (uint64_t id : distinct) *current.add_frames() = recent.at(id);
     }
     if (step == 0) window.assign(stack, add_frame(0));
     std::vector<uint64_t> next(window.begin() + 1, window.end());
@@ -263,9 +303,13 @@ Status Main(int argc, char** argv, bool* help) {
   const double sample_s = Seconds(sample_start);
 
   const proto::ReplayStats stats = table.Stats();
-  std::cout << "frames " << size << "x" << size << " gray, stack " << stack
-            << ", chunk " << chunk << ", capacity " << capacity
-            << (prioritized ? ", prioritized" : ", uniform") << "\n";
+  std::cout << "frames " << size << "x" << size << " gray ("
+            << (real_frames.empty() ? std::string("synthetic")
+                                    : std::to_string(real_frames.size()) +
+                                          " from " + frames_dir)
+            << "), stack " << stack << ", chunk " << chunk << ", capacity "
+            << capacity << (prioritized ? ", prioritized" : ", uniform")
+            << "\n";
   std::cout << "png encode: " << frames_encoded / encode_s << " frames/s ("
             << frames_encoded << " frames, actor side)\n";
   std::cout << "insert: " << transitions / insert_s << " transitions/s ("
