@@ -8,7 +8,8 @@
 //   DEADLINE_EXCEEDED at their timeout.
 // - Malformed, oversized or wrong-version messages are answered with an
 //   ErrorReply and logged; the loop keeps serving.
-// - CHECKPOINT writes the table; SHUTDOWN makes Run return.
+// - CHECKPOINT writes the table (the loop waits meanwhile, as Reverb blocks
+//   during checkpoints); SHUTDOWN makes Run return.
 //
 // Single-threaded: Run/ServeOnce and everything else on one thread. The
 // Table and Context are borrowed and must outlive the service.

@@ -134,6 +134,10 @@ StatusOr<proto::ChunkAck> Table::InsertChunk(
     const proto::TransitionChunk& chunk) {
   XG_RETURN_IF_ERROR(ValidateChunk(chunk));
   const StreamKey stream{chunk.actor_id(), chunk.incarnation()};
+  if (streams_.size() >= kMaxStreams && streams_.count(stream) == 0) {
+    return UnavailableError("the replay tracks " + std::to_string(kMaxStreams) +
+                            " actor streams already");
+  }
   auto [it, is_new] = streams_.try_emplace(stream);
   StreamState& state = it->second;
   // A stream we have never seen (fresh actor, or a replay restarted without

@@ -59,6 +59,10 @@ class Table {
   Table(const Table&) = delete;
   Table& operator=(const Table&) = delete;
 
+  // Distinct streams (actor_id, incarnation) a table tracks; chunks of
+  // further streams are refused with Unavailable.
+  static constexpr size_t kMaxStreams = 1 << 16;
+
   // Validates the chunk against the wire invariants and the options
   // (InvalidArgument, nothing stored), then applies the sequence and rate
   // limiter rules. The ack says STORED, DUPLICATE, OUT_OF_ORDER or

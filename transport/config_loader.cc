@@ -177,6 +177,17 @@ Status ValidateActorConfig(const proto::RunConfig& config) {
       a.chunk_transitions() >= 1 &&
           a.chunk_transitions() <= config.replay().max_chunk_transitions(),
       "actor.chunk_transitions must be in [1, replay.max_chunk_transitions]"));
+  const proto::ReplayConfig& r = config.replay();
+  if (r.samples_per_insert() > 0) {
+    // A chunk is admitted whole; samples can pull the limiter's error down
+    // to -tolerance, so a chunk needs chunk * spi <= 2 * tolerance.
+    XG_RETURN_IF_ERROR(Require(
+        a.chunk_transitions() * r.samples_per_insert() <=
+            2 * r.samples_per_insert_tolerance(),
+        "actor.chunk_transitions * replay.samples_per_insert must be <= "
+        "2 * replay.samples_per_insert_tolerance (the chunk could never be "
+        "inserted)"));
+  }
   XG_RETURN_IF_ERROR(Require(a.max_unacked_chunks() >= 1,
                              "actor.max_unacked_chunks must be >= 1"));
   XG_RETURN_IF_ERROR(

@@ -89,6 +89,12 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   EXPECT_FALSE(ValidateReplayConfig(*c).ok());
   ASSERT_TRUE(ApplyConfigOverride("learner.gamma=1.5", &*c).ok());
   EXPECT_FALSE(ValidateLearnerConfig(*c).ok());
+  // A chunk the rate limiter could never admit is caught up front.
+  auto d = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(ValidateActorConfig(*d).ok());
+  ASSERT_TRUE(ApplyConfigOverride("actor.chunk_transitions=101", &*d).ok());
+  EXPECT_FALSE(ValidateActorConfig(*d).ok());
 }
 
 }  // namespace
