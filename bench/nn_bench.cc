@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -27,19 +28,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Median wall time and median CPU time of the calling thread. On a loaded
+// machine wall time includes preemption; with one thread the CPU time is
+// the work itself.
+struct Timing {
+  double wall_ms;
+  double cpu_ms;
+};
+
 template <typename F>
-double MedianMs(int runs, F&& fn) {
+Timing Measure(int runs, F&& fn) {
   fn();  // warm-up: grows buffers and scratch
-  std::vector<double> ms;
-  ms.reserve(runs);
+  std::vector<double> wall, cpu;
+  wall.reserve(runs);
+  cpu.reserve(runs);
   for (int r = 0; r < runs; ++r) {
     const auto t0 = Clock::now();
+    const double c0 = ThreadCpuMs();
     fn();
-    ms.push_back(
+    cpu.push_back(ThreadCpuMs() - c0);
+    wall.push_back(
         std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
-  std::nth_element(ms.begin(), ms.begin() + runs / 2, ms.end());
-  return ms[runs / 2];
+  return {Median(wall), Median(cpu)};
 }
 
 struct Learner {
@@ -138,24 +160,29 @@ int RunNn(const std::vector<std::string>& args) {
       std::printf("  (%lld parameters per network)\n",
                   static_cast<long long>(ql.online->num_params()));
     }
-    const double fwd1 = MedianMs(static_cast<int>(runs) * 20, [&] {
-      ql.online->Forward(b.states.data(), 1);
-    });
-    const double fwdn = MedianMs(static_cast<int>(runs), [&] {
-      ql.online->Forward(b.states.data(), n);
-    });
-    const double qstep =
-        MedianMs(static_cast<int>(runs), [&] { LearnerStep(ql, b, n); });
-    const double pstep =
-        MedianMs(static_cast<int>(runs), [&] { LearnerStep(pl, b, n); });
-    const double qpstep = MedianMs(static_cast<int>(runs), [&] {
+    const int r = static_cast<int>(runs);
+    const Timing fwd1 =
+        Measure(r * 20, [&] { ql.online->Forward(b.states.data(), 1); });
+    const Timing fwdn =
+        Measure(r, [&] { ql.online->Forward(b.states.data(), n); });
+    const Timing qstep = Measure(r, [&] { LearnerStep(ql, b, n); });
+    const Timing pstep = Measure(r, [&] { LearnerStep(pl, b, n); });
+    const Timing qpstep = Measure(r, [&] {
       LearnerStep(ql, b, n);
       LearnerStep(pl, b, n);
     });
     std::printf(
-        "threads=%d  forward b1 %.3f ms  forward b%d %.2f ms  "
+        "threads=%d wall  forward b1 %.3f ms  forward b%d %.2f ms  "
         "Q step %.2f ms  P step %.2f ms  Q+P step %.2f ms\n",
-        num_threads, fwd1, n, fwdn, qstep, pstep, qpstep);
+        num_threads, fwd1.wall_ms, n, fwdn.wall_ms, qstep.wall_ms,
+        pstep.wall_ms, qpstep.wall_ms);
+    if (num_threads == 1) {
+      std::printf(
+          "threads=1 cpu   forward b1 %.3f ms  forward b%d %.2f ms  "
+          "Q step %.2f ms  P step %.2f ms  Q+P step %.2f ms\n",
+          fwd1.cpu_ms, n, fwdn.cpu_ms, qstep.cpu_ms, pstep.cpu_ms,
+          qpstep.cpu_ms);
+    }
   }
   return 0;
 }

@@ -47,13 +47,15 @@ class Learner:
 
 
 def median_ms(runs, fn):
+    """Median wall and calling-thread CPU time (ms); see xgdrl-bench."""
     fn()
-    times = []
+    wall, cpu = [], []
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+        cpu.append((time.thread_time() - c0) * 1e3)
+        wall.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main():
@@ -80,9 +82,12 @@ def main():
         ps = median_ms(args.runs, lambda: p.step(s, a, r, s2, done))
         qp = median_ms(args.runs, lambda: (q.step(s, a, r, s2, done),
                                            p.step(s, a, r, s2, done)))
-        print(f"threads={threads}  forward b1 {f1:.3f} ms  forward b{n} "
-              f"{fn:.2f} ms  Q step {qs:.2f} ms  P step {ps:.2f} ms  "
-              f"Q+P step {qp:.2f} ms")
+        for kind, k in (("wall", 0), ("cpu ", 1)):
+            if k == 1 and threads != 1:
+                continue
+            print(f"threads={threads} {kind}  forward b1 {f1[k]:.3f} ms  "
+                  f"forward b{n} {fn[k]:.2f} ms  Q step {qs[k]:.2f} ms  "
+                  f"P step {ps[k]:.2f} ms  Q+P step {qp[k]:.2f} ms")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,57 @@
 #include "nn/layers/conv2d.h"
 
 #include <algorithm>
+#include <cstring>
+#include <type_traits>
 
 #include "common/check.h"
 
 namespace xgdrl::nn {
+namespace {
+
+constexpr int kBlock = 32;  // positions per direct-kernel block (2 x 16)
+
+// 16 floats; GCC lowers it to one AVX-512 register or several narrower ones.
+typedef float V16 __attribute__((vector_size(64)));
+
+inline V16 LoadV(const float* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+inline void StoreV(float* p, V16 v) { std::memcpy(p, &v, sizeof(v)); }
+
+// y[f][q0 .. q0+32) = sum_k w_kf[k][f0 + f] * slice_k[q0 .. q0+32) for FB
+// filters, with 2*FB accumulators kept in registers across the K loop.
+template <int FB>
+void DirectBlock(const float* planes, const int64_t* offsets, int k_n,
+                 const float* w_kf, int f_n, int f0, int q0, float* y, int ld) {
+  V16 acc[FB][2];
+  for (int f = 0; f < FB; ++f) acc[f][0] = acc[f][1] = V16{};
+  for (int k = 0; k < k_n; ++k) {
+    const float* src = planes + offsets[k] + q0;
+    const V16 x0 = LoadV(src);
+    const V16 x1 = LoadV(src + 16);
+    const float* w = w_kf + int64_t{k} * f_n + f0;
+#pragma GCC unroll 8
+    for (int f = 0; f < FB; ++f) {
+      acc[f][0] += x0 * w[f];
+      acc[f][1] += x1 * w[f];
+    }
+  }
+  for (int f = 0; f < FB; ++f) {
+    StoreV(y + int64_t{f0 + f} * ld + q0, acc[f][0]);
+    StoreV(y + int64_t{f0 + f} * ld + q0 + 16, acc[f][1]);
+  }
+}
+
+using BlockFn = void (*)(const float*, const int64_t*, int, const float*, int,
+                         int, int, float*, int);
+constexpr BlockFn kBlockFns[8] = {
+    DirectBlock<1>, DirectBlock<2>, DirectBlock<3>, DirectBlock<4>,
+    DirectBlock<5>, DirectBlock<6>, DirectBlock<7>, DirectBlock<8>};
+
+}  // namespace
 
 template <typename T>
 Shape Conv2D<T>::OutputShape(Shape in, int filters, int kernel, int stride) {
@@ -25,7 +72,21 @@ Conv2D<T>::Conv2D(std::string name, Shape in, int filters, int kernel,
       patch_(in.c * kernel * kernel),
       plane_h_((in.h + stride - 1) / stride),
       plane_w_((in.w + stride - 1) / stride),
-      padded_(this->output_shape().h * plane_w_) {}
+      padded_(this->output_shape().h * plane_w_),
+      ld_((padded_ + kBlock - 1) / kBlock * kBlock) {
+  const int64_t plane_size = int64_t{plane_h_} * plane_w_;
+  for (int c = 0; c < in.c; ++c) {
+    for (int kh = 0; kh < kernel_; ++kh) {
+      for (int kw = 0; kw < kernel_; ++kw) {
+        slice_offsets_.push_back(
+            ((int64_t{c} * stride_ + kh % stride_) * stride_ + kw % stride_) *
+                plane_size +
+            int64_t{kh / stride_} * plane_w_ + kw / stride_);
+      }
+    }
+  }
+  weight_kf_.resize(size_t{static_cast<size_t>(patch_)} * filters_);
+}
 
 template <typename T>
 std::vector<ParamSpec> Conv2D<T>::param_specs() const {
@@ -45,23 +106,28 @@ void Conv2D<T>::BindParams(const std::vector<T*>& values,
   dbias_ = grads[1];
 }
 
+// Slices may run up to PW + k (+ the direct kernel's block rounding) past
+// the last plane; the tail is zero.
+template <typename T>
+size_t Conv2D<T>::PlanesSize() const {
+  return size_t{static_cast<size_t>(this->input_shape().c)} * stride_ *
+             stride_ * plane_h_ * plane_w_ +
+         plane_w_ + kernel_ + kBlock;
+}
+
 template <typename T>
 void Conv2D<T>::EnsureScratch(int threads) {
   if (static_cast<int>(scratch_.size()) >= threads) return;
   scratch_.resize(threads);
   const size_t qk = size_t{static_cast<size_t>(padded_)} * patch_;
-  const int s = stride_;
-  // The slice of the last padded row may run up to PW + k past the planes.
-  const size_t planes = size_t{static_cast<size_t>(this->input_shape().c)} * s *
-                            s * plane_h_ * plane_w_ +
-                        plane_w_ + kernel_;
+  const size_t planes = PlanesSize();
   for (Scratch& sc : scratch_) {
     sc.planes.assign(planes, T(0));
     sc.dplanes.assign(planes, T(0));
     sc.patches.resize(qk);
     sc.dpatches.resize(qk);
-    sc.y.assign(size_t{static_cast<size_t>(padded_)} * filters_, T(0));
-    sc.dy.assign(sc.y.size(), T(0));
+    sc.y.assign(size_t{static_cast<size_t>(ld_)} * filters_, T(0));
+    sc.dy.assign(size_t{static_cast<size_t>(padded_)} * filters_, T(0));
     sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
     sc.dbias.resize(filters_);
   }
@@ -83,10 +149,14 @@ void Conv2D<T>::ToPlanes(const T* in, T* planes) const {
         std::copy(src, src + is.w, row);
         continue;
       }
-      for (int pw = 0; pw < s; ++pw) {
-        T* dst = row + pw * plane_size;
-        const int count = (is.w - pw + s - 1) / s;
-        for (int j = 0; j < count; ++j) dst[j] = src[j * s + pw];
+      // One sequential pass over the row, s write streams.
+      const int full = is.w / s;
+      for (int j = 0; j < full; ++j) {
+        for (int pw = 0; pw < s; ++pw)
+          row[pw * plane_size + j] = src[j * s + pw];
+      }
+      for (int w = full * s; w < is.w; ++w) {
+        row[(w - full * s) * plane_size + full] = src[w];
       }
     }
   }
@@ -143,8 +213,7 @@ void Conv2D<T>::Col2Im(const T* dpatches, T* planes) const {
   const int c_n = this->input_shape().c;
   const int s = stride_;
   const int64_t plane_size = int64_t{plane_h_} * plane_w_;
-  std::fill(planes, planes + c_n * s * s * plane_size + plane_w_ + kernel_,
-            T(0));
+  std::fill(planes, planes + PlanesSize(), T(0));
   const T* src = dpatches;
   for (int c = 0; c < c_n; ++c) {
     for (int kh = 0; kh < kernel_; ++kh) {
@@ -160,26 +229,50 @@ void Conv2D<T>::Col2Im(const T* dpatches, T* planes) const {
 }
 
 template <typename T>
+void Conv2D<T>::DirectForward(const T* planes, const T* weight_kf, T* y) const {
+  if constexpr (std::is_same_v<T, float>) {
+    for (int q0 = 0; q0 < padded_; q0 += kBlock) {
+      for (int f0 = 0; f0 < filters_; f0 += 8) {
+        const int fb = std::min(8, filters_ - f0);
+        kBlockFns[fb - 1](planes, slice_offsets_.data(), patch_, weight_kf,
+                          filters_, f0, q0, y, ld_);
+      }
+    }
+  } else {
+    XG_CHECK(false) << "direct kernel is float-only";
+  }
+}
+
+template <typename T>
 void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
   EnsureScratch(NumThreads(pool));
   const int64_t in_size = this->input_shape().size();
   const int64_t out_size = this->output_shape().size();
   const int oh_n = this->output_shape().h;
   const int ow_n = this->output_shape().w;
+  constexpr bool kDirect = std::is_same_v<T, float>;
   ConstMatrixMapT<T> w(weight_, patch_, filters_);
+  if (kDirect) {
+    MatrixMapT<T>(weight_kf_.data(), filters_, patch_) = w.transpose();
+  }
   ForRange(pool, n, [&](int begin, int end, int thread) {
     Scratch& s = scratch_[thread];
     MatrixMapT<T> a(s.patches.data(), padded_, patch_);
-    MatrixMapT<T> y(s.y.data(), padded_, filters_);
+    Eigen::Map<MatrixT<T>, 0, Eigen::OuterStride<>> y(
+        s.y.data(), padded_, filters_, Eigen::OuterStride<>(ld_));
     for (int i = begin; i < end; ++i) {
       ToPlanes(in + i * in_size, s.planes.data());
-      Im2Col(s.planes.data(), s.patches.data());
-      y.noalias() = a * w;
+      if (kDirect) {
+        DirectForward(s.planes.data(), weight_kf_.data(), s.y.data());
+      } else {
+        Im2Col(s.planes.data(), s.patches.data());
+        y.noalias() = a * w;
+      }
       T* o = out + i * out_size;
       for (int f = 0; f < filters_; ++f) {
         const T b = bias_[f];
         for (int oh = 0; oh < oh_n; ++oh) {
-          const T* src = s.y.data() + int64_t{f} * padded_ + oh * plane_w_;
+          const T* src = s.y.data() + int64_t{f} * ld_ + oh * plane_w_;
           for (int ow = 0; ow < ow_n; ++ow) *o++ = src[ow] + b;
         }
       }

@@ -13,6 +13,11 @@
 // (kh / s) * PW + kw / s. Y = A W (A: OH*PW x C*k*k, W viewed as C*k*k x F
 // column-major) is then already channel-major. A is rebuilt in Backward
 // instead of being kept, so the layer holds only per-thread scratch.
+//
+// The float forward pass skips A: a register-blocked kernel (blocks of 32
+// positions x up to 8 filters) reads the K slices in place and accumulates
+// Y directly, saving the im2col copy and the GEMM's packing of A. Backward
+// and the double instantiation use the GEMM path.
 #ifndef XGDRL_NN_LAYERS_CONV2D_H_
 #define XGDRL_NN_LAYERS_CONV2D_H_
 
@@ -53,6 +58,8 @@ class Conv2D : public Layer<T> {
   void Im2Col(const T* planes, T* patches) const;
   void Col2Im(const T* dpatches, T* planes) const;
   void EnsureScratch(int threads);
+  size_t PlanesSize() const;
+  void DirectForward(const T* planes, const T* weight_kf, T* y) const;
 
   const int filters_;
   const int kernel_;
@@ -61,6 +68,9 @@ class Conv2D : public Layer<T> {
   const int plane_h_;  // phase plane size: ceil(H / stride)
   const int plane_w_;  // ... ceil(W / stride); also the padded row length
   const int padded_;   // Q = OH * PW padded output positions
+  const int ld_;       // Q rounded up to the direct kernel's block (32)
+  std::vector<int64_t> slice_offsets_;  // start of column k in the planes
+  AlignedVector<T> weight_kf_;          // weight as K x F row-major
   T* weight_ = nullptr;
   T* bias_ = nullptr;
   T* dweight_ = nullptr;

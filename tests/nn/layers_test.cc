@@ -178,6 +178,40 @@ TEST(LayerForwardTest, ConvMatchesDirectSum) {
   }
 }
 
+// The float forward pass uses a register-blocked direct kernel (the double
+// one, checked above, uses im2col + GEMM): they must agree, including
+// filter counts that are not a multiple of the kernel's 8-filter block and
+// position counts that are not a multiple of its 32-position block.
+TEST(LayerForwardTest, FloatDirectKernelMatchesDoubleGemmPath) {
+  struct Case {
+    Shape in;
+    int filters, kernel, stride;
+  };
+  const Case cases[] = {{{3, 32, 32}, 6, 7, 3},
+                        {{6, 15, 15}, 12, 4, 1},
+                        {{2, 11, 9}, 9, 3, 2},
+                        {{1, 8, 8}, 17, 2, 1}};
+  for (const Case& c : cases) {
+    Conv2D<double> cd("d", c.in, c.filters, c.kernel, c.stride);
+    Conv2D<float> cf("f", c.in, c.filters, c.kernel, c.stride);
+    Harness h(&cd, 3);
+    h.Loss();
+    std::vector<float> in(h.in.begin(), h.in.end());
+    std::vector<float> params(h.params.begin(), h.params.end());
+    std::vector<float> grads(params.size());
+    const int64_t wsize = cf.param_specs()[0].size();
+    cf.BindParams({params.data(), params.data() + wsize},
+                  {grads.data(), grads.data() + wsize});
+    std::vector<float> out(h.out.size());
+    cf.Forward(in.data(), 3, out.data(), nullptr);
+    for (size_t j = 0; j < out.size(); ++j) {
+      ASSERT_NEAR(out[j], h.out[j], 1e-4 * (1 + std::abs(h.out[j])))
+          << c.in.ToString() << " f" << c.filters << " k" << c.kernel << " s"
+          << c.stride << " at " << j;
+    }
+  }
+}
+
 TEST(LayerForwardTest, MaxPoolPicksMaximum) {
   MaxPool2D<float> pool("pool", Shape{1, 2, 4});
   const float in[8] = {1, 5, 2, 0, 3, 4, -1, 7};
