@@ -1,0 +1,70 @@
+// Rebuilding an episode state from a proto::EpisodeSnapshot, exactly as the
+// actor stepped it: the track (reset seed or JSON file), then every logged
+// agent action through actor::AgentEnv (frame skip, PAPER or GYMNASIUM
+// rules, env.max_frames), so the frame stack, the running return and the
+// protocol's counters are the actor's.
+//
+// RestoredEpisode is the start point of Monte-Carlo rollouts: Rewind() puts
+// the env and the protocol back to it bitwise (CarRacingEnv::Restore, no
+// rendering) however far a rollout went.
+//
+// The env is borrowed (one per thread; it must render). Not thread-safe.
+#ifndef XGDRL_EXPLAINER_EPISODE_RESTORE_H_
+#define XGDRL_EXPLAINER_EPISODE_RESTORE_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "actor/agent_env.h"
+#include "common/status.h"
+#include "env/car_racing_env.h"
+#include "proto/explain.pb.h"
+
+namespace xgdrl::explainer {
+
+struct SnapshotLimits {
+  int num_actions = 12;
+  int frame_stack = 3;
+  int frame_size = 96;
+};
+
+class RestoredEpisode {
+ public:
+  // Validates and replays `snapshot` on `env`. InvalidArgument for an
+  // action index out of range, a frame_skip or frame stack the env cannot
+  // honour, or a log that ends the episode before its last action; NotFound
+  // for a missing track file.
+  static StatusOr<RestoredEpisode> Restore(
+      const proto::EpisodeSnapshot& snapshot, const SnapshotLimits& limits,
+      env::CarRacingEnv* env);
+
+  // Puts env and protocol back to the restored state.
+  Status Rewind();
+
+  // The agent-env as restored (copy it to step a rollout; it points at the
+  // borrowed env).
+  const actor::AgentEnv& agent_env() const { return agent_env_; }
+  env::CarRacingEnv* env() const { return env_; }
+  // Agent steps replayed, the shaped return so far, the env frames left
+  // before env.max_frames.
+  int agent_steps() const { return agent_env_.agent_steps(); }
+  double running_return() const { return agent_env_.episode_return(); }
+  int remaining_agent_steps() const;
+  const proto::EnvConfig& env_config() const { return env_config_; }
+  // The state's frames (frame_stack x size x size gray bytes, oldest first).
+  const std::vector<uint8_t>& pixels() const { return pixels_; }
+
+ private:
+  RestoredEpisode(env::CarRacingEnv* env, const proto::EnvConfig& config)
+      : env_(env), env_config_(config), agent_env_(env, config) {}
+
+  env::CarRacingEnv* env_;
+  proto::EnvConfig env_config_;
+  actor::AgentEnv agent_env_;
+  env::EnvSnapshot start_;
+  std::vector<uint8_t> pixels_;
+};
+
+}  // namespace xgdrl::explainer
+
+#endif  // XGDRL_EXPLAINER_EPISODE_RESTORE_H_

@@ -1,0 +1,127 @@
+// xgdrl-explainer: the explainer service. Binds endpoints.explainer,
+// subscribes to the learner's weights, writes <run-dir>/resources.csv and
+// reports its own resources like every process; serves until SIGINT or
+// SIGTERM. Prints "xgdrl-explainer: listening on <endpoint>" once bound.
+#include <iostream>
+
+#include "common/flags.h"
+#include "explainer/explainer_service.h"
+#include "monitoring/resource_reporter.h"
+#include "nn/io/weights_file.h"
+#include "transport/config_loader.h"
+#include "transport/shutdown.h"
+
+namespace xgdrl::explainer {
+namespace {
+
+// A weights file (nn/io/weights_file.h) as a WeightsUpdate field.
+StatusOr<std::string> ReadWeightsPayload(const std::string& path,
+                                         uint64_t* version) {
+  XG_ASSIGN_OR_RETURN(std::string payload,
+                      nn::ReadFramedFile(path, nn::PayloadKind::kWeights));
+  proto::NnWeights weights;
+  if (!weights.ParseFromString(payload)) {
+    return DataLossError(path + ": not an NnWeights payload");
+  }
+  *version = std::max<uint64_t>(*version, weights.version());
+  return payload;
+}
+
+Status Main(int argc, char** argv, bool* help) {
+  FlagSet flags("xgdrl-explainer",
+                "Explainer service: why / why-not answers with both success "
+                "probabilities, Monte-Carlo ground truth and the resource "
+                "ledger (proto/explain.proto).");
+  transport::ConfigFlags config_flags;
+  transport::RegisterConfigFlags(&flags, &config_flags);
+  std::string endpoint, weights, run_dir, q_file, p_file;
+  double report_period_s = 0;
+  flags.AddString("endpoint", &endpoint,
+                  "address to bind (default: endpoints.explainer); "
+                  "tcp://127.0.0.1:* picks a free port");
+  flags.AddString("weights", &weights,
+                  "learner weights PUB to subscribe (default: "
+                  "endpoints.weights; 'none' disables)");
+  flags.AddString("run-dir", &run_dir,
+                  "directory for resources.csv (default: explainer.run_dir)");
+  flags.AddString("q-weights", &q_file,
+                  "start with this Q-network weights file (nn/io format); "
+                  "newer learner broadcasts replace it");
+  flags.AddString("p-weights", &p_file,
+                  "P-network weights file (with "
+                  "--q-weights)");
+  flags.AddDouble("report-period", &report_period_s,
+                  "seconds between the explainer's own resource reports "
+                  "(default: explainer.resource_report_period_s or 10)");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    *help = true;
+    return Status::Ok();
+  }
+  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
+                      transport::LoadConfig(config_flags));
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  ExplainerOptions options;
+  options.config = config;
+  options.endpoint =
+      endpoint.empty() ? config.endpoints().explainer() : endpoint;
+  if (options.endpoint.empty()) options.endpoint = "tcp://127.0.0.1:5553";
+  options.weights_endpoint =
+      weights.empty() ? config.endpoints().weights() : weights;
+  if (options.weights_endpoint == "none") options.weights_endpoint.clear();
+  options.run_dir = run_dir.empty() ? config.explainer().run_dir() : run_dir;
+  options.log = &std::cerr;
+  if (report_period_s <= 0) {
+    report_period_s = config.explainer().resource_report_period_s() > 0
+                          ? config.explainer().resource_report_period_s()
+                          : 10;
+  }
+
+  transport::InstallShutdownHandlers();
+  transport::Context context;
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<ExplainerService> service,
+                      ExplainerService::Create(options, &context));
+  if (!q_file.empty()) {
+    proto::WeightsUpdate update;
+    uint64_t version = 1;
+    XG_ASSIGN_OR_RETURN(*update.mutable_network(),
+                        ReadWeightsPayload(q_file, &version));
+    if (!p_file.empty()) {
+      XG_ASSIGN_OR_RETURN(*update.mutable_p_network(),
+                          ReadWeightsPayload(p_file, &version));
+    }
+    update.set_version(version);
+    XG_RETURN_IF_ERROR(service->InstallWeights(update));
+  } else if (!p_file.empty()) {
+    return InvalidArgumentError("--p-weights needs --q-weights");
+  }
+  // Tests and scripts read this line to learn the bound port.
+  std::cout << "xgdrl-explainer: listening on " << service->endpoint()
+            << std::endl;
+  // The explainer is in its own ledger like every other process.
+  monitoring::ResourceReporterOptions reporter_options;
+  reporter_options.endpoint = service->endpoint();
+  reporter_options.role = "explainer";
+  reporter_options.period_s = report_period_s;
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
+                      monitoring::ResourceReporter::Create(reporter_options));
+  reporter->Start();
+  XG_RETURN_IF_ERROR(
+      service->Run([] { return transport::ShutdownRequested(); }));
+  std::cout << "xgdrl-explainer: stopped" << std::endl;
+  return Status::Ok();
+}
+
+}  // namespace
+}  // namespace xgdrl::explainer
+
+int main(int argc, char** argv) {
+  bool help = false;
+  xgdrl::Status s = xgdrl::explainer::Main(argc, argv, &help);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-explainer: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}

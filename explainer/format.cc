@@ -1,0 +1,92 @@
+#include "explainer/format.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "google/protobuf/util/json_util.h"
+
+namespace xgdrl::explainer {
+namespace {
+
+std::string Row(const proto::ResourceRow& row) {
+  const proto::ResourceReport& r = row.report();
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "%-10s %5u %8u %8.1f %10.1f %10.1f %10.1f %7u %16.3f\n",
+                r.role().c_str(), r.role_index(), r.pid(), r.cpu_percent(),
+                r.rss_bytes() / 1048576.0, r.peak_rss_bytes() / 1048576.0,
+                r.vms_bytes() / 1048576.0, r.threads(), row.unix_time_s());
+  return line;
+}
+
+const char* kResourceHeader =
+    "role       index      pid   cpu_%    rss_MiB   peak_MiB    vms_MiB "
+    "threads      unix_time_s\n";
+
+}  // namespace
+
+std::string FormatExplanation(const proto::Explanation& e) {
+  std::ostringstream out;
+  out << e.text() << "\n\n";
+  out << "  #  action                        Q   P_learn  P_intro_raw  "
+         "P_intro_rect  P_intro_norm\n";
+  for (const proto::ActionExplanation& a : e.actions()) {
+    char p_learning[32] = "n/a";
+    if (e.p_learning_available()) {
+      std::snprintf(p_learning, sizeof(p_learning), "%.3f", a.p_learning());
+    }
+    char line[256];
+    std::snprintf(
+        line, sizeof(line),
+        "%3u  %-24s %8.3f  %8s  %11.3f  %12.3f  %12.3f%s%s%s\n", a.action(),
+        a.name().c_str(), a.q(), p_learning, a.p_introspection_raw(),
+        a.p_introspection_rectified(), a.p_introspection_normalized(),
+        a.introspection_defined() ? "" : "  (Q<=0: P=0)",
+        a.action() == e.greedy_action() ? "  <- greedy" : "",
+        a.action() == e.asked_action() && a.action() != e.greedy_action()
+            ? "  <- asked"
+            : "");
+    out << line;
+  }
+  if (!e.state().source().empty()) {
+    out << "\nstate: " << e.state().source();
+    if (e.state().source().rfind("actor", 0) == 0) {
+      out << ", episode " << e.state().episode() << ", step "
+          << e.state().step() << ", epsilon " << e.state().epsilon()
+          << ", actor weights v" << e.state().actor_weights_version();
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string FormatGroundTruth(const proto::GroundTruthReply& reply) {
+  return reply.text();
+}
+
+std::string FormatResources(const proto::ResourcesReply& reply) {
+  std::ostringstream out;
+  out << "current (" << reply.current_size() << " processes, "
+      << reply.rows_total() << " reports"
+      << (reply.csv_path().empty() ? "" : ", ledger " + reply.csv_path())
+      << "):\n"
+      << kResourceHeader;
+  for (const proto::ResourceRow& row : reply.current()) out << Row(row);
+  if (reply.history_size() > 0) {
+    out << "\nhistory (" << reply.history_size() << " rows, oldest first):\n"
+        << kResourceHeader;
+    for (const proto::ResourceRow& row : reply.history()) out << Row(row);
+  }
+  return out.str();
+}
+
+std::string ToJson(const google::protobuf::Message& message) {
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
+}
+
+}  // namespace xgdrl::explainer

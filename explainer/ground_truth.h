@@ -1,0 +1,86 @@
+// Monte-Carlo ground truth of the probability of finishing the lap: K
+// rollouts per action from a restored episode state under the explained
+// policy (epsilon-greedy on the Q-network, epsilon included), counting the
+// rollouts whose episode ends with lap_finished.
+//
+// Determinism contract (tests rely on it): rollout k of first action a uses
+// std::mt19937_64 rng(DeriveSeed(seed, {a, k})). Its first agent step takes
+// a; every later step draws u = (rng() >> 11) * 2^-53 and, if u < epsilon,
+// takes rng() % num_actions, else argmax Q of the current state (the first
+// maximum). Epsilon stays fixed within a rollout. A rollout ends when the
+// episode ends (AgentEnv rules: off the playfield, lap finished, max_frames,
+// PAPER early ends) or after horizon_steps agent steps (then it counts as
+// not finished, in cut_by_horizon). Rollouts render only the frame the
+// policy needs per agent step (FrameSkipEnv renders the last repeat).
+//
+// Cost bound: K * num_actions * min(horizon, remaining agent steps) must
+// not exceed max_agent_steps, or the request is refused up front
+// (OutOfRange) before any work.
+//
+// The 95% Wilson score interval is reported with each empirical
+// probability. Not thread-safe (uses the borrowed env and policy).
+#ifndef XGDRL_EXPLAINER_GROUND_TRUTH_H_
+#define XGDRL_EXPLAINER_GROUND_TRUTH_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "actor/policy.h"
+#include "common/status.h"
+#include "explainer/episode_restore.h"
+
+namespace xgdrl::explainer {
+
+struct GroundTruthOptions {
+  int rollouts_per_action = 16;  // K >= 1
+  uint64_t seed = 0;
+  double epsilon = 0;     // in [0, 1]
+  int horizon_steps = 0;  // 0: until the episode ends
+  uint64_t max_agent_steps = 250000;
+  int num_actions = 12;
+};
+
+struct ActionOutcome {
+  int action = 0;
+  int rollouts = 0;
+  int lap_finished = 0;
+  int cut_by_horizon = 0;
+  double sum_return = 0;
+  int64_t sum_steps = 0;
+};
+
+struct GroundTruthResult {
+  std::vector<ActionOutcome> actions;  // by action index
+  uint64_t agent_steps = 0;            // simulated in total
+};
+
+struct WilsonInterval {
+  double low = 0;
+  double high = 1;
+};
+
+// Wilson score interval for `successes` of `n` at normal quantile z
+// (1.959964 for 95%). n == 0 gives [0, 1].
+WilsonInterval Wilson(int successes, int n, double z = 1.959963984540054);
+
+// Worst-case agent steps of a request (the number the budget bounds).
+uint64_t GroundTruthCost(const GroundTruthOptions& options,
+                         int remaining_agent_steps);
+
+// One rollout from the restored state (rewinds first). Sets *finished,
+// *steps and *ret (shaped return from the state on); *cut if the horizon
+// ended it. REQUIRES: policy->has_q().
+Status RunRollout(RestoredEpisode* start, actor::LocalPolicy* policy,
+                  int first_action, uint64_t rollout_seed, double epsilon,
+                  int horizon_steps, int num_actions, bool* finished,
+                  int* steps, double* ret, bool* cut);
+
+// All K rollouts of every action. InvalidArgument for bad options,
+// OutOfRange over budget, FailedPrecondition without a Q-network.
+StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
+                                           actor::LocalPolicy* policy,
+                                           const GroundTruthOptions& options);
+
+}  // namespace xgdrl::explainer
+
+#endif  // XGDRL_EXPLAINER_GROUND_TRUTH_H_

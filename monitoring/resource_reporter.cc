@@ -1,0 +1,101 @@
+#include "monitoring/resource_reporter.h"
+
+#include <utility>
+
+#include "proto/explain.pb.h"
+
+namespace xgdrl::monitoring {
+
+StatusOr<std::unique_ptr<ResourceReporter>> ResourceReporter::Create(
+    const ResourceReporterOptions& options) {
+  if (options.role.empty()) {
+    return InvalidArgumentError("resource reporter: empty role");
+  }
+  if (!(options.period_s > 0)) {
+    return InvalidArgumentError("resource reporter: period_s must be > 0");
+  }
+  ReportSenderOptions sender_options;
+  sender_options.endpoint = options.endpoint;
+  sender_options.max_queue = 4;
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<ReportSender> sender,
+                      ReportSender::Create(sender_options));
+  return std::unique_ptr<ResourceReporter>(
+      new ResourceReporter(options, std::move(sender)));
+}
+
+ResourceReporter::ResourceReporter(const ResourceReporterOptions& options,
+                                   std::unique_ptr<ReportSender> sender)
+    : options_(options), sender_(std::move(sender)) {}
+
+ResourceReporter::~ResourceReporter() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void ResourceReporter::Start() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (thread_.joinable()) return;
+  thread_ = std::thread([this] { Loop(); });
+}
+
+proto::ResourceReport ResourceReporter::ToReport(const ResourceUsage& usage,
+                                                 const std::string& role,
+                                                 uint32_t role_index) {
+  proto::ResourceReport report;
+  report.set_role(role);
+  report.set_role_index(role_index);
+  report.set_pid(static_cast<uint32_t>(usage.pid));
+  report.set_cpu_percent(usage.cpu_percent);
+  report.set_rss_bytes(static_cast<uint64_t>(usage.rss_bytes));
+  report.set_peak_rss_bytes(static_cast<uint64_t>(usage.peak_rss_bytes));
+  report.set_vms_bytes(static_cast<uint64_t>(usage.vms_bytes));
+  report.set_threads(static_cast<uint32_t>(usage.threads));
+  return report;
+}
+
+Status ResourceReporter::ReportNow() {
+  proto::ExplainEnvelope envelope;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    XG_ASSIGN_OR_RETURN(ResourceUsage usage, sampler_.Sample());
+    *envelope.mutable_resource_report() =
+        ToReport(usage, options_.role, options_.role_index);
+    has_reported_ = true;
+    last_ = Clock::now();
+    ++reports_;
+  }
+  sender_->Enqueue(std::move(envelope));
+  return Status::Ok();
+}
+
+Status ResourceReporter::MaybeReport() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto period = std::chrono::duration<double>(options_.period_s);
+    if (has_reported_ && Clock::now() - last_ < period) return Status::Ok();
+  }
+  return ReportNow();
+}
+
+uint64_t ResourceReporter::reports() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return reports_;
+}
+
+void ResourceReporter::Loop() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.period_s));
+  for (;;) {
+    // A failed /proc read is retried at the next period; the process keeps
+    // running either way.
+    (void)ReportNow();
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (wake_.wait_for(lock, period, [this] { return stop_; })) return;
+  }
+}
+
+}  // namespace xgdrl::monitoring
