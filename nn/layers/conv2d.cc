@@ -45,11 +45,68 @@ void DirectBlock(const float* planes, const int64_t* offsets, int k_n,
   }
 }
 
+// lanes[(k*F + f0+f)*16 ..] += slice_k[q] * dy_f[q] over q in [0, ld) for
+// k in {k0, k0+1} (KB of them) and FB filters; 2*FB accumulators.
+template <int KB, int FB>
+void DirectGradBlock(const float* planes, const int64_t* offsets, int k0,
+                     const float* dy, int ld, int f_n, int f0, float* lanes) {
+  V16 acc[KB][FB];
+  for (int b = 0; b < KB; ++b) {
+    for (int f = 0; f < FB; ++f) acc[b][f] = V16{};
+  }
+  const float* x[KB];
+  for (int b = 0; b < KB; ++b) x[b] = planes + offsets[k0 + b];
+  for (int q = 0; q < ld; q += 16) {
+    V16 xv[KB];
+    for (int b = 0; b < KB; ++b) xv[b] = LoadV(x[b] + q);
+#pragma GCC unroll 8
+    for (int f = 0; f < FB; ++f) {
+      const V16 d = LoadV(dy + int64_t{f0 + f} * ld + q);
+      for (int b = 0; b < KB; ++b) acc[b][f] += xv[b] * d;
+    }
+  }
+  for (int b = 0; b < KB; ++b) {
+    for (int f = 0; f < FB; ++f) {
+      float* dst = lanes + (int64_t{k0 + b} * f_n + f0 + f) * 16;
+      StoreV(dst, LoadV(dst) + acc[b][f]);
+    }
+  }
+}
+
+using GradFn = void (*)(const float*, const int64_t*, int, const float*, int,
+                        int, int, float*);
+template <int KB>
+constexpr GradFn kGradFns[8] = {DirectGradBlock<KB, 1>, DirectGradBlock<KB, 2>,
+                                DirectGradBlock<KB, 3>, DirectGradBlock<KB, 4>,
+                                DirectGradBlock<KB, 5>, DirectGradBlock<KB, 6>,
+                                DirectGradBlock<KB, 7>, DirectGradBlock<KB, 8>};
+
 using BlockFn = void (*)(const float*, const int64_t*, int, const float*, int,
                          int, int, float*, int);
 constexpr BlockFn kBlockFns[8] = {
     DirectBlock<1>, DirectBlock<2>, DirectBlock<3>, DirectBlock<4>,
     DirectBlock<5>, DirectBlock<6>, DirectBlock<7>, DirectBlock<8>};
+
+// Splits one input row into its s phase rows (dst + pw * plane_size).
+// A compile-time stride lets the compiler vectorise the de-interleave.
+template <int S, typename T>
+void SplitRow(const T* __restrict src, int width, int64_t plane_size,
+              T* __restrict dst) {
+  const int full = width / S;
+  for (int pw = 0; pw < S; ++pw) {
+    T* d = dst + pw * plane_size;
+    for (int j = 0; j < full; ++j) d[j] = src[j * S + pw];
+  }
+  for (int w = full * S; w < width; ++w) {
+    dst[(w - full * S) * plane_size + full] = src[w];
+  }
+}
+
+template <typename T>
+void SplitRowAnyStride(const T* src, int width, int s, int64_t plane_size,
+                       T* dst) {
+  for (int w = 0; w < width; ++w) dst[(w % s) * plane_size + w / s] = src[w];
+}
 
 }  // namespace
 
@@ -127,7 +184,11 @@ void Conv2D<T>::EnsureScratch(int threads) {
     sc.patches.resize(qk);
     sc.dpatches.resize(qk);
     sc.y.assign(size_t{static_cast<size_t>(ld_)} * filters_, T(0));
-    sc.dy.assign(size_t{static_cast<size_t>(padded_)} * filters_, T(0));
+    sc.dy.assign(size_t{static_cast<size_t>(ld_)} * filters_, T(0));
+    if (std::is_same_v<T, float>) {
+      sc.dw_lanes.assign(size_t{static_cast<size_t>(patch_)} * filters_ * 16,
+                         T(0));
+    }
     sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
     sc.dbias.resize(filters_);
   }
@@ -149,14 +210,15 @@ void Conv2D<T>::ToPlanes(const T* in, T* planes) const {
         std::copy(src, src + is.w, row);
         continue;
       }
-      // One sequential pass over the row, s write streams.
-      const int full = is.w / s;
-      for (int j = 0; j < full; ++j) {
-        for (int pw = 0; pw < s; ++pw)
-          row[pw * plane_size + j] = src[j * s + pw];
-      }
-      for (int w = full * s; w < is.w; ++w) {
-        row[(w - full * s) * plane_size + full] = src[w];
+      switch (s) {
+        case 2:
+          SplitRow<2>(src, is.w, plane_size, row);
+          break;
+        case 3:
+          SplitRow<3>(src, is.w, plane_size, row);
+          break;
+        default:
+          SplitRowAnyStride(src, is.w, s, plane_size, row);
       }
     }
   }
@@ -291,26 +353,28 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
   const int64_t out_size = this->output_shape().size();
   const int oh_n = this->output_shape().h;
   const int ow_n = this->output_shape().w;
+  constexpr bool kDirect = std::is_same_v<T, float>;
   ConstMatrixMapT<T> w(weight_, patch_, filters_);
   for (Scratch& s : scratch_) {
     std::fill(s.dweight.begin(), s.dweight.end(), T(0));
     std::fill(s.dbias.begin(), s.dbias.end(), T(0));
+    std::fill(s.dw_lanes.begin(), s.dw_lanes.end(), T(0));
   }
   ForRange(pool, n, [&](int begin, int end, int thread) {
     Scratch& s = scratch_[thread];
     MatrixMapT<T> a(s.patches.data(), padded_, patch_);
     MatrixMapT<T> da(s.dpatches.data(), padded_, patch_);
-    MatrixMapT<T> dy(s.dy.data(), padded_, filters_);
+    Eigen::Map<MatrixT<T>, 0, Eigen::OuterStride<>> dy(
+        s.dy.data(), padded_, filters_, Eigen::OuterStride<>(ld_));
     MatrixMapT<T> dw(s.dweight.data(), patch_, filters_);
     for (int i = begin; i < end; ++i) {
       ToPlanes(in + i * in_size, s.planes.data());
-      Im2Col(s.planes.data(), s.patches.data());
-      // dY on the padded grid; the discarded columns stay zero.
+      // dY on the padded grid; the discarded positions stay zero.
       const T* g = grad_out + i * out_size;
       for (int f = 0; f < filters_; ++f) {
         T sum = 0;
         for (int oh = 0; oh < oh_n; ++oh) {
-          T* dst = s.dy.data() + int64_t{f} * padded_ + oh * plane_w_;
+          T* dst = s.dy.data() + int64_t{f} * ld_ + oh * plane_w_;
           for (int ow = 0; ow < ow_n; ++ow) {
             dst[ow] = *g;
             sum += *g++;
@@ -318,11 +382,35 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
         }
         s.dbias[f] += sum;
       }
-      dw.noalias() += a.transpose() * dy;
+      if constexpr (kDirect) {
+        for (int k0 = 0; k0 < patch_; k0 += 2) {
+          const bool pair = k0 + 1 < patch_;
+          for (int f0 = 0; f0 < filters_; f0 += 8) {
+            const int fb = std::min(8, filters_ - f0);
+            (pair ? kGradFns<2> : kGradFns<1>)[fb - 1](
+                s.planes.data(), slice_offsets_.data(), k0, s.dy.data(), ld_,
+                filters_, f0, s.dw_lanes.data());
+          }
+        }
+      } else {
+        Im2Col(s.planes.data(), s.patches.data());
+        dw.noalias() += a.transpose() * dy;
+      }
       if (grad_in != nullptr) {
         da.noalias() = dy * w.transpose();
         Col2Im(s.dpatches.data(), s.dplanes.data());
         FromPlanes(s.dplanes.data(), grad_in + i * in_size);
+      }
+    }
+    if constexpr (kDirect) {
+      // Lane sums -> dweight (K x F column-major), once per batch.
+      for (int k = 0; k < patch_; ++k) {
+        for (int f = 0; f < filters_; ++f) {
+          const T* l = s.dw_lanes.data() + (int64_t{k} * filters_ + f) * 16;
+          T sum = 0;
+          for (int j = 0; j < 16; ++j) sum += l[j];
+          s.dweight[int64_t{f} * patch_ + k] = sum;
+        }
       }
     }
   });

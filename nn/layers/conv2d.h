@@ -16,8 +16,10 @@
 //
 // The float forward pass skips A: a register-blocked kernel (blocks of 32
 // positions x up to 8 filters) reads the K slices in place and accumulates
-// Y directly, saving the im2col copy and the GEMM's packing of A. Backward
-// and the double instantiation use the GEMM path.
+// Y directly, saving the im2col copy and the GEMM's packing of A.
+// The float weight gradient likewise reads the slices in place, keeping
+// 16-lane partial sums that are reduced once per batch. The input gradient
+// (dA = dY W^T, col2im) and the double instantiation use GEMMs.
 #ifndef XGDRL_NN_LAYERS_CONV2D_H_
 #define XGDRL_NN_LAYERS_CONV2D_H_
 
@@ -49,7 +51,8 @@ class Conv2D : public Layer<T> {
     AlignedVector<T> patches;   // A: Q x K, Q = OH * PW
     AlignedVector<T> dpatches;  // dA: Q x K
     AlignedVector<T> y;         // Y on the padded grid: Q x F
-    AlignedVector<T> dy;        // dY on the padded grid, 0 where discarded
+    AlignedVector<T> dy;        // dY, Q x F with stride ld_; 0 where discarded
+    AlignedVector<T> dw_lanes;  // float path: K x F x 16 lane partial sums
     AlignedVector<T> dweight;   // K x F partial sum
     AlignedVector<T> dbias;     // F partial sum
   };

@@ -182,7 +182,7 @@ TEST(LayerForwardTest, ConvMatchesDirectSum) {
 // one, checked above, uses im2col + GEMM): they must agree, including
 // filter counts that are not a multiple of the kernel's 8-filter block and
 // position counts that are not a multiple of its 32-position block.
-TEST(LayerForwardTest, FloatDirectKernelMatchesDoubleGemmPath) {
+TEST(LayerForwardTest, FloatDirectKernelsMatchDoubleGemmPath) {
   struct Case {
     Shape in;
     int filters, kernel, stride;
@@ -208,6 +208,20 @@ TEST(LayerForwardTest, FloatDirectKernelMatchesDoubleGemmPath) {
       ASSERT_NEAR(out[j], h.out[j], 1e-4 * (1 + std::abs(h.out[j])))
           << c.in.ToString() << " f" << c.filters << " k" << c.kernel << " s"
           << c.stride << " at " << j;
+    }
+    // Weight/bias gradients (direct kernel in float) and input gradient.
+    std::vector<double> gin_d(h.in.size());
+    cd.Backward(h.in.data(), h.out.data(), h.r.data(), 3, gin_d.data(),
+                nullptr);
+    std::vector<float> r(h.r.begin(), h.r.end()), gin_f(in.size());
+    cf.Backward(in.data(), out.data(), r.data(), 3, gin_f.data(), nullptr);
+    for (size_t j = 0; j < grads.size(); ++j) {
+      ASSERT_NEAR(grads[j], h.grads[j], 1e-4 * (1 + std::abs(h.grads[j])))
+          << c.in.ToString() << " f" << c.filters << " grad " << j;
+    }
+    for (size_t j = 0; j < gin_f.size(); ++j) {
+      ASSERT_NEAR(gin_f[j], gin_d[j], 1e-4 * (1 + std::abs(gin_d[j])))
+          << c.in.ToString() << " f" << c.filters << " grad_in " << j;
     }
   }
 }
