@@ -1,0 +1,345 @@
+#include "actor/actor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+
+#include "common/seed.h"
+#include "env/action.h"
+#include "env/render/renderer.h"
+#include "transport/config_loader.h"
+#include "transport/envelope.h"
+
+namespace xgdrl::actor {
+namespace {
+
+using std::chrono::milliseconds;
+
+// Stream tags for DeriveSeed, so the action RNG and the tracks never share
+// a seed.
+constexpr uint64_t kActionStream = 0xAC7104;
+constexpr uint64_t kTrackStream = 0x7EAC4;
+
+// Replies the actor reads are acks and weights; weights of two paper-sized
+// networks are well under this.
+constexpr size_t kMaxWeightsBytes = 64 << 20;
+constexpr size_t kMaxAckBytes = 1 << 20;
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
+                                               const ActorOptions& options,
+                                               transport::Context* context) {
+  XG_CHECK(options.log != nullptr);
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  XG_RETURN_IF_ERROR(transport::ValidateActorConfig(config));
+  if (config.env().frame_size() != env::kStateWidth) {
+    return InvalidArgumentError("env.frame_size must be " +
+                                std::to_string(env::kStateWidth) +
+                                " (the renderer's state size) for the actor");
+  }
+  if (config.env().num_actions() != env::kNumDiscreteActions) {
+    return InvalidArgumentError("env.num_actions must be " +
+                                std::to_string(env::kNumDiscreteActions) +
+                                " (env/action.h)");
+  }
+  const proto::Endpoints& ep = config.endpoints();
+  if (ep.replay().empty() || ep.weights().empty() ||
+      ep.learner_stats().empty()) {
+    return InvalidArgumentError(
+        "endpoints.replay, endpoints.weights and endpoints.learner_stats "
+        "must be set");
+  }
+
+  transport::SocketOptions replay_options;
+  replay_options.max_message_bytes = kMaxAckBytes;
+  // Short: a full queue (replay away) must not stall stepping for long; the
+  // stream retries on its next Pump.
+  replay_options.send_timeout_ms = 100;
+  replay_options.send_hwm =
+      static_cast<int>(config.actor().max_unacked_chunks());
+  XG_ASSIGN_OR_RETURN(
+      transport::Socket replay,
+      transport::Socket::Create(context, transport::SocketKind::kDealer,
+                                replay_options));
+  XG_RETURN_IF_ERROR(replay.Connect(ep.replay()));
+
+  transport::SocketOptions weights_options;
+  weights_options.max_message_bytes = kMaxWeightsBytes;
+  weights_options.conflate = true;
+  XG_ASSIGN_OR_RETURN(
+      transport::Socket weights,
+      transport::Socket::Create(context, transport::SocketKind::kSub,
+                                weights_options));
+  XG_RETURN_IF_ERROR(weights.Connect(ep.weights()));
+
+  transport::SocketOptions stats_options;
+  stats_options.max_message_bytes = kMaxAckBytes;
+  stats_options.send_timeout_ms = 0;
+  stats_options.send_hwm = 1000;
+  XG_ASSIGN_OR_RETURN(
+      transport::Socket stats,
+      transport::Socket::Create(context, transport::SocketKind::kDealer,
+                                stats_options));
+  XG_RETURN_IF_ERROR(stats.Connect(ep.learner_stats()));
+
+  std::unique_ptr<Actor> actor(new Actor(config, options, std::move(replay),
+                                         std::move(weights), std::move(stats)));
+  env::EnvOptions env_options;
+  env_options.frame_stack_depth = static_cast<int>(config.env().frame_stack());
+  XG_ASSIGN_OR_RETURN(actor->env_, env::CarRacingEnv::Create(env_options));
+  actor->agent_env_ =
+      std::make_unique<AgentEnv>(actor->env_.get(), config.env());
+
+  StreamOptions so;
+  so.actor_id = options.actor_id;
+  so.incarnation = options.incarnation;
+  so.chunk_transitions = config.actor().chunk_transitions();
+  so.max_unacked_chunks = config.actor().max_unacked_chunks();
+  so.ack_timeout = milliseconds(config.actor().ack_timeout_ms());
+  so.frame_size = config.env().frame_size();
+  so.encoding = config.actor().frame_encoding() == proto::ENCODE_RAW
+                    ? proto::FRAME_RAW_GRAY8
+                    : proto::FRAME_PNG_GRAY8;
+  so.png_level = static_cast<int>(config.actor().png_compression());
+  so.max_reply_bytes = kMaxAckBytes;
+  actor->stream_ =
+      std::make_unique<ExperienceStream>(so, &actor->replay_, options.log);
+  return actor;
+}
+
+Actor::Actor(const proto::RunConfig& config, const ActorOptions& options,
+             transport::Socket replay, transport::Socket weights,
+             transport::Socket stats)
+    : config_(config),
+      options_(options),
+      replay_(std::move(replay)),
+      weights_(std::move(weights)),
+      stats_(std::move(stats)),
+      policy_(int64_t{config.env().frame_stack()} * config.env().frame_size() *
+                  config.env().frame_size(),
+              static_cast<int>(config.env().num_actions())),
+      epsilon_(config.actor().epsilon()),
+      rng_(DeriveSeed(config.seed(),
+                      {kActionStream, options.actor_id, options.incarnation})) {
+}
+
+std::ostream& Actor::Log() {
+  return *options_.log << "xgdrl-actor[" << options_.actor_id << "]: ";
+}
+
+void Actor::PollWeights() {
+  StatusOr<std::vector<zmq::message_t>> msg = weights_.Receive(milliseconds(0));
+  if (!msg.ok()) {
+    if (msg.status().code() != StatusCode::kDeadlineExceeded &&
+        msg.status().code() != StatusCode::kCancelled) {
+      Log() << "weights socket: " << msg.status() << std::endl;
+    }
+    return;
+  }
+  if (msg->size() != 1) {
+    ++summary_.weights_rejected;
+    Log() << "rejected a weights message of " << msg->size() << " frames"
+          << std::endl;
+    return;
+  }
+  StatusOr<proto::Envelope> envelope = transport::DecodeEnvelope(
+      (*msg)[0].data(), (*msg)[0].size(), kMaxWeightsBytes);
+  if (!envelope.ok() || !envelope->has_weights()) {
+    ++summary_.weights_rejected;
+    Log() << "rejected a weights message: "
+          << (envelope.ok() ? "no WeightsUpdate body"
+                            : envelope.status().ToString())
+          << std::endl;
+    return;
+  }
+  StatusOr<bool> installed = policy_.Install(envelope->weights());
+  if (!installed.ok()) {
+    ++summary_.weights_rejected;
+    Log() << "rejected weights version " << envelope->weights().version()
+          << ": " << installed.status() << std::endl;
+    return;
+  }
+  if (*installed) {
+    ++summary_.weights_installed;
+    summary_.weights_version = policy_.version();
+    Log() << "weights " << policy_.version() << " (learner step "
+          << policy_.learner_step() << ")" << std::endl;
+  }
+}
+
+void Actor::DrainStatsReplies() {
+  while (true) {
+    StatusOr<std::vector<zmq::message_t>> msg = stats_.Receive(milliseconds(0));
+    if (!msg.ok()) return;
+  }
+}
+
+void Actor::SendEpisodeStats(const proto::EpisodeStats& stats) {
+  DrainStatsReplies();
+  proto::Envelope envelope;
+  envelope.set_request_id(next_stats_request_id_++);
+  *envelope.mutable_episode_stats() = stats;
+  Status s = stats_.Send(transport::EncodeEnvelope(std::move(envelope)));
+  if (!s.ok()) {
+    ++summary_.stats_dropped;
+    Log() << "episode stats of episode " << stats.episode()
+          << " not delivered to the learner: " << s << std::endl;
+  }
+}
+
+StatusOr<uint64_t> Actor::AddNewestFrame() {
+  const env::FrameStack& frames = env_->frames();
+  stack_pixels_.resize(frames.size());
+  state_.resize(frames.size());
+  frames.WriteUint8(stack_pixels_.data());
+  frames.WriteFloat(state_.data());
+  return stream_->AddFrame(stack_pixels_.data() +
+                           (frames.depth() - 1) * frames.frame_size());
+}
+
+StatusOr<bool> Actor::WaitForRoom(const std::function<bool()>& should_stop) {
+  while (stream_->full()) {
+    if (should_stop()) return false;
+    XG_RETURN_IF_ERROR(stream_->Pump(milliseconds(50)));
+    PollWeights();
+  }
+  return true;
+}
+
+StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
+  const uint32_t episode = static_cast<uint32_t>(summary_.episodes);
+  XG_RETURN_IF_ERROR(agent_env_->Reset(DeriveSeed(
+      config_.seed(),
+      {kTrackStream, options_.actor_id, options_.incarnation, episode})));
+  XG_ASSIGN_OR_RETURN(uint64_t first, AddNewestFrame());
+  // At the start the stack repeats the first frame (proto/wire.proto).
+  std::deque<uint64_t> ids(config_.env().frame_stack(), first);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<int> any_action(
+      0, static_cast<int>(config_.env().num_actions()) - 1);
+  double sum_q = 0, sum_p = 0, sum_pi = 0;
+  uint64_t q_steps = 0, p_steps = 0;
+  AgentStep step;
+  while (true) {
+    PollWeights();
+    XG_ASSIGN_OR_RETURN(bool room, WaitForRoom(should_stop));
+    if (!room || should_stop()) return false;
+    XG_RETURN_IF_ERROR(stream_->Pump(milliseconds(0)));
+
+    // Draw both numbers every step so the random stream does not depend on
+    // whether weights have arrived.
+    const double u = unit(rng_);
+    int action = any_action(rng_);
+    if (policy_.has_q()) {
+      const std::vector<float>& q = policy_.Q(state_.data());
+      if (u >= epsilon_.value()) action = ArgMax(q);
+      const double running_return = agent_env_->episode_return();
+      for (float v : q) {
+        sum_q += v;
+        if (v > 0 && running_return > 0) {
+          sum_pi += 1.0 + 0.5 * std::log10(v / running_return);
+        }
+      }
+      ++q_steps;
+      if (policy_.has_p()) {
+        for (float v : policy_.P(state_.data())) sum_p += v;
+        ++p_steps;
+      }
+    }
+    XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
+    const uint32_t step_index =
+        static_cast<uint32_t>(agent_env_->agent_steps());
+    XG_ASSIGN_OR_RETURN(step, agent_env_->Step(a));
+    epsilon_.Step();
+    ++summary_.agent_steps;
+    summary_.env_frames += step.env_frames;
+
+    XG_ASSIGN_OR_RETURN(uint64_t frame_id, AddNewestFrame());
+    proto::Transition t;
+    for (uint64_t id : ids) t.add_obs_frame_ids(id);
+    ids.pop_front();
+    ids.push_back(frame_id);
+    for (uint64_t id : ids) t.add_next_obs_frame_ids(id);
+    t.set_action(static_cast<uint32_t>(action));
+    t.set_reward(static_cast<float>(step.reward));
+    t.set_terminal(step.terminal);
+    t.set_truncated(step.truncated);
+    t.set_lap_finished(step.lap_finished);
+    t.set_episode(episode);
+    t.set_step(step_index);
+    XG_RETURN_IF_ERROR(stream_->AddTransition(t));
+    if (step.done()) break;
+  }
+  // Seal the episode's tail so the replay has it without waiting for the
+  // next episode's steps.
+  XG_ASSIGN_OR_RETURN(bool room, WaitForRoom(should_stop));
+  if (room) stream_->Flush();
+
+  const double num_actions = config_.env().num_actions();
+  proto::EpisodeStats stats;
+  stats.set_actor_id(options_.actor_id);
+  stats.set_incarnation(options_.incarnation);
+  stats.set_episode(episode);
+  stats.set_episode_return(agent_env_->episode_return());
+  stats.set_length(static_cast<uint32_t>(agent_env_->agent_steps()));
+  stats.set_tiles_visited(static_cast<uint32_t>(env_->sim().tiles_visited()));
+  stats.set_tiles_total(static_cast<uint32_t>(env_->sim().tiles_total()));
+  stats.set_lap_finished(step.lap_finished);
+  stats.set_epsilon(epsilon_.value());
+  stats.set_weights_version(policy_.version());
+  stats.set_frames(static_cast<uint64_t>(agent_env_->env_frames()));
+  if (q_steps > 0) {
+    stats.set_mean_q(sum_q / (q_steps * num_actions));
+    stats.set_mean_p_introspection(sum_pi / (q_steps * num_actions));
+  }
+  if (p_steps > 0) stats.set_mean_p_learning(sum_p / (p_steps * num_actions));
+  SendEpisodeStats(stats);
+  ++summary_.episodes;
+  summary_.last_return = stats.episode_return();
+  Log() << std::fixed << std::setprecision(2) << "episode " << episode
+        << " return " << stats.episode_return() << " length " << stats.length()
+        << " frames " << stats.frames() << " tiles " << stats.tiles_visited()
+        << "/" << stats.tiles_total() << " lap "
+        << (stats.lap_finished() ? 1 : 0) << std::setprecision(4) << " epsilon "
+        << stats.epsilon() << " weights " << stats.weights_version()
+        << std::defaultfloat << std::endl;
+  return room;
+}
+
+Status Actor::Run(const std::function<bool()>& should_stop) {
+  const uint32_t max_episodes = config_.actor().max_episodes();
+  Log() << "actor " << options_.actor_id << " incarnation "
+        << options_.incarnation << ": replay " << config_.endpoints().replay()
+        << ", weights " << config_.endpoints().weights() << ", stats "
+        << config_.endpoints().learner_stats() << std::endl;
+  while (max_episodes == 0 || summary_.episodes < max_episodes) {
+    XG_ASSIGN_OR_RETURN(bool finished, RunEpisode(should_stop));
+    if (!finished) break;
+  }
+  // Drain: seal the rest and give the replay a bounded time to ack it.
+  const auto deadline =
+      ExperienceStream::Clock::now() +
+      std::min(milliseconds(5000),
+               2 * milliseconds(config_.actor().ack_timeout_ms()));
+  while (!stream_->idle() && ExperienceStream::Clock::now() < deadline) {
+    if (!stream_->full()) stream_->Flush();
+    XG_RETURN_IF_ERROR(stream_->Pump(milliseconds(50)));
+  }
+  const StreamCounters& c = stream_->counters();
+  Log() << "stopped: episodes " << summary_.episodes << ", agent steps "
+        << summary_.agent_steps << ", env frames " << summary_.env_frames
+        << ", transitions " << c.transitions << ", acknowledged "
+        << c.transitions_acked << ", chunks " << c.chunks_sealed << " (sends "
+        << c.sends << ", resends " << c.resends << ", ack timeouts "
+        << c.ack_timeouts << ", retry-later " << c.retry_later
+        << ", lost by replay " << c.chunks_lost_by_replay
+        << "), not acknowledged: " << stream_->DescribeUnacked() << ", weights "
+        << summary_.weights_version << " (" << summary_.weights_installed
+        << " installed, " << summary_.weights_rejected
+        << " rejected), stats not delivered " << summary_.stats_dropped
+        << std::endl;
+  return Status::Ok();
+}
+
+}  // namespace xgdrl::actor

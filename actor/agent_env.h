@@ -1,0 +1,71 @@
+// AgentEnv: the environment as the actor steps it, driven by EnvConfig
+// (proto/config.proto): one agent step repeats the action env.frame_skip
+// times (env::FrameSkipEnv, which renders only the last repeat), then
+// applies the configured protocol:
+//
+//   PAPER      reward x gas_reward_scale when gas == 1 and brake == 0; the
+//              episode is cut after negative_streak_limit consecutive
+//              negative (unshaped) agent-step rewards once the agent step
+//              count exceeds negative_streak_after_steps (limit 0: off), and
+//              when end_on_negative_return and the shaped return drops
+//              below 0. These rules match env::PaperProtocol, with each one
+//              switchable from the config.
+//   GYMNASIUM  the env's rewards and ends only.
+//
+// Both cut the episode once env.max_frames env frames were stepped. Cuts
+// (time limit, early-end rules) are reported as truncated; leaving the
+// playfield or finishing the lap as terminal.
+//
+// Holds a non-owning pointer to the env, which must outlive it. Not
+// thread-safe.
+#ifndef XGDRL_ACTOR_AGENT_ENV_H_
+#define XGDRL_ACTOR_AGENT_ENV_H_
+
+#include <cstdint>
+
+#include "common/status.h"
+#include "env/car_racing_env.h"
+#include "env/env_wrappers.h"
+#include "proto/config.pb.h"
+
+namespace xgdrl::actor {
+
+struct AgentStep {
+  double reward = 0;       // shaped (what the replay stores)
+  double raw_reward = 0;   // summed env reward
+  bool terminal = false;   // a true end: off the playfield or lap finished
+  bool truncated = false;  // cut by the time limit or an early-end rule
+  bool lap_finished = false;
+  int env_frames = 0;  // env steps executed, 1..frame_skip
+  bool done() const { return terminal || truncated; }
+};
+
+class AgentEnv {
+ public:
+  // REQUIRES: env != nullptr; config accepted by ValidateEnvConfig.
+  AgentEnv(env::CarRacingEnv* env, const proto::EnvConfig& config);
+
+  // Starts an episode on the track of `track_seed`.
+  Status Reset(uint64_t track_seed);
+  // FailedPrecondition after the episode ended (Reset first).
+  StatusOr<AgentStep> Step(const env::Action& action);
+
+  env::CarRacingEnv* env() { return env_; }
+  int agent_steps() const { return agent_steps_; }
+  int env_frames() const { return env_frames_; }
+  double episode_return() const { return return_; }  // shaped
+
+ private:
+  env::CarRacingEnv* env_;
+  proto::EnvConfig config_;
+  env::FrameSkipEnv skip_;
+  int agent_steps_ = 0;
+  int env_frames_ = 0;
+  int negative_run_ = 0;
+  double return_ = 0;
+  bool ended_ = true;
+};
+
+}  // namespace xgdrl::actor
+
+#endif  // XGDRL_ACTOR_AGENT_ENV_H_

@@ -1,0 +1,76 @@
+// xgdrl-actor: steps CarRacing with the learner's newest Q-network and
+// streams transitions to the replay until actor.max_episodes, SIGINT or
+// SIGTERM; then drains its acks, logs what was not acknowledged and exits 0.
+#include <iostream>
+
+#include "actor/actor.h"
+#include "common/flags.h"
+#include "transport/config_loader.h"
+#include "transport/shutdown.h"
+
+namespace xgdrl::actor {
+namespace {
+
+Status Main(int argc, char** argv) {
+  FlagSet flags("xgdrl-actor",
+                "Actor: runs the simulator epsilon-greedily with the "
+                "learner's Q-network, streams transitions to the replay, "
+                "reports episode stats to the learner (proto/wire.proto).");
+  transport::ConfigFlags config_flags;
+  transport::RegisterConfigFlags(&flags, &config_flags);
+  int64_t actor_id = 0;
+  int64_t incarnation = 0;
+  int64_t max_episodes = -1;
+  std::string replay, weights, stats;
+  flags.AddInt("actor-id", &actor_id, "this actor's id (seeds derive from it)");
+  flags.AddInt("incarnation", &incarnation,
+               "restart count of this actor id; a new value starts a fresh "
+               "replay stream");
+  flags.AddInt("max-episodes", &max_episodes,
+               "episodes to run (default: actor.max_episodes; 0: no limit)");
+  flags.AddString("replay", &replay,
+                  "replay address (default: endpoints.replay)");
+  flags.AddString("weights", &weights,
+                  "learner weights PUB address (default: endpoints.weights)");
+  flags.AddString("learner-stats", &stats,
+                  "learner stats address (default: endpoints.learner_stats)");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    return Status::Ok();
+  }
+  if (actor_id < 0 || actor_id > UINT32_MAX || incarnation < 0) {
+    return InvalidArgumentError("--actor-id and --incarnation must be >= 0");
+  }
+  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
+                      transport::LoadConfig(config_flags));
+  if (!replay.empty()) config.mutable_endpoints()->set_replay(replay);
+  if (!weights.empty()) config.mutable_endpoints()->set_weights(weights);
+  if (!stats.empty()) config.mutable_endpoints()->set_learner_stats(stats);
+  if (max_episodes >= 0) {
+    config.mutable_actor()->set_max_episodes(
+        static_cast<uint32_t>(max_episodes));
+  }
+
+  transport::InstallShutdownHandlers();
+  transport::Context context;
+  ActorOptions options;
+  options.actor_id = static_cast<uint32_t>(actor_id);
+  options.incarnation = static_cast<uint64_t>(incarnation);
+  options.log = &std::cout;
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<Actor> actor,
+                      Actor::Create(config, options, &context));
+  return actor->Run([] { return transport::ShutdownRequested(); });
+}
+
+}  // namespace
+}  // namespace xgdrl::actor
+
+int main(int argc, char** argv) {
+  xgdrl::Status s = xgdrl::actor::Main(argc, argv);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-actor: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,63 @@
+// LocalPolicy: the actor's copies of the learner's online Q-network and
+// (optionally) P-network, switched atomically when a new WeightsUpdate
+// arrives (proto/wire.proto: `network` and `p_network` are serialized
+// NnWeights).
+//
+// Before the first weights there is no network (version() == 0) and the
+// actor acts uniformly at random: with epsilon starting at 1 that is what a
+// fresh network would be used for anyway, and it keeps every actor's
+// pre-training behaviour independent of any network initialisation.
+//
+// Batch-1 inference on the calling thread. Not thread-safe.
+#ifndef XGDRL_ACTOR_POLICY_H_
+#define XGDRL_ACTOR_POLICY_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/status.h"
+#include "nn/network.h"
+#include "proto/wire.pb.h"
+
+namespace xgdrl::actor {
+
+class LocalPolicy {
+ public:
+  // Networks must take input_size floats and give num_actions outputs.
+  LocalPolicy(int64_t input_size, int num_actions);
+
+  // Installs update unless its version is the one held (the learner
+  // republishes; a resumed learner may reuse lower versions, so any other
+  // version is taken): both networks are parsed and checked first, then
+  // swapped in together. Returns true if installed, false for the version
+  // already held. Errors
+  // (InvalidArgument/FailedPrecondition/DataLoss) leave the old networks.
+  StatusOr<bool> Install(const proto::WeightsUpdate& update);
+
+  bool has_q() const { return q_ != nullptr; }
+  bool has_p() const { return p_ != nullptr; }
+  uint64_t version() const { return version_; }
+  uint64_t learner_step() const { return learner_step_; }
+
+  // Q (or P) values of one state (input_size floats). REQUIRES: has_q()
+  // (has_p()). The result is valid until the next call.
+  const std::vector<float>& Q(const float* state);
+  const std::vector<float>& P(const float* state);
+
+ private:
+  int64_t input_size_;
+  int num_actions_;
+  std::unique_ptr<nn::Network> q_;
+  std::unique_ptr<nn::Network> p_;
+  uint64_t version_ = 0;
+  uint64_t learner_step_ = 0;
+  std::vector<float> out_;
+};
+
+// Index of the largest value (the first on ties). REQUIRES: non-empty.
+int ArgMax(const std::vector<float>& values);
+
+}  // namespace xgdrl::actor
+
+#endif  // XGDRL_ACTOR_POLICY_H_

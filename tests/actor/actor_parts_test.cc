@@ -1,0 +1,146 @@
+// The actor's small parts: epsilon schedule, config-driven env protocol,
+// local policy weight switching.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "actor/agent_env.h"
+#include "actor/epsilon.h"
+#include "actor/policy.h"
+#include "nn/io/proto_convert.h"
+#include "tests/actor/replay_thread.h"
+
+namespace xgdrl::actor {
+namespace {
+
+TEST(EpsilonScheduleTest, DecaysPerStepDownToTheFloor) {
+  proto::EpsilonSchedule config;
+  config.set_start(1.0);
+  config.set_decay(0.5);
+  config.set_min(0.1);
+  EpsilonSchedule eps(config);
+  EXPECT_DOUBLE_EQ(eps.value(), 1.0);
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 0.5);
+  eps.Step();
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 0.125);
+  eps.Step();  // 0.0625 is below the floor
+  EXPECT_DOUBLE_EQ(eps.value(), 0.1);
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 0.1);
+  EXPECT_EQ(eps.steps(), 5u);
+}
+
+TEST(EpsilonScheduleTest, PaperScheduleReachesTheFloorAfter23kSteps) {
+  proto::EpsilonSchedule paper;
+  paper.set_start(1.0);
+  paper.set_decay(0.9999);
+  paper.set_min(0.1);
+  EpsilonSchedule p(paper);
+  for (int i = 0; i < 1000; ++i) p.Step();
+  EXPECT_NEAR(p.value(), std::pow(0.9999, 1000), 1e-9);
+  for (int i = 0; i < 22000; ++i) p.Step();
+  EXPECT_GT(p.value(), 0.1);  // 0.9999^23000 = 0.1003; ^23100 = 0.0993
+  for (int i = 0; i < 100; ++i) p.Step();
+  EXPECT_DOUBLE_EQ(p.value(), 0.1);
+}
+
+class AgentEnvTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto env = env::CarRacingEnv::Create({});
+    ASSERT_TRUE(env.ok()) << env.status();
+    env_ = std::move(*env);
+    config_ = testing::SmokeConfig().env();
+  }
+  std::unique_ptr<env::CarRacingEnv> env_;
+  proto::EnvConfig config_;
+};
+
+TEST_F(AgentEnvTest, TimeLimitInEnvFramesTruncates) {
+  config_.set_protocol(proto::EnvConfig::GYMNASIUM);
+  config_.set_max_frames(30);
+  AgentEnv agent(env_.get(), config_);
+  ASSERT_TRUE(agent.Reset(3).ok());
+  AgentStep step;
+  int steps = 0;
+  while (!step.done()) {
+    auto s = agent.Step({0.0f, 0.5f, 0.0f});
+    ASSERT_TRUE(s.ok()) << s.status();
+    step = *s;
+    ++steps;
+  }
+  EXPECT_EQ(steps, 10);
+  EXPECT_EQ(agent.env_frames(), 30);
+  EXPECT_TRUE(step.truncated);
+  EXPECT_FALSE(step.terminal);
+  EXPECT_EQ(agent.Step({}).status().code(), StatusCode::kFailedPrecondition);
+}
+
+TEST_F(AgentEnvTest, PaperShapesFullGasAndEndsOnANegativeStreak) {
+  config_.set_max_frames(1000);
+  config_.set_negative_streak_after_steps(2);
+  config_.set_negative_streak_limit(3);
+  AgentEnv agent(env_.get(), config_);
+  ASSERT_TRUE(agent.Reset(3).ok());
+  auto gas = agent.Step({0.0f, 1.0f, 0.0f});
+  ASSERT_TRUE(gas.ok());
+  EXPECT_DOUBLE_EQ(gas->reward, gas->raw_reward * 1.5);
+  // Standing still only costs time: -0.1 per frame, a negative every step.
+  int steps = 1;
+  AgentStep step;
+  while (!step.done() && steps < 50) {
+    auto s = agent.Step({0.0f, 0.0f, 1.0f});
+    ASSERT_TRUE(s.ok());
+    step = *s;
+    ++steps;
+    if (!step.done()) EXPECT_DOUBLE_EQ(step.reward, step.raw_reward);
+  }
+  EXPECT_TRUE(step.truncated);
+  EXPECT_FALSE(step.terminal);
+  EXPECT_LE(steps, 2 + 3 + 3);  // a few tiles may still be reached at first
+}
+
+TEST(LocalPolicyTest, InstallsNewerWeightsAndKeepsThemOnABadUpdate) {
+  auto net = nn::Network::Create(nn::PaperQConfig(), 11);
+  ASSERT_TRUE(net.ok());
+  LocalPolicy policy((*net)->input_size(), 12);
+  EXPECT_FALSE(policy.has_q());
+  proto::WeightsUpdate update;
+  update.set_version(3);
+  update.set_learner_step(30);
+  update.set_network(nn::WeightsToProto(**net).SerializeAsString());
+  auto installed = policy.Install(update);
+  ASSERT_TRUE(installed.ok()) << installed.status();
+  EXPECT_TRUE(*installed);
+  EXPECT_EQ(policy.version(), 3u);
+  EXPECT_FALSE(policy.has_p());
+
+  std::vector<float> state((*net)->input_size(), 0.25f);
+  const std::vector<float> q = policy.Q(state.data());
+  auto expected = (*net)->Forward(state.data(), 1);
+  for (int a = 0; a < 12; ++a) EXPECT_EQ(q[a], expected(a, 0));
+
+  // The same version again (the learner republishes): ignored.
+  auto again = policy.Install(update);
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(*again);
+
+  // A newer update whose network has the wrong action count is rejected.
+  nn::NetConfig five = nn::PaperQConfig();
+  five.num_actions = 5;
+  auto other = nn::Network::Create(five, 12);
+  ASSERT_TRUE(other.ok());
+  update.set_version(4);
+  update.set_network(nn::WeightsToProto(**other).SerializeAsString());
+  EXPECT_EQ(policy.Install(update).status().code(),
+            StatusCode::kFailedPrecondition);
+  update.set_network("not a proto");
+  EXPECT_FALSE(policy.Install(update).ok());
+  EXPECT_EQ(policy.version(), 3u);
+  EXPECT_EQ(policy.Q(state.data()), q);
+}
+
+}  // namespace
+}  // namespace xgdrl::actor

@@ -1,0 +1,282 @@
+// ExperienceStream against a real in-process replay: every transition is
+// stored exactly once, backpressure, resends across replay restarts.
+#include "actor/experience_stream.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <deque>
+#include <sstream>
+
+#include "tests/actor/replay_thread.h"
+#include "transport/envelope.h"
+
+namespace xgdrl::actor {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::ReplayThread;
+using testing::SmokeConfig;
+
+constexpr uint32_t kSize = 16;  // small frames keep the tests fast
+
+proto::RunConfig Config() {
+  proto::RunConfig c = SmokeConfig();
+  c.mutable_env()->set_frame_size(kSize);
+  c.mutable_replay()->set_samples_per_insert(0);  // no rate limit
+  c.mutable_replay()->set_min_size_to_sample(1);
+  c.mutable_replay()->set_capacity(1000);
+  return c;
+}
+
+StreamOptions Options() {
+  StreamOptions o;
+  o.actor_id = 3;
+  o.incarnation = 5;
+  o.chunk_transitions = 5;
+  o.max_unacked_chunks = 3;
+  o.ack_timeout = milliseconds(300);
+  o.frame_size = kSize;
+  o.encoding = proto::FRAME_RAW_GRAY8;
+  return o;
+}
+
+// Plays synthetic episodes into a stream the way the actor does.
+class Episodes {
+ public:
+  explicit Episodes(ExperienceStream* stream) : stream_(stream) {}
+
+  // One agent step; starts an episode first if needed. REQUIRES: room.
+  void Step(bool last) {
+    if (ids_.empty()) ids_.assign(3, NewFrame());
+    proto::Transition t;
+    for (uint64_t id : ids_) t.add_obs_frame_ids(id);
+    ids_.pop_front();
+    ids_.push_back(NewFrame());
+    for (uint64_t id : ids_) t.add_next_obs_frame_ids(id);
+    t.set_action(step_ % 12);
+    t.set_reward(0.5f);
+    t.set_terminal(last);
+    t.set_episode(episode_);
+    t.set_step(step_++);
+    ASSERT_TRUE(stream_->AddTransition(t).ok());
+    if (last) {
+      stream_->Flush();
+      ids_.clear();
+      ++episode_;
+      step_ = 0;
+    }
+  }
+
+ private:
+  uint64_t NewFrame() {
+    std::vector<uint8_t> pixels(kSize * kSize, static_cast<uint8_t>(frame_));
+    ++frame_;
+    auto id = stream_->AddFrame(pixels.data());
+    XG_CHECK(id.ok()) << id.status();
+    return *id;
+  }
+
+  ExperienceStream* stream_;
+  std::deque<uint64_t> ids_;
+  uint32_t episode_ = 0;
+  uint32_t step_ = 0;
+  uint32_t frame_ = 0;
+};
+
+// Pumps until nothing is held; false on timeout.
+bool PumpUntilIdle(ExperienceStream* stream, int max_ms = 20000) {
+  const auto end = std::chrono::steady_clock::now() + milliseconds(max_ms);
+  while (!stream->idle() && std::chrono::steady_clock::now() < end) {
+    if (!stream->Pump(milliseconds(20)).ok()) return false;
+  }
+  return stream->idle();
+}
+
+// Steps n agent steps in episodes of `length`, pumping whenever full.
+void Play(Episodes* episodes, ExperienceStream* stream, int n, int length) {
+  for (int i = 0; i < n; ++i) {
+    while (stream->full()) ASSERT_TRUE(stream->Pump(milliseconds(20)).ok());
+    episodes->Step((i + 1) % length == 0);
+    ASSERT_TRUE(stream->Pump(milliseconds(0)).ok());
+  }
+}
+
+class ExperienceStreamTest : public ::testing::Test {
+ protected:
+  transport::Socket Dealer(const std::string& endpoint) {
+    transport::SocketOptions o;
+    o.send_timeout_ms = 100;
+    auto s =
+        transport::Socket::Create(&context_, transport::SocketKind::kDealer, o);
+    XG_CHECK(s.ok());
+    XG_CHECK(s->Connect(endpoint).ok());
+    return std::move(*s);
+  }
+  transport::Context context_;
+  std::ostringstream log_;
+};
+
+TEST_F(ExperienceStreamTest, EveryTransitionIsStoredOnceWithItsFrames) {
+  ReplayThread replay(Config(), &context_);
+  transport::Socket socket = Dealer(replay.endpoint());
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  Play(&episodes, &stream, 47, /*length=*/23);  // 2 episodes + 1 step
+  stream.Flush();
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay.Stop();
+
+  const proto::ReplayStats stats = replay.table().Stats();
+  EXPECT_EQ(stats.inserts(), 47u);
+  ASSERT_EQ(stats.actors_size(), 1);
+  EXPECT_EQ(stats.actors(0).actor_id(), 3u);
+  EXPECT_EQ(stats.actors(0).incarnation(), 5u);
+  EXPECT_EQ(stats.actors(0).transitions(), 47u);
+  EXPECT_EQ(stats.actors(0).duplicates(), 0u);
+  // Chunks: 5 + 5 + 5 + 5 + 3 per episode, then the single step.
+  EXPECT_EQ(stream.counters().chunks_sealed, 11u);
+  EXPECT_EQ(stats.actors(0).chunks(), 11u);
+  EXPECT_EQ(stream.counters().transitions_acked, 47u);
+  // Frames are stored once: 2 episodes of 24 frames, then 2 frames.
+  EXPECT_EQ(stats.frames(), 50u);
+  EXPECT_EQ(stream.DescribeUnacked(), "none");
+}
+
+TEST_F(ExperienceStreamTest, FullStreamHoldsEverythingUntilTheReplayComes) {
+  std::string endpoint;
+  {
+    ReplayThread probe(Config(), &context_);
+    endpoint = probe.endpoint();  // a port nobody serves once stopped
+  }
+  transport::Socket socket = Dealer(endpoint);
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  for (int i = 0; i < 15; ++i) {
+    ASSERT_FALSE(stream.full());
+    episodes.Step(false);
+    ASSERT_TRUE(stream.Pump(milliseconds(0)).ok());
+  }
+  EXPECT_TRUE(stream.full());
+  EXPECT_EQ(stream.DescribeUnacked(),
+            "3 chunks (sequences 0..2, 15 transitions) and 0 buffered "
+            "transitions");
+  ReplayThread replay(Config(), &context_, endpoint);
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay.Stop();
+  EXPECT_EQ(replay.table().Stats().inserts(), 15u);
+  EXPECT_EQ(stream.counters().transitions_acked, 15u);
+}
+
+TEST_F(ExperienceStreamTest, FreshReplayAfterARestartTakesTheStreamOn) {
+  auto replay = std::make_unique<ReplayThread>(Config(), &context_);
+  const std::string endpoint = replay->endpoint();
+  transport::Socket socket = Dealer(endpoint);
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  Play(&episodes, &stream, 10, 100);
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay->Stop();
+  EXPECT_EQ(replay->table().Stats().inserts(), 10u);
+
+  // A replay without state on the same port accepts the stream where it is.
+  replay = std::make_unique<ReplayThread>(Config(), &context_, endpoint);
+  Play(&episodes, &stream, 12, 100);
+  stream.Flush();
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay->Stop();
+  EXPECT_EQ(replay->table().Stats().inserts(), 12u);
+  EXPECT_EQ(stream.counters().transitions_acked, 22u);
+  EXPECT_EQ(stream.counters().chunks_lost_by_replay, 0u);
+}
+
+TEST_F(ExperienceStreamTest, RestoredOlderCheckpointIsRenumberedAndCounted) {
+  const std::string checkpoint =
+      ::testing::TempDir() + "/actor_stream_test.ckpt";
+  auto replay = std::make_unique<ReplayThread>(Config(), &context_);
+  const std::string endpoint = replay->endpoint();
+  transport::Socket socket = Dealer(endpoint);
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  Play(&episodes, &stream, 10, 100);  // chunks 0, 1
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay->Stop();
+  ASSERT_TRUE(replay->table().SaveCheckpoint(checkpoint).ok());
+  replay =
+      std::make_unique<ReplayThread>(Config(), &context_, endpoint, checkpoint);
+  Play(&episodes, &stream, 10, 100);  // chunks 2, 3: acknowledged, then lost
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay->Stop();
+
+  // The replay comes back from the older checkpoint: it expects chunk 2.
+  replay =
+      std::make_unique<ReplayThread>(Config(), &context_, endpoint, checkpoint);
+  Play(&episodes, &stream, 7, 100);
+  stream.Flush();
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay->Stop();
+  const proto::ReplayStats stats = replay->table().Stats();
+  EXPECT_EQ(stats.size(), 17u);  // 10 restored + 7 renumbered
+  EXPECT_EQ(stream.counters().chunks_lost_by_replay, 2u);
+  EXPECT_EQ(stream.counters().transitions_acked, 27u);
+  EXPECT_NE(log_.str().find("chunks 2..3 were acknowledged before"),
+            std::string::npos)
+      << log_.str();
+}
+
+TEST_F(ExperienceStreamTest, RateLimitedInsertsWaitAndLoseNothing) {
+  proto::RunConfig config = Config();
+  config.mutable_replay()->set_min_size_to_sample(5);
+  config.mutable_replay()->set_samples_per_insert(1);
+  config.mutable_replay()->set_samples_per_insert_tolerance(10);
+  ReplayThread replay(config, &context_);
+  transport::Socket socket = Dealer(replay.endpoint());
+  transport::Socket learner = Dealer(replay.endpoint());
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  // Without samples the limiter stops inserts early: the stream fills up.
+  int steps = 0;
+  const auto end = std::chrono::steady_clock::now() + milliseconds(10000);
+  while (!stream.full() && std::chrono::steady_clock::now() < end) {
+    episodes.Step(false);
+    ++steps;
+    Status pumped = stream.Pump(milliseconds(5));
+    ASSERT_TRUE(pumped.ok()) << pumped;
+  }
+  ASSERT_TRUE(stream.full());
+  for (int i = 0; i < 10 && stream.counters().retry_later == 0; ++i) {
+    ASSERT_TRUE(stream.Pump(milliseconds(20)).ok());
+  }
+  EXPECT_GT(stream.counters().retry_later, 0u);
+  EXPECT_LT(stream.counters().transitions_acked, uint64_t(steps));
+
+  // A learner sampling releases them, in order, none lost.
+  uint64_t request = 0;
+  while (!stream.idle() && std::chrono::steady_clock::now() < end) {
+    proto::Envelope sample;
+    sample.set_request_id(++request);
+    sample.mutable_sample_request()->set_batch_size(1);
+    sample.mutable_sample_request()->set_timeout_ms(10);
+    ASSERT_TRUE(transport::SendEnvelope(&learner, sample).ok());
+    ASSERT_TRUE(
+        transport::ReceiveEnvelope(&learner, milliseconds(2000), 1 << 24).ok());
+    ASSERT_TRUE(stream.Pump(milliseconds(5)).ok());
+  }
+  ASSERT_TRUE(stream.idle());
+  replay.Stop();
+  EXPECT_EQ(replay.table().Stats().inserts(), uint64_t(steps));
+  EXPECT_EQ(replay.table().Stats().actors(0).duplicates(), 0u);
+}
+
+TEST_F(ExperienceStreamTest, TransitionsMustReferToHeldFrames) {
+  transport::Socket socket = Dealer("tcp://127.0.0.1:1");
+  ExperienceStream stream(Options(), &socket, &log_);
+  proto::Transition t;
+  for (int i = 0; i < 3; ++i) t.add_obs_frame_ids(0);
+  for (int i = 0; i < 3; ++i) t.add_next_obs_frame_ids(1);
+  EXPECT_EQ(stream.AddTransition(t).code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(stream.idle());
+}
+
+}  // namespace
+}  // namespace xgdrl::actor
