@@ -1,0 +1,106 @@
+#include "learner/batch_decoder.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "transport/frame_codec.h"
+
+namespace xgdrl::learner {
+namespace {
+
+constexpr uint32_t kSize = 8;
+
+std::vector<uint8_t> Pixels(int seed) {
+  std::vector<uint8_t> p(kSize * kSize);
+  for (size_t i = 0; i < p.size(); ++i)
+    p[i] = static_cast<uint8_t>(seed * 31 + i);
+  return p;
+}
+
+// Frames 0..3 (PNG and raw mixed); two items with stacks of 2.
+proto::SampleBatch MakeBatch() {
+  proto::SampleBatch batch;
+  for (int f = 0; f < 4; ++f) {
+    const auto px = Pixels(f);
+    EXPECT_TRUE(transport::EncodeGrayFrame(
+                    px.data(), kSize, kSize,
+                    f % 2 ? proto::FRAME_RAW_GRAY8 : proto::FRAME_PNG_GRAY8, 3,
+                    batch.add_frames())
+                    .ok());
+  }
+  const uint32_t obs[2][2] = {{0, 1}, {2, 2}};
+  const uint32_t next[2][2] = {{1, 2}, {2, 3}};
+  for (int i = 0; i < 2; ++i) {
+    proto::SampledItem* item = batch.add_items();
+    item->set_key(100 + i);
+    item->add_obs_frame_indices(obs[i][0]);
+    item->add_obs_frame_indices(obs[i][1]);
+    item->add_next_obs_frame_indices(next[i][0]);
+    item->add_next_obs_frame_indices(next[i][1]);
+    item->set_action(i + 1);
+    item->set_reward(0.5f * i);
+    item->set_terminal(i == 1);
+    item->set_truncated(false);
+    item->set_lap_finished(i == 1);
+    item->set_importance_weight(0.25f + i);
+  }
+  batch.set_table_size(42);
+  return batch;
+}
+
+void ExpectFrame(const float* got, int frame) {
+  const auto px = Pixels(frame);
+  for (size_t i = 0; i < px.size(); ++i) {
+    ASSERT_FLOAT_EQ(got[i], px[i] / 255.0f) << "frame " << frame << " px " << i;
+  }
+}
+
+TEST(BatchDecoderTest, RebuildsStacksAndScalars) {
+  for (int threads : {1, 2}) {
+    nn::ThreadPool pool(threads);
+    BatchDecoder decoder(2, kSize, 12, &pool);
+    DecodedBatch out;
+    ASSERT_TRUE(decoder.Decode(MakeBatch(), &out).ok());
+    const int64_t f = kSize * kSize;
+    ExpectFrame(out.states.data() + 0 * f, 0);
+    ExpectFrame(out.states.data() + 1 * f, 1);
+    ExpectFrame(out.states.data() + 2 * f, 2);
+    ExpectFrame(out.states.data() + 3 * f, 2);
+    ExpectFrame(out.next_states.data() + 0 * f, 1);
+    ExpectFrame(out.next_states.data() + 1 * f, 2);
+    ExpectFrame(out.next_states.data() + 3 * f, 3);
+    EXPECT_EQ(out.scalars.keys, (std::vector<uint64_t>{100, 101}));
+    EXPECT_EQ(out.scalars.actions, (std::vector<int32_t>{1, 2}));
+    EXPECT_EQ(out.scalars.terminal, (std::vector<uint8_t>{0, 1}));
+    EXPECT_EQ(out.scalars.lap_finished, (std::vector<uint8_t>{0, 1}));
+    EXPECT_FLOAT_EQ(out.scalars.importance_weights[1], 1.25f);
+    EXPECT_EQ(out.table_size, 42u);
+    EXPECT_EQ(out.distinct_frames, 4);
+  }
+}
+
+TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
+  BatchDecoder decoder(2, kSize, 12);
+  DecodedBatch out;
+  proto::SampleBatch bad = MakeBatch();
+  bad.mutable_items(0)->set_obs_frame_indices(1, 9);
+  EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
+  bad = MakeBatch();
+  bad.mutable_items(1)->set_action(12);
+  EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
+  bad = MakeBatch();
+  bad.mutable_items(1)->add_next_obs_frame_indices(0);  // stack of 3
+  EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
+  bad = MakeBatch();
+  bad.mutable_frames(2)->set_data("not a png");
+  EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
+  BatchDecoder wrong_size(2, kSize * 2, 12);
+  EXPECT_EQ(wrong_size.Decode(MakeBatch(), &out).code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(decoder.Decode(proto::SampleBatch(), &out).code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace xgdrl::learner

@@ -1,0 +1,345 @@
+// Real xgdrl-replay and xgdrl-learner processes on loopback: a tiny
+// deterministic MDP whose frames encode the state id is fed to the replay;
+// the learner must learn Q values close to the analytic ones, publish
+// increasing weights versions, reject malformed stats while serving, survive
+// a replay outage and resume with the same step count and weights.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "learner/checkpoint.h"
+#include "learner/update_core.h"
+#include "nn/io/proto_convert.h"
+#include "tests/learner/subprocess.h"
+#include "tests/learner/test_config.h"
+#include "transport/envelope.h"
+#include "transport/frame_codec.h"
+#include "transport/socket.h"
+
+namespace xgdrl::learner {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::Subprocess;
+using testing::TokenAfter;
+
+constexpr int kStates = 3;      // s0 -> s1 -> s2 -> end
+constexpr float kGamma = 0.9f;  // learner.gamma in the test config
+
+// State s: a bright vertical band in column block s; the end state is gray.
+std::vector<uint8_t> StateFrame(int s) {
+  const uint32_t n = testing::kFrameSize;
+  std::vector<uint8_t> px(n * n, s == kStates ? 128 : 0);
+  if (s < kStates) {
+    for (uint32_t y = 0; y < n; ++y) {
+      for (uint32_t x = 12 * s; x < 12 * (s + 1u); ++x) px[y * n + x] = 255;
+    }
+  }
+  return px;
+}
+
+// Every (state, action) once: action 0 pays 1, action 1 pays 0; both move
+// on; the step out of s2 ends the episode, finishing the lap with action 0.
+proto::TransitionChunk MdpChunk(uint64_t sequence) {
+  proto::TransitionChunk chunk;
+  chunk.set_actor_id(0);
+  chunk.set_incarnation(1);
+  chunk.set_sequence(sequence);
+  for (int s = 0; s <= kStates; ++s) {
+    proto::Frame* f = chunk.add_frames();
+    const auto px = StateFrame(s);
+    EXPECT_TRUE(transport::EncodeGrayFrame(px.data(), testing::kFrameSize,
+                                           testing::kFrameSize,
+                                           proto::FRAME_PNG_GRAY8, 3, f)
+                    .ok());
+    f->set_frame_id(s);
+  }
+  for (int s = 0; s < kStates; ++s) {
+    for (int a = 0; a < 2; ++a) {
+      proto::Transition* t = chunk.add_transitions();
+      t->add_obs_frame_ids(s);
+      t->add_obs_frame_ids(s);
+      t->add_next_obs_frame_ids(s + 1);
+      t->add_next_obs_frame_ids(s + 1);
+      t->set_action(a);
+      t->set_reward(a == 0 ? 1.0f : 0.0f);
+      t->set_terminal(s == kStates - 1);
+      t->set_lap_finished(s == kStates - 1 && a == 0);
+      t->set_episode(static_cast<uint32_t>(sequence));
+      t->set_step(s);
+    }
+  }
+  return chunk;
+}
+
+// Q*(s, a) = r(a) + gamma * max Q*(s + 1) with Q*(s2, .) = (1, 0).
+float AnalyticQ(int s, int a) {
+  float next_max = 0;
+  for (int k = kStates - 1; k > s; --k) next_max = 1.0f + kGamma * next_max;
+  return (a == 0 ? 1.0f : 0.0f) + (s == kStates - 1 ? 0.0f : kGamma * next_max);
+}
+
+std::vector<float> StateStack(int s) {
+  const auto px = StateFrame(s);
+  std::vector<float> stack;
+  for (int k = 0; k < 2; ++k) {
+    for (uint8_t p : px) stack.push_back(p / 255.0f);
+  }
+  return stack;
+}
+
+std::string WriteConfig(const std::string& dir) {
+  const std::string path = dir + "/learner_test.textproto";
+  std::ofstream(path) << testing::TestConfigText();
+  return path;
+}
+
+class Client {
+ public:
+  Client(transport::Context* context, transport::SocketKind kind,
+         const std::string& endpoint) {
+    auto s = transport::Socket::Create(context, kind);
+    XG_CHECK(s.ok()) << s.status();
+    socket_ = std::make_unique<transport::Socket>(std::move(s).value());
+    XG_CHECK(socket_->Connect(endpoint).ok());
+  }
+  transport::Socket* socket() { return socket_.get(); }
+  proto::Envelope Call(proto::Envelope request) {
+    request.set_request_id(++id_);
+    XG_CHECK(transport::SendEnvelope(socket_.get(), request).ok());
+    return Receive();
+  }
+  proto::Envelope CallRaw(const std::string& bytes) {
+    XG_CHECK(socket_->Send(bytes).ok());
+    return Receive();
+  }
+
+ private:
+  proto::Envelope Receive() {
+    auto reply =
+        transport::ReceiveEnvelope(socket_.get(), milliseconds(5000), 64 << 20);
+    XG_CHECK(reply.ok()) << reply.status();
+    return *reply;
+  }
+  std::unique_ptr<transport::Socket> socket_;
+  uint64_t id_ = 0;
+};
+
+void FeedReplay(transport::Context* context, const std::string& endpoint,
+                int chunks) {
+  Client replay(context, transport::SocketKind::kDealer, endpoint);
+  for (int c = 0; c < chunks; ++c) {
+    proto::Envelope request;
+    *request.mutable_transition_chunk() = MdpChunk(c);
+    const proto::Envelope reply = replay.Call(request);
+    ASSERT_TRUE(reply.has_chunk_ack()) << reply.DebugString();
+    ASSERT_EQ(reply.chunk_ack().result(), proto::ChunkAck::STORED);
+  }
+}
+
+// Receives WeightsUpdates until one satisfies `done` (or the deadline).
+std::optional<proto::WeightsUpdate> ReceiveWeightsUntil(
+    transport::Socket* sub, milliseconds timeout,
+    std::vector<uint64_t>* versions,
+    const std::function<bool(const proto::WeightsUpdate&)>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto env = transport::ReceiveEnvelope(sub, milliseconds(200), 64 << 20);
+    if (!env.ok()) continue;
+    if (!env->has_weights()) continue;
+    if (versions->empty() || versions->back() != env->weights().version()) {
+      versions->push_back(env->weights().version());
+    }
+    if (done(env->weights())) return env->weights();
+  }
+  return std::nullopt;
+}
+
+std::vector<float> Params(nn::Network& net) {
+  auto p = net.flat_params();
+  return std::vector<float>(p.data(), p.data() + p.size());
+}
+
+std::vector<uint64_t> LossSteps(const std::string& path, int* headers) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<uint64_t> steps;
+  *headers = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("step,", 0) == 0) {
+      ++*headers;
+      continue;
+    }
+    steps.push_back(std::stoull(line.substr(0, line.find(','))));
+  }
+  return steps;
+}
+
+TEST(LearnerProcessTest,
+     LearnsPublishesRejectsBadStatsSurvivesReplayAndResumes) {
+  const std::string dir = ::testing::TempDir() + "/learner_process_test_" +
+                          std::to_string(::getpid());
+  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const std::string config = WriteConfig(dir);
+  transport::Context context;
+
+  auto replay = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", "tcp://127.0.0.1:*"});
+  auto line = replay->ReadLineWith("listening on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  const std::string replay_ep = TokenAfter(*line, "listening on ");
+  FeedReplay(&context, replay_ep, 4);
+
+  // Phase A: train until a broadcast at step >= 600, then SIGTERM.
+  auto learner = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
+      dir, "--progress-period", "1000"});
+  line = learner->ReadLineWith("weights on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  const std::string weights_ep = TokenAfter(*line, "weights on ");
+  const std::string stats_ep = TokenAfter(*line, "stats on ");
+
+  transport::SocketOptions sub_options;
+  sub_options.max_message_bytes = 64 << 20;
+  auto sub_or = transport::Socket::Create(&context, transport::SocketKind::kSub,
+                                          sub_options);
+  ASSERT_TRUE(sub_or.ok());
+  transport::Socket sub = std::move(sub_or).value();
+  ASSERT_TRUE(sub.Connect(weights_ep).ok());
+
+  // Malformed and invalid stats get an ErrorReply; valid ones are counted.
+  {
+    Client stats(&context, transport::SocketKind::kDealer, stats_ep);
+    proto::Envelope reply = stats.CallRaw("\xff\x01garbage");
+    EXPECT_TRUE(reply.has_error());
+    proto::Envelope wrong_version;
+    wrong_version.set_protocol_version(99);
+    wrong_version.mutable_episode_stats()->set_length(3);
+    reply = stats.CallRaw(wrong_version.SerializeAsString());
+    EXPECT_TRUE(reply.has_error());
+    proto::Envelope bad;
+    bad.mutable_episode_stats()->set_length(5);
+    bad.mutable_episode_stats()->set_epsilon(2.0);
+    reply = stats.Call(bad);
+    ASSERT_TRUE(reply.has_error());
+    EXPECT_EQ(reply.error().code(), "INVALID_ARGUMENT");
+    proto::Envelope wrong_body;
+    wrong_body.mutable_sample_request()->set_batch_size(4);
+    EXPECT_TRUE(stats.Call(wrong_body).has_error());
+    proto::Envelope good;
+    proto::EpisodeStats* s = good.mutable_episode_stats();
+    s->set_actor_id(3);
+    s->set_incarnation(1);
+    s->set_episode(0);
+    s->set_episode_return(12.5);
+    s->set_length(40);
+    s->set_epsilon(0.5);
+    s->set_mean_q(1.25);
+    reply = stats.Call(good);
+    ASSERT_TRUE(reply.has_control_ack()) << reply.DebugString();
+    EXPECT_EQ(reply.control_ack().message(), "counted");
+    reply = stats.Call(good);
+    EXPECT_EQ(reply.control_ack().message(), "duplicate");
+  }
+
+  std::vector<uint64_t> versions;
+  auto trained = ReceiveWeightsUntil(
+      &sub, milliseconds(60000), &versions,
+      [](const proto::WeightsUpdate& w) { return w.learner_step() >= 600; });
+  ASSERT_TRUE(trained.has_value()) << "no broadcast reached step 600";
+  ASSERT_GE(versions.size(), 2u);
+  for (size_t i = 1; i < versions.size(); ++i) {
+    EXPECT_GT(versions[i], versions[i - 1]);
+  }
+  EXPECT_FALSE(trained->p_network().empty());
+  learner->Signal(SIGTERM);
+  ASSERT_EQ(learner->Wait(milliseconds(10000)), 0);
+
+  // The checkpoint at exit holds Q close to the analytic values.
+  auto core_config = CoreConfigFromRunConfig(testing::TestConfig());
+  ASSERT_TRUE(core_config.ok());
+  auto core = UpdateCore::Create(*core_config, nullptr);
+  ASSERT_TRUE(core.ok());
+  auto header = LoadLearnerCheckpoint(dir + "/learner.ckpt", core->get());
+  ASSERT_TRUE(header.ok()) << header.status();
+  const uint64_t saved_step = header->learner_step();
+  EXPECT_GE(saved_step, 600u);
+  EXPECT_GE(header->weights_version(), versions.back());
+  EXPECT_EQ(header->episodes(), 1u);
+  for (int s = 0; s < kStates; ++s) {
+    const auto x = StateStack(s);
+    const auto q = (*core)->q().Forward(x.data(), 1);
+    const auto p = (*core)->p().Forward(x.data(), 1);
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_NEAR(q(a, 0), AnalyticQ(s, a), 0.15)
+          << "Q(s" << s << ", a" << a << ")";
+    }
+    // Success probability: only action 1 at s2 fails.
+    EXPECT_NEAR(p(0, 0), 1.0, 0.15) << "P(s" << s << ", a0)";
+    EXPECT_NEAR(p(1, 0), s == kStates - 1 ? 0.0 : 1.0, 0.15)
+        << "P(s" << s << ", a1)";
+  }
+  {
+    std::ifstream episodes(dir + "/episodes.csv");
+    std::stringstream text;
+    text << episodes.rdbuf();
+    EXPECT_NE(text.str().find("\n1,3,0,12.5,40,0,0.5,1.25,,,"),
+              std::string::npos)
+        << text.str();
+  }
+
+  // Phase B: the replay is down. The resumed learner waits, publishing the
+  // checkpoint's weights as version saved + 1 at the saved step.
+  replay->Signal(SIGTERM);
+  ASSERT_EQ(replay->Wait(milliseconds(10000)), 0);
+  replay.reset();
+  learner = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
+      dir, "--resume", "--weights", weights_ep, "--stats", "tcp://127.0.0.1:*",
+      "--set", "learner.max_updates=" + std::to_string(saved_step + 30)});
+  line = learner->ReadLineWith("weights on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  EXPECT_NE(line->find("step " + std::to_string(saved_step)),
+            std::string::npos);
+  versions.clear();
+  auto resumed = ReceiveWeightsUntil(
+      &sub, milliseconds(10000), &versions, [&](const proto::WeightsUpdate& w) {
+        return w.version() == header->weights_version() + 1;
+      });
+  ASSERT_TRUE(resumed.has_value());
+  EXPECT_EQ(resumed->learner_step(), saved_step);
+  proto::NnWeights q_weights;
+  ASSERT_TRUE(q_weights.ParseFromString(resumed->network()));
+  auto q_net = nn::NetworkFromProto(q_weights);
+  ASSERT_TRUE(q_net.ok()) << q_net.status();
+  EXPECT_EQ(Params(**q_net), Params((*core)->q()));  // bitwise
+
+  // The replay comes back on the same port, empty; the learner reconnects
+  // and finishes its 30 updates.
+  replay = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", replay_ep});
+  ASSERT_TRUE(replay->ReadLineWith("listening on", milliseconds(10000)));
+  FeedReplay(&context, replay_ep, 4);
+  ASSERT_EQ(learner->Wait(milliseconds(30000)), 0);
+  replay->Signal(SIGTERM);
+  EXPECT_EQ(replay->Wait(milliseconds(10000)), 0);
+
+  auto header2 = LoadLearnerCheckpoint(dir + "/learner.ckpt", core->get());
+  ASSERT_TRUE(header2.ok());
+  EXPECT_EQ(header2->learner_step(), saved_step + 30);
+  int headers = 0;
+  const std::vector<uint64_t> steps = LossSteps(dir + "/losses.csv", &headers);
+  EXPECT_EQ(headers, 1);
+  ASSERT_EQ(steps.size(), saved_step + 30);
+  for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i + 1);
+}
+
+}  // namespace
+}  // namespace xgdrl::learner

@@ -1,0 +1,123 @@
+#include "learner/update_core.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "learner/checkpoint.h"
+#include "tests/learner/test_config.h"
+
+namespace xgdrl::learner {
+namespace {
+
+// A deterministic decoded batch of n items.
+DecodedBatch SyntheticBatch(const UpdateCore& core, int n) {
+  DecodedBatch b;
+  b.scalars.Resize(n);
+  const int64_t in = core.config().q_net.input_size();
+  b.states.resize(n * in);
+  b.next_states.resize(n * in);
+  for (int64_t i = 0; i < n * in; ++i) {
+    b.states[i] = static_cast<float>((i * 37) % 255) / 255.0f;
+    b.next_states[i] = static_cast<float>((i * 53) % 255) / 255.0f;
+  }
+  for (int i = 0; i < n; ++i) {
+    b.scalars.keys[i] = i;
+    b.scalars.actions[i] = i % core.config().q_net.num_actions;
+    b.scalars.rewards[i] = 0.1f * (i % 5);
+    b.scalars.terminal[i] = i % 7 == 0;
+    b.scalars.truncated[i] = i % 11 == 0;
+    b.scalars.lap_finished[i] = i % 13 == 0;
+    b.scalars.importance_weights[i] = 1.0f;
+  }
+  return b;
+}
+
+std::unique_ptr<UpdateCore> MakeCore() {
+  auto config = CoreConfigFromRunConfig(testing::TestConfig());
+  EXPECT_TRUE(config.ok()) << config.status();
+  auto core = UpdateCore::Create(*config, nullptr);
+  EXPECT_TRUE(core.ok()) << core.status();
+  return std::move(core).value();
+}
+
+std::vector<float> Params(nn::Network& net) {
+  auto p = net.flat_params();
+  return std::vector<float>(p.data(), p.data() + p.size());
+}
+
+TEST(UpdateCoreTest, StepsTrainBothNetworksAndReportTd) {
+  auto core = MakeCore();
+  const DecodedBatch batch = SyntheticBatch(*core, 64);
+  const auto q0 = Params(core->q());
+  const auto p0 = Params(core->p());
+  std::vector<float> td;
+  auto r = core->Step(batch, 32, 32, 32, &td);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(td.size(), 32u);
+  EXPECT_GT(r->q_loss, 0);
+  EXPECT_GT(r->p_loss, 0);
+  EXPECT_NE(Params(core->q()), q0);
+  EXPECT_NE(Params(core->p()), p0);
+  // Targets stay until copied.
+  EXPECT_EQ(Params(core->q_target()), q0);
+  core->CopyTargets();
+  EXPECT_EQ(Params(core->q_target()), Params(core->q()));
+  EXPECT_EQ(Params(core->p_target()), Params(core->p()));
+  EXPECT_EQ(core->Step(batch, 32, 40, 32, &td).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(UpdateCoreTest, CheckpointRoundTripContinuesBitwise) {
+  const std::string path = ::testing::TempDir() + "/update_core_test_" +
+                           std::to_string(::getpid()) + ".ckpt";
+  auto a = MakeCore();
+  const DecodedBatch batch = SyntheticBatch(*a, 64);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(a->Step(batch, 32, 32, 32, nullptr).ok());
+  a->CopyTargets();
+  ASSERT_TRUE(a->Step(batch, 32, 32, 32, nullptr).ok());
+  proto::LearnerCheckpointHeader h;
+  h.set_learner_step(4);
+  h.set_weights_version(2);
+  ASSERT_TRUE(SaveLearnerCheckpoint(path, h, a.get()).ok());
+
+  auto b = MakeCore();
+  auto loaded = LoadLearnerCheckpoint(path, b.get());
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->learner_step(), 4u);
+  EXPECT_EQ(loaded->weights_version(), 2u);
+  EXPECT_EQ(Params(b->q()), Params(a->q()));
+  EXPECT_EQ(Params(b->q_target()), Params(a->q_target()));
+  EXPECT_EQ(Params(b->p()), Params(a->p()));
+  EXPECT_EQ(Params(b->p_target()), Params(a->p_target()));
+  EXPECT_EQ(b->q_trainer().adam().step(), a->q_trainer().adam().step());
+  // The next update is identical: Adam moments came back too.
+  auto ra = a->Step(batch, 32, 32, 32, nullptr);
+  auto rb = b->Step(batch, 32, 32, 32, nullptr);
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  EXPECT_EQ(ra->q_loss, rb->q_loss);
+  EXPECT_EQ(Params(b->q()), Params(a->q()));
+  EXPECT_EQ(Params(b->p()), Params(a->p()));
+
+  // A flipped byte is detected.
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(100);
+    const char byte = static_cast<char>(f.get());
+    f.seekp(100);
+    f.put(static_cast<char>(byte ^ 0x5a));
+  }
+  auto c = MakeCore();
+  EXPECT_EQ(LoadLearnerCheckpoint(path, c.get()).status().code(),
+            StatusCode::kDataLoss);
+  std::remove(path.c_str());
+  EXPECT_EQ(LoadLearnerCheckpoint(path, c.get()).status().code(),
+            StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace xgdrl::learner
