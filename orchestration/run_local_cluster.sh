@@ -1,41 +1,308 @@
 #!/usr/bin/env bash
-# Local demo until the distributed cluster lands (the cluster engineer will
-# replace this script): builds xgdrl, then drives one short CarRacing-v3
-# episode with xgdrl-env and records it into a run directory.
+# Runs an xgdrl training cluster on this machine: one replay, one learner,
+# N actors (and the explainer when build/bin/xgdrl-explainer exists).
 #
-# Usage: orchestration/run_local_cluster.sh [--seed S] [--steps K] [--run-dir DIR]
+# Usage: orchestration/run_local_cluster.sh [--actors N]
+#          [--episodes M | --duration SECONDS] [--config FILE] [--run-dir DIR]
+#          [--set field=value ...] [--base-port P] [--no-build]
+#          [--progress-period SECONDS]
+#
+#   --actors N         actor processes (default 2)
+#   --episodes M       stop after M finished episodes in total, counted by the
+#                      learner across resumes (default: 500, the paper's run,
+#                      unless --duration is given)
+#   --duration S       stop after S seconds of this invocation
+#   --config FILE      RunConfig preset (default orchestration/configs/paper.textproto)
+#   --run-dir DIR      logs, metrics, checkpoints (default runs/<config name>);
+#                      an existing run there is resumed (learner --resume,
+#                      replay --restore)
+#   --set a.b=v        config overrides passed to every process
+#   --base-port P      fixed ports P..P+3 (replay, weights, stats, explainer);
+#                      default: free ports chosen by the servers, so several
+#                      clusters can run side by side
+#   --no-build         do not run orchestration/build.sh
+#
+# Ctrl-C (or SIGTERM) stops actors first (they drain their unacknowledged
+# chunks), then the learner (checkpoint), then the replay (checkpoint), and
+# prints the summary; the run directory can be resumed. A crashed actor is
+# restarted with a new incarnation; a crashed learner or replay stops the
+# cluster (exit 1), as does the learner finishing learner.max_updates (exit 0). Exit 0 when the episode or time budget is reached.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
-set -euo pipefail
+set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${XGDRL_BUILD_DIR:-$ROOT/build}"
-SEED=0
-STEPS=300
+BIN="$BUILD_DIR/bin"
+
+ACTORS=2
+EPISODES=""
+DURATION=""
+CONFIG="$ROOT/orchestration/configs/paper.textproto"
 RUN_DIR=""
+BASE_PORT=""
+BUILD=1
+PROGRESS_PERIOD=10
+SETS=()
+
+usage() { sed -n '2,30p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
   case "$1" in
-    --seed) SEED="$2"; shift 2 ;;
-    --steps) STEPS="$2"; shift 2 ;;
-    --run-dir) RUN_DIR="$2"; shift 2 ;;
-    -h|--help) sed -n '2,8p' "${BASH_SOURCE[0]}"; exit 0 ;;
-    *) echo "run_local_cluster.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+    --actors) ACTORS="${2:-}"; shift 2 ;;
+    --episodes) EPISODES="${2:-}"; shift 2 ;;
+    --duration) DURATION="${2:-}"; shift 2 ;;
+    --config) CONFIG="${2:-}"; shift 2 ;;
+    --run-dir) RUN_DIR="${2:-}"; shift 2 ;;
+    --base-port) BASE_PORT="${2:-}"; shift 2 ;;
+    --progress-period) PROGRESS_PERIOD="${2:-}"; shift 2 ;;
+    --no-build) BUILD=0; shift ;;
+    --set)
+      shift
+      while [ $# -gt 0 ] && [[ "$1" != --* ]]; do SETS+=("$1"); shift; done ;;
+    -h|--help) usage; exit 0 ;;
+    *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
-if [ -z "$RUN_DIR" ]; then
-  RUN_DIR="$ROOT/runs/local-$(date +%Y%m%d-%H%M%S)"
+[[ "$ACTORS" =~ ^[1-9][0-9]*$ ]] || die "--actors needs a positive integer"
+[ -z "$EPISODES" ] || [[ "$EPISODES" =~ ^[1-9][0-9]*$ ]] || die "--episodes needs a positive integer"
+[ -z "$DURATION" ] || [[ "$DURATION" =~ ^[1-9][0-9]*$ ]] || die "--duration needs a positive integer (seconds)"
+[ -z "$EPISODES" ] || [ -z "$DURATION" ] || die "give --episodes or --duration, not both"
+[ -z "$BASE_PORT" ] || [[ "$BASE_PORT" =~ ^[1-9][0-9]*$ ]] || die "--base-port needs a port number"
+if [ -z "$EPISODES" ] && [ -z "$DURATION" ]; then EPISODES=500; fi
+[ -f "$CONFIG" ] || die "no config file $CONFIG"
+CONFIG="$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")"
+if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
+mkdir -p "$RUN_DIR/logs" || die "cannot create $RUN_DIR"
+RUN_DIR="$(cd "$RUN_DIR" && pwd)"
+
+if [ "$BUILD" = 1 ] || [ ! -x "$BIN/xgdrl-actor" ]; then
+  XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
+fi
+for b in xgdrl-replay xgdrl-learner xgdrl-actor; do
+  [ -x "$BIN/$b" ] || die "missing $BIN/$b (build failed?)"
+done
+
+SET_ARGS=()
+if [ ${#SETS[@]} -gt 0 ]; then SET_ARGS=(--set "${SETS[@]}"); fi
+LOGS="$RUN_DIR/logs"
+endpoint() {  # endpoint INDEX: a fixed port from --base-port, or a free one
+  if [ -n "$BASE_PORT" ]; then echo "tcp://127.0.0.1:$((BASE_PORT + $1))"; else echo "tcp://127.0.0.1:*"; fi
+}
+# Waits until FILE has a line matching REGEX (or PID died); prints the line.
+wait_for_line() {
+  local file="$1" regex="$2" pid="$3" line
+  for _ in $(seq 1 600); do
+    line="$(grep -m1 -E "$regex" "$file" 2>/dev/null)" && { echo "$line"; return 0; }
+    kill -0 "$pid" 2>/dev/null || return 1
+    sleep 0.1
+  done
+  return 1
+}
+peak_kb() { awk '/^VmHWM:/ {print $2}' "/proc/$1/status" 2>/dev/null; }
+
+declare -A PID PEAK_KB NAME_OF
+STOPPING=0
+START_TIME=$SECONDS
+
+# Remembers the largest VmHWM seen of each live process (read before exit).
+sample_memory() {
+  local name kb
+  for name in "${!PID[@]}"; do
+    kb="$(peak_kb "${PID[$name]}")"
+    if [ -n "$kb" ] && [ "$kb" -gt "${PEAK_KB[$name]:-0}" ]; then PEAK_KB[$name]=$kb; fi
+  done
+}
+
+# start NAME LOGFILE CMD...: background process in its own session, so a
+# terminal Ctrl-C reaches only this script and the stop order is ours.
+start() {
+  local name="$1" log="$2"; shift 2
+  echo "=== $(date '+%F %T') starting: $*" >> "$log"
+  setsid "$@" >> "$log" 2>&1 < /dev/null &
+  PID[$name]=$!
+  NAME_OF[$!]=$name
+  echo "$!" > "$RUN_DIR/$name.pid"  # for operators and tests
+}
+
+stop_one() {  # stop_one NAME TIMEOUT_S: SIGTERM, wait, SIGKILL if needed
+  local name="$1" timeout="$2" pid="${PID[$1]:-}"
+  [ -n "$pid" ] || return 0
+  sample_memory
+  kill -TERM "$pid" 2>/dev/null
+  for _ in $(seq 1 $((timeout * 10))); do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  if kill -0 "$pid" 2>/dev/null; then
+    echo "run_local_cluster.sh: $name (pid $pid) did not stop in ${timeout}s; killing it" >&2
+    kill -KILL "$pid" 2>/dev/null
+  fi
+  wait "$pid" 2>/dev/null
+  unset "PID[$name]"
+  rm -f "$RUN_DIR/$name.pid"
+}
+
+stop_all() {
+  STOPPING=1
+  local name
+  sample_memory
+  # Actors first (they drain to the replay), then the learner, then replay.
+  for name in "${!PID[@]}"; do
+    [[ "$name" == actor-* ]] && { kill -TERM "${PID[$name]}" 2>/dev/null; }
+  done
+  for name in "${!PID[@]}"; do [[ "$name" == actor-* ]] && stop_one "$name" 15; done
+  [ -n "${PID[explainer]:-}" ] && stop_one explainer 10
+  [ -n "${PID[learner]:-}" ] && stop_one learner 60
+  [ -n "${PID[replay]:-}" ] && stop_one replay 60
+}
+
+on_signal() { echo; echo "run_local_cluster.sh: stopping (signal)"; STOP_REASON="interrupted"; }
+trap on_signal INT TERM
+STOP_REASON=""
+
+# --- replay ---------------------------------------------------------------
+REPLAY_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --endpoint "$(endpoint 0)"
+             --checkpoint "$RUN_DIR/replay.ckpt")
+RESUMED=0
+if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
+start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${REPLAY_ARGS[@]}"
+line="$(wait_for_line "$LOGS/replay.log" 'listening on ' "${PID[replay]}")" || {
+  echo "run_local_cluster.sh: the replay did not start; see $LOGS/replay.log:" >&2
+  tail -5 "$LOGS/replay.log" >&2; stop_all; exit 1; }
+REPLAY_EP="${line##*listening on }"
+
+# --- learner --------------------------------------------------------------
+LEARNER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --run-dir "$RUN_DIR"
+              --replay "$REPLAY_EP" --weights "$(endpoint 1)" --stats "$(endpoint 2)"
+              --progress-period "$PROGRESS_PERIOD")
+if [ -f "$RUN_DIR/learner.ckpt" ]; then LEARNER_ARGS+=(--resume); RESUMED=1; fi
+start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${LEARNER_ARGS[@]}"
+line="$(wait_for_line "$LOGS/learner.log" 'weights on .*, stats on ' "${PID[learner]}")" || {
+  echo "run_local_cluster.sh: the learner did not start; see $LOGS/learner.log:" >&2
+  tail -5 "$LOGS/learner.log" >&2; stop_all; exit 1; }
+WEIGHTS_EP="$(sed -E 's/.*weights on ([^,]*),.*/\1/' <<< "$line")"
+STATS_EP="$(sed -E 's/.*stats on ([^,]*),.*/\1/' <<< "$line")"
+
+# --- explainer (optional) -------------------------------------------------
+EXPLAINER_EP="(not built)"
+if [ -x "$BIN/xgdrl-explainer" ]; then
+  start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
+    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_EP"
+  if line="$(wait_for_line "$LOGS/explainer.log" 'listening on ' "${PID[explainer]}")"; then
+    EXPLAINER_EP="${line##*listening on }"
+  else
+    EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
+    wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"
+  fi
 fi
 
-XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh"
-mkdir -p "$RUN_DIR"
+# --- actors ---------------------------------------------------------------
+declare -A RESTARTS
+start_actor() {  # start_actor ID: next incarnation of actor ID
+  local id="$1" file="$RUN_DIR/actor-$1.incarnation" inc=0
+  [ -f "$file" ] && inc=$(( $(cat "$file") + 1 ))
+  echo "$inc" > "$file"
+  start "actor-$id" "$LOGS/actor-$id.log" "$BIN/xgdrl-actor" --config "$CONFIG" \
+    "${SET_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
+    --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP"
+}
+for ((i = 0; i < ACTORS; i++)); do start_actor "$i"; RESTARTS[$i]=0; done
 
-"$BUILD_DIR/bin/xgdrl-env" rollout --seed "$SEED" --episodes 1 \
-  --max-steps "$STEPS" --action 0,0.5,0 \
-  --save-track "$RUN_DIR/track.json" --csv "$RUN_DIR/steps.csv" \
-  --video "$RUN_DIR/episode.mp4" | tee "$RUN_DIR/returns.txt"
+episodes_done() {  # rows of the learner's episodes.csv (header excluded)
+  local n=0
+  [ -f "$RUN_DIR/episodes.csv" ] && n=$(( $(wc -l < "$RUN_DIR/episodes.csv") - 1 ))
+  [ "$n" -lt 0 ] && n=0
+  echo "$n"
+}
+frames_done() {  # env frames of the finished episodes in every actor log
+  cat "$LOGS"/actor-*.log 2>/dev/null |
+    awk '/\]: episode / { for (i = 1; i < NF; i++) if ($i == "frames") f += $(i + 1) } END { print f + 0 }'
+}
+# "step S, U updates/s, ..., weights vV" of the learner's newest progress line.
+learner_progress() {
+  grep -E '^xgdrl-learner: step [0-9]+, ' "$LOGS/learner.log" 2>/dev/null | tail -1 |
+    sed -E 's/^xgdrl-learner: step ([0-9]+), ([0-9.e+-]+) updates\/s, .*weights v([0-9]+).*/learner step \1 (\2 updates\/s), weights v\3/;t;s/.*/learner starting/'
+}
 
-echo
-echo "run directory: $RUN_DIR"
-echo "  track.json   the episode's track (replay: xgdrl-env rollout --track ...)"
-echo "  steps.csv    one row per step (position, reward, tiles, flags)"
-echo "  episode.mp4  600x400 human view at 50 fps"
-echo "  returns.txt  the episode return"
+EPISODES_AT_START=$(episodes_done)
+FRAMES_AT_START=$(frames_done)
+cat <<EOF
+xgdrl local cluster: $ACTORS actors, config $CONFIG
+  run dir    $RUN_DIR$( [ "$RESUMED" = 1 ] && echo " (resumed: $EPISODES_AT_START episodes so far)")
+  replay     $REPLAY_EP
+  weights    $WEIGHTS_EP
+  stats      $STATS_EP
+  explainer  $EXPLAINER_EP
+  logs       $LOGS/{replay,learner,actor-N}.log
+  budget     $( [ -n "$EPISODES" ] && echo "$EPISODES episodes" || echo "$DURATION s")   (Ctrl-C stops and keeps a resumable run)
+EOF
+if [ -n "$EPISODES" ] && [ "$EPISODES_AT_START" -ge "$EPISODES" ]; then
+  echo "the run already has $EPISODES_AT_START >= $EPISODES episodes; nothing to do (use another --run-dir)"
+  STOP_REASON="already complete"
+fi
+
+# --- supervision ----------------------------------------------------------
+last_progress=$SECONDS
+EXIT=0
+while [ -z "$STOP_REASON" ]; do
+  sleep 1 & wait $! 2>/dev/null  # interruptible by the trap
+  [ -n "$STOP_REASON" ] && break
+  sample_memory
+  for name in replay learner; do
+    if ! kill -0 "${PID[$name]}" 2>/dev/null; then
+      wait "${PID[$name]}"; rc=$?
+      unset "PID[$name]"
+      if [ "$name" = learner ] && [ "$rc" = 0 ]; then
+        STOP_REASON="the learner reached learner.max_updates"
+      else
+        echo "run_local_cluster.sh: the $name exited (status $rc); stopping; see $LOGS/$name.log" >&2
+        tail -3 "$LOGS/$name.log" >&2
+        STOP_REASON="$name exited"; EXIT=1
+      fi
+    fi
+  done
+  [ -n "$STOP_REASON" ] && break
+  for ((i = 0; i < ACTORS; i++)); do
+    pid="${PID[actor-$i]}"
+    if ! kill -0 "$pid" 2>/dev/null; then
+      wait "$pid"; rc=$?
+      RESTARTS[$i]=$(( ${RESTARTS[$i]} + 1 ))
+      echo "run_local_cluster.sh: actor $i (pid $pid) exited with status $rc; restarting it (restart ${RESTARTS[$i]})" >&2
+      start_actor "$i"
+    fi
+  done
+  done_episodes=$(episodes_done)
+  if [ -n "$EPISODES" ] && [ "$done_episodes" -ge "$EPISODES" ]; then STOP_REASON="$done_episodes episodes"; fi
+  if [ -n "$DURATION" ] && [ $((SECONDS - START_TIME)) -ge "$DURATION" ]; then STOP_REASON="${DURATION}s elapsed"; fi
+  if [ $((SECONDS - last_progress)) -ge "$PROGRESS_PERIOD" ]; then
+    last_progress=$SECONDS
+    elapsed=$((SECONDS - START_TIME))
+    frames=$(( $(frames_done) - FRAMES_AT_START ))
+    echo "[$(printf '%5d' "$elapsed")s] episodes $done_episodes${EPISODES:+/$EPISODES}, frames $frames ($(awk -v f="$frames" -v t="$elapsed" 'BEGIN { printf "%.0f", (t > 0 ? f / t : 0) }')/s), $(learner_progress)"
+  fi
+done
+
+echo "run_local_cluster.sh: stopping ($STOP_REASON)"
+ELAPSED=$((SECONDS - START_TIME))
+stop_all
+trap - INT TERM
+
+# --- summary --------------------------------------------------------------
+FRAMES=$(( $(frames_done) - FRAMES_AT_START ))
+UPDATES="$(grep -E '^xgdrl-learner: stopped at step ' "$LOGS/learner.log" | tail -1 | sed -E 's/.*stopped at step ([0-9]+).*/\1/')"
+MEAN100="$(awk -F, 'NR > 1 { r[n++] = $4 } END { if (n == 0) { print "n/a"; exit }
+  s = 0; k = n < 100 ? n : 100; for (i = n - k; i < n; i++) s += r[i]; printf "%.1f (over %d)", s / k, k }' \
+  "$RUN_DIR/episodes.csv" 2>/dev/null || echo n/a)"
+echo "summary ($RUN_DIR):"
+echo "  episodes         $(episodes_done) total, $(( $(episodes_done) - EPISODES_AT_START )) in this run"
+echo "  env frames       $FRAMES in this run's finished episodes, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
+echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
+echo "  mean return      $MEAN100, last 100 episodes"
+echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTARTS[$i]}"; done)"
+echo "  peak memory (VmHWM):"
+for name in $(printf '%s\n' "${!PEAK_KB[@]}" | sort -V); do
+  printf '    %-10s %8.1f MB\n' "$name" "$(awk -v k="${PEAK_KB[$name]}" 'BEGIN { print k / 1024 }')"
+done
+left="$(for p in "${!NAME_OF[@]}"; do kill -0 "$p" 2>/dev/null && echo "$p"; done)"
+[ -z "$left" ] || { echo "run_local_cluster.sh: processes left behind: $left" >&2; EXIT=1; }
+exit "$EXIT"

@@ -95,7 +95,9 @@ TEST_F(AgentEnvTest, PaperShapesFullGasAndEndsOnANegativeStreak) {
     ASSERT_TRUE(s.ok());
     step = *s;
     ++steps;
-    if (!step.done()) EXPECT_DOUBLE_EQ(step.reward, step.raw_reward);
+    if (!step.done()) {
+      EXPECT_DOUBLE_EQ(step.reward, step.raw_reward);
+    }
   }
   EXPECT_TRUE(step.truncated);
   EXPECT_FALSE(step.terminal);

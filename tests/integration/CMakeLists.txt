@@ -1,0 +1,13 @@
+# Real processes on loopback: replay, learner, actors, the cluster script.
+if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
+  xgdrl_add_test(cluster_tests
+    SOURCES cluster_test.cc
+    DEPS xgdrl_transport xgdrl_proto
+    LABELS integration
+    TIMEOUT 300)
+  target_compile_definitions(cluster_tests PRIVATE
+    XGDRL_REPLAY_BIN="$<TARGET_FILE:xgdrl-replay>"
+    XGDRL_LEARNER_BIN="$<TARGET_FILE:xgdrl-learner>"
+    XGDRL_ACTOR_BIN="$<TARGET_FILE:xgdrl-actor>")
+  add_dependencies(cluster_tests xgdrl-replay xgdrl-learner xgdrl-actor)
+endif()

@@ -1,0 +1,305 @@
+// Cluster integration tests: real xgdrl-replay, xgdrl-learner and
+// xgdrl-actor processes on loopback (free ports chosen by the servers), the
+// smoke preset with short episodes, and the run_local_cluster.sh supervisor.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <regex>
+
+#include "tests/integration/process.h"
+#include "transport/envelope.h"
+#include "transport/socket.h"
+
+namespace xgdrl {
+namespace {
+
+using std::chrono::milliseconds;
+using testing::Process;
+using testing::ReadFile;
+
+constexpr double kStartTimeoutS = 60;  // a loaded 2-core machine
+
+// Overrides shared by every test: 20 agent steps per episode, no learner
+// update limit, a tight rate-limiter buffer.
+const std::vector<std::string> kSets = {
+    "env.max_frames=60", "learner.max_updates=0",
+    "replay.samples_per_insert_tolerance=64"};
+
+std::string TempDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/xgdrl_cluster_" + name +
+                          "_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> Args(std::string bin, std::vector<std::string> extra,
+                              const std::vector<std::string>& sets = kSets) {
+  std::vector<std::string> a = {std::move(bin), "--config",
+                                "orchestration/configs/smoke.textproto",
+                                "--set"};
+  a.insert(a.end(), sets.begin(), sets.end());
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+// The counts an actor logs when it stops (actor/actor.h).
+struct ActorAccount {
+  uint64_t transitions = 0;
+  uint64_t acknowledged = 0;
+  uint64_t unacked = 0;  // held + buffered transitions
+};
+
+ActorAccount ParseStopped(const std::string& log) {
+  std::smatch m;
+  ActorAccount a;
+  const std::regex re(
+      "stopped: .* transitions ([0-9]+), acknowledged ([0-9]+), .*not "
+      "acknowledged: (none|[0-9]+ chunks \\(sequences [0-9]+\\.\\.[0-9]+, "
+      "([0-9]+) transitions\\) and ([0-9]+) buffered transitions|0 chunks "
+      "and ([0-9]+) buffered transitions)");
+  EXPECT_TRUE(std::regex_search(log, m, re)) << log;
+  if (m.empty()) return a;
+  a.transitions = std::stoull(m[1]);
+  a.acknowledged = std::stoull(m[2]);
+  if (m[4].matched) a.unacked = std::stoull(m[4]) + std::stoull(m[5]);
+  if (m[6].matched) a.unacked = std::stoull(m[6]);
+  return a;
+}
+
+class Cluster {
+ public:
+  explicit Cluster(const std::string& name) : dir_(TempDir(name)) {}
+
+  void StartReplay(std::vector<std::string> extra = {}) {
+    extra.insert(extra.begin(), {"--endpoint", "tcp://127.0.0.1:*"});
+    replay_ = std::make_unique<Process>(Args(XGDRL_REPLAY_BIN, extra),
+                                        dir_ + "/replay.log");
+    std::string text;
+    auto m = replay_->WaitFor("listening on (\\S+)", kStartTimeoutS, &text);
+    ASSERT_TRUE(m) << text;
+    replay_endpoint_ = (*m)[1];
+  }
+
+  // Binds free ports unless weights/stats endpoints are given.
+  void StartLearner(std::vector<std::string> extra = {},
+                    const std::string& weights = "tcp://127.0.0.1:*",
+                    const std::string& stats = "tcp://127.0.0.1:*") {
+    extra.insert(extra.begin(),
+                 {"--run-dir", dir_, "--replay", replay_endpoint_, "--weights",
+                  weights, "--stats", stats, "--progress-period", "0.5"});
+    learner_ = std::make_unique<Process>(
+        Args(XGDRL_LEARNER_BIN, extra),
+        dir_ + "/learner-" + std::to_string(learner_starts_++) + ".log");
+    std::string text;
+    auto m = learner_->WaitFor("weights on ([^,]+), stats on ([^,]+),",
+                               kStartTimeoutS, &text);
+    ASSERT_TRUE(m) << text;
+    weights_endpoint_ = (*m)[1];
+    stats_endpoint_ = (*m)[2];
+  }
+
+  Process* StartActor(uint32_t id, uint64_t incarnation = 0) {
+    actors_.push_back(std::make_unique<Process>(
+        Args(XGDRL_ACTOR_BIN,
+             {"--actor-id", std::to_string(id), "--incarnation",
+              std::to_string(incarnation), "--max-episodes", "0", "--replay",
+              replay_endpoint_, "--weights", weights_endpoint_,
+              "--learner-stats", stats_endpoint_}),
+        dir_ + "/actor-" + std::to_string(id) + ".log"));
+    return actors_.back().get();
+  }
+
+  proto::ReplayStats ReplayStats() {
+    transport::Context context;
+    auto socket =
+        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    XG_CHECK(socket.ok() && socket->Connect(replay_endpoint_).ok());
+    proto::Envelope request;
+    request.set_request_id(1);
+    request.mutable_control()->set_command(proto::Control::STATS);
+    XG_CHECK(transport::SendEnvelope(&*socket, request).ok());
+    auto reply =
+        transport::ReceiveEnvelope(&*socket, milliseconds(20000), 64 << 20);
+    XG_CHECK(reply.ok() && reply->has_replay_stats()) << reply.status();
+    return reply->replay_stats();
+  }
+
+  const std::string& dir() const { return dir_; }
+  Process* replay() { return replay_.get(); }
+  Process* learner() { return learner_.get(); }
+  const std::string& replay_endpoint() const { return replay_endpoint_; }
+  const std::string& weights_endpoint() const { return weights_endpoint_; }
+  const std::string& stats_endpoint() const { return stats_endpoint_; }
+
+ private:
+  std::string dir_;
+  std::unique_ptr<Process> replay_;
+  std::unique_ptr<Process> learner_;
+  std::vector<std::unique_ptr<Process>> actors_;
+  std::string replay_endpoint_, weights_endpoint_, stats_endpoint_;
+  int learner_starts_ = 0;
+};
+
+// Transitions sent equal transitions stored, per stream; whatever is not
+// stored at exit is exactly what the actor reports as unacknowledged; every
+// actor receives weights.
+TEST(ClusterTest, SentEqualsStoredAndWeightsReachEveryActor) {
+  Cluster c("stored");
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  Process* a0 = c.StartActor(0, 4);
+  Process* a1 = c.StartActor(1, 9);
+  std::string text;
+  for (Process* a : {a0, a1}) {
+    ASSERT_TRUE(a->WaitFor("weights [1-9][0-9]* \\(learner step", 120, &text))
+        << text;
+    ASSERT_TRUE(a->WaitFor("\\]: episode 0 ", 60, &text)) << text;
+  }
+  EXPECT_EQ(a0->Stop(SIGTERM, 20), 0);
+  EXPECT_EQ(a1->Stop(SIGTERM, 20), 0);
+  const proto::ReplayStats stats = c.ReplayStats();
+  std::map<uint32_t, proto::ActorCounts> by_actor;
+  for (const auto& a : stats.actors()) by_actor[a.actor_id()] = a;
+  uint64_t acknowledged = 0;
+  for (auto [id, proc, incarnation] :
+       {std::tuple{0u, a0, 4u}, std::tuple{1u, a1, 9u}}) {
+    const ActorAccount account = ParseStopped(proc->Log());
+    EXPECT_GT(account.transitions, 0u);
+    EXPECT_EQ(account.transitions, account.acknowledged + account.unacked)
+        << proc->Log();
+    ASSERT_EQ(by_actor.count(id), 1u);
+    EXPECT_EQ(by_actor[id].incarnation(), incarnation);
+    EXPECT_EQ(by_actor[id].transitions(), account.acknowledged);
+    acknowledged += account.acknowledged;
+  }
+  EXPECT_EQ(stats.inserts(), acknowledged);
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
+  EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
+}
+
+// A learner stopped and resumed on the same ports continues its step count
+// and weights version; the actor, still running, gets the new versions.
+TEST(ClusterTest, LearnerResumeContinuesStepsAndWeights) {
+  Cluster c("resume");
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  Process* actor = c.StartActor(0);
+  std::string text;
+  ASSERT_TRUE(c.learner()->WaitFor("step [2-9][0-9], ", 120, &text)) << text;
+  ASSERT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
+  std::smatch stopped;
+  const std::string log = c.learner()->Log();
+  ASSERT_TRUE(std::regex_search(
+      log, stopped, std::regex("stopped at step ([0-9]+), weights v([0-9]+)")))
+      << log;
+  const uint64_t step = std::stoull(stopped[1]);
+  const uint64_t version = std::stoull(stopped[2]);
+
+  const std::string weights = c.weights_endpoint(), stats = c.stats_endpoint();
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner({"--resume"}, weights, stats));
+  auto resumed = c.learner()->WaitFor(
+      "resumed from .* at step ([0-9]+), weights version ([0-9]+)", 30, &text);
+  ASSERT_TRUE(resumed) << text;
+  EXPECT_EQ(std::stoull((*resumed)[1]), step);
+  EXPECT_EQ(std::stoull((*resumed)[2]), version);
+  // It trains on from there, and the actor switches to a newer version.
+  const std::string next_version = std::to_string(version + 1);
+  ASSERT_TRUE(actor->WaitFor("weights " + next_version + " \\(learner step",
+                             120, &text))
+      << text;
+  auto later =
+      c.learner()->WaitFor("step ([0-9]+), [0-9.e+-]+ updates/s", 60, &text);
+  ASSERT_TRUE(later);
+  EXPECT_EQ(actor->Stop(SIGTERM, 20), 0);
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
+  const std::string final_log = c.learner()->Log();
+  ASSERT_TRUE(std::regex_search(
+      final_log, stopped, std::regex("stopped at step ([0-9]+), weights v")));
+  EXPECT_GT(std::stoull(stopped[1]), step);
+}
+
+// Garbage and wrong-version envelopes get an INVALID_ARGUMENT ErrorReply and
+// a logged line from the replay and the learner's stats ROUTER, which keep
+// serving valid requests.
+TEST(ClusterTest, MalformedAndWrongVersionMessagesAreRejected) {
+  Cluster c("malformed");
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  transport::Context context;
+  for (const std::string& endpoint :
+       {c.replay_endpoint(), c.stats_endpoint()}) {
+    auto socket =
+        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
+    proto::Envelope wrong;
+    wrong.set_protocol_version(99);
+    wrong.set_request_id(2);
+    wrong.mutable_control()->set_command(proto::Control::STATS);
+    for (const std::string& bad :
+         {std::string("\xff\xff not a protobuf"), wrong.SerializeAsString()}) {
+      ASSERT_TRUE(socket->Send(bad).ok());
+      auto reply =
+          transport::ReceiveEnvelope(&*socket, milliseconds(20000), 1 << 20);
+      ASSERT_TRUE(reply.ok()) << reply.status();
+      ASSERT_TRUE(reply->has_error()) << reply->DebugString();
+      EXPECT_EQ(reply->error().code(), "INVALID_ARGUMENT");
+    }
+    // Still serving: a valid request is answered.
+    proto::Envelope ok;
+    ok.set_request_id(3);
+    if (endpoint == c.replay_endpoint()) {
+      ok.mutable_control()->set_command(proto::Control::STATS);
+    } else {
+      proto::EpisodeStats* e = ok.mutable_episode_stats();
+      e->set_actor_id(0);
+      e->set_length(1);
+      e->set_frames(3);
+      e->set_tiles_total(300);
+      e->set_epsilon(1.0);
+    }
+    ASSERT_TRUE(transport::SendEnvelope(&*socket, ok).ok());
+    auto reply =
+        transport::ReceiveEnvelope(&*socket, milliseconds(20000), 64 << 20);
+    ASSERT_TRUE(reply.ok()) << reply.status();
+    EXPECT_FALSE(reply->has_error()) << reply->DebugString();
+    EXPECT_EQ(reply->request_id(), 3u);
+  }
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0);
+  EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0);
+  const std::string replay_log = ReadFile(c.dir() + "/replay.log");
+  const std::string learner_log = ReadFile(c.dir() + "/learner-0.log");
+  EXPECT_NE(replay_log.find("protocol"), std::string::npos) << replay_log;
+  EXPECT_NE(learner_log.find("protocol"), std::string::npos) << learner_log;
+}
+
+// With 1 and with 3 actors the replay keeps samples/inserts within the
+// configured error buffer of samples_per_insert (smoke: 4, buffer 64).
+class RateLimiterTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(RateLimiterTest, HoldsTheRatioWhateverTheActorCount) {
+  Cluster c("ratio" + std::to_string(GetParam()));
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  std::vector<Process*> actors;
+  for (int i = 0; i < GetParam(); ++i) actors.push_back(c.StartActor(i));
+  std::string text;
+  ASSERT_TRUE(c.learner()->WaitFor("step [4-9][0-9], ", 120, &text)) << text;
+  const proto::ReplayStats stats = c.ReplayStats();
+  const double spi = 4, min_size = 32, buffer = 64, chunk = 10;
+  const double error =
+      double(stats.inserts()) * spi - double(stats.samples()) - spi * min_size;
+  EXPECT_LE(error, buffer + spi * chunk) << stats.DebugString();
+  EXPECT_GE(error, -buffer) << stats.DebugString();
+  EXPECT_GT(stats.samples(), 0u);
+  for (Process* a : actors) EXPECT_EQ(a->Stop(SIGTERM, 20), 0);
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Actors, RateLimiterTest, ::testing::Values(1, 3));
+
+}  // namespace
+}  // namespace xgdrl

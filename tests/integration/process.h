@@ -1,0 +1,119 @@
+// Test helpers for cluster tests: child processes whose stdout and stderr go
+// to a log file, and bounded waits for log lines.
+#ifndef XGDRL_TESTS_INTEGRATION_PROCESS_H_
+#define XGDRL_TESTS_INTEGRATION_PROCESS_H_
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/check.h"
+
+extern char** environ;
+
+namespace xgdrl::testing {
+
+inline std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Waits until `path` contains a match of `pattern`; returns the first match
+// (with its groups), or nullopt after timeout_s.
+inline std::optional<std::smatch> WaitForMatch(const std::string& path,
+                                               const std::string& pattern,
+                                               double timeout_s,
+                                               std::string* text) {
+  const std::regex re(pattern);
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(int64_t(timeout_s * 1000));
+  while (true) {
+    *text = ReadFile(path);
+    std::smatch m;
+    if (std::regex_search(*text, m, re)) return m;
+    if (std::chrono::steady_clock::now() > end) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+// A child process; SIGKILLed and reaped on destruction if still running.
+class Process {
+ public:
+  Process(std::vector<std::string> args, const std::string& log_path)
+      : log_(log_path) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    XG_CHECK(posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(),
+                         environ) == 0)
+        << "cannot start " << args[0];
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+  ~Process() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+
+  pid_t pid() const { return pid_; }
+  const std::string& log_path() const { return log_; }
+  std::string Log() const { return ReadFile(log_); }
+  std::optional<std::smatch> WaitFor(const std::string& pattern,
+                                     double timeout_s, std::string* text) {
+    return WaitForMatch(log_, pattern, timeout_s, text);
+  }
+
+  // Sends `signal` and waits up to timeout_s for the exit; returns the exit
+  // status, 128 + signal if killed by one, or -1 if it is still running
+  // (then it is SIGKILLed).
+  int Stop(int signal, double timeout_s) {
+    if (pid_ <= 0) return -1;
+    kill(pid_, signal);
+    return Wait(timeout_s);
+  }
+  int Wait(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(int64_t(timeout_s * 1000));
+    int status = 0;
+    while (waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > end) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, nullptr, 0);
+        pid_ = -1;
+        return -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::string log_;
+};
+
+}  // namespace xgdrl::testing
+
+#endif  // XGDRL_TESTS_INTEGRATION_PROCESS_H_
