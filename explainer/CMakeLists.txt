@@ -16,3 +16,5 @@ target_compile_options(xgdrl_explainer PRIVATE -Wno-maybe-uninitialized)
 xgdrl_add_binary(xgdrl-explainer SOURCES explainer_main.cc
   DEPS xgdrl_explainer)
 xgdrl_add_binary(xgdrl-explain SOURCES explain_main.cc DEPS xgdrl_explainer)
+xgdrl_add_binary(xgdrl-explainer-bench SOURCES bench_main.cc
+  DEPS xgdrl_explainer)
