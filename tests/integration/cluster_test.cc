@@ -3,6 +3,8 @@
 // smoke preset with short episodes, and the run_local_cluster.sh supervisor.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -300,6 +302,97 @@ TEST_P(RateLimiterTest, HoldsTheRatioWhateverTheActorCount) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Actors, RateLimiterTest, ::testing::Values(1, 3));
+
+int CountMatches(const std::string& text, const std::string& pattern) {
+  const std::regex re(pattern);
+  return static_cast<int>(
+      std::distance(std::sregex_iterator(text.begin(), text.end(), re),
+                    std::sregex_iterator()));
+}
+
+std::string Pgrep(const std::string& pattern) {
+  // "[x]yz" matches "xyz" but not the shell running this pgrep.
+  const std::string bracketed =
+      "[" + pattern.substr(0, 1) + "]" + pattern.substr(1);
+  std::string out;
+  FILE* p = popen(("pgrep -f '" + bracketed + "'").c_str(), "r");
+  if (p == nullptr) return "popen failed";
+  char buf[256];
+  while (fgets(buf, sizeof(buf), p) != nullptr) out += buf;
+  pclose(p);
+  return out;
+}
+
+// run_local_cluster.sh: a SIGKILLed actor is restarted with a new
+// incarnation while the other goes on; Ctrl-C stops everything (no process
+// left behind) and a second run in the same directory resumes.
+TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
+  const std::string dir = TempDir("script");
+  const std::string run_dir = dir + "/run";
+  const std::string build_dir =
+      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
+  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
+  std::vector<std::string> args = {"/bin/bash",
+                                   "orchestration/run_local_cluster.sh",
+                                   "--no-build",
+                                   "--actors",
+                                   "2",
+                                   "--config",
+                                   "orchestration/configs/smoke.textproto",
+                                   "--run-dir",
+                                   run_dir,
+                                   "--duration",
+                                   "240",
+                                   "--progress-period",
+                                   "2",
+                                   "--set"};
+  args.insert(args.end(), kSets.begin(), kSets.end());
+  auto script = std::make_unique<Process>(args, dir + "/script-0.log");
+  std::string text;
+  const std::string a0 = run_dir + "/logs/actor-0.log";
+  const std::string a1 = run_dir + "/logs/actor-1.log";
+  ASSERT_TRUE(testing::WaitForMatch(a0, "\\]: episode 0 ", 120, &text))
+      << script->Log();
+  ASSERT_TRUE(testing::WaitForMatch(a1, "\\]: episode 0 ", 60, &text));
+  auto banner = script->WaitFor("replay +tcp://127.0.0.1:([0-9]+)", 5, &text);
+  ASSERT_TRUE(banner) << text;
+  const std::string replay_port = (*banner)[1];
+
+  const pid_t victim = std::stoi(ReadFile(run_dir + "/actor-0.pid"));
+  const int a1_before = CountMatches(ReadFile(a1), "\\]: episode ");
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  ASSERT_TRUE(testing::WaitForMatch(
+      a0, "incarnation 1: [\\s\\S]*\\]: episode 0 ", 60, &text))
+      << text;
+  ASSERT_TRUE(testing::WaitForMatch(
+      a1, "(\\]: episode [\\s\\S]*){" + std::to_string(a1_before + 1) + "}", 60,
+      &text));
+  EXPECT_NE(std::stoi(ReadFile(run_dir + "/actor-0.pid")), victim);
+
+  EXPECT_EQ(script->Stop(SIGINT, 120), 0) << script->Log();
+  const std::string summary = script->Log();
+  EXPECT_NE(summary.find("actor 0 (pid " + std::to_string(victim) +
+                         ") exited with status 137; restarting it"),
+            std::string::npos)
+      << summary;
+  EXPECT_TRUE(std::regex_search(summary, std::regex("actor restarts +1 0")))
+      << summary;
+  EXPECT_NE(summary.find("peak memory"), std::string::npos);
+  EXPECT_EQ(Pgrep(run_dir), "");
+  EXPECT_EQ(Pgrep("127.0.0.1:" + replay_port), "");
+
+  // The same run directory resumes the learner and the replay.
+  *std::find(args.begin(), args.end(), "240") = "5";  // --duration 5
+  script = std::make_unique<Process>(args, dir + "/script-1.log");
+  EXPECT_EQ(script->Wait(180), 0) << script->Log();
+  EXPECT_NE(script->Log().find("(resumed: "), std::string::npos)
+      << script->Log();
+  EXPECT_NE(ReadFile(run_dir + "/logs/learner.log").find("resumed from"),
+            std::string::npos);
+  EXPECT_NE(ReadFile(run_dir + "/logs/replay.log").find("restored"),
+            std::string::npos);
+  EXPECT_EQ(Pgrep(run_dir), "");
+}
 
 }  // namespace
 }  // namespace xgdrl
