@@ -3,7 +3,7 @@
 xgdrl_add_library(xgdrl_actor
   SOURCES epsilon.cc agent_env.cc experience_stream.cc policy.cc actor.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_env xgdrl_nn
-       xgdrl_nn_proto)
+       xgdrl_nn_proto xgdrl_monitoring)
 target_compile_options(xgdrl_actor PRIVATE -Wno-maybe-uninitialized)
 
 xgdrl_add_binary(xgdrl-actor SOURCES main.cc DEPS xgdrl_actor)

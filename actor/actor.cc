@@ -105,7 +105,47 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   so.max_reply_bytes = kMaxAckBytes;
   actor->stream_ =
       std::make_unique<ExperienceStream>(so, &actor->replay_, options.log);
+  // The explainer (if configured) gets this actor's resource reports and,
+  // about every 0.25 s, its latest state. Both never block the loop.
+  if (!ep.explainer().empty()) {
+    monitoring::ResourceReporterOptions ro;
+    ro.endpoint = ep.explainer();
+    ro.role = "actor";
+    ro.role_index = options.actor_id;
+    ro.period_s = config.actor().resource_report_period_s() > 0
+                      ? config.actor().resource_report_period_s()
+                      : 10;
+    XG_ASSIGN_OR_RETURN(actor->reporter_,
+                        monitoring::ResourceReporter::Create(ro));
+    actor->reporter_->Start();
+    monitoring::ActorStatePublisherOptions po;
+    po.endpoint = ep.explainer();
+    po.actor_id = options.actor_id;
+    po.incarnation = options.incarnation;
+    XG_ASSIGN_OR_RETURN(actor->state_publisher_,
+                        monitoring::ActorStatePublisher::Create(po));
+  }
   return actor;
+}
+
+void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
+  if (state_publisher_ == nullptr || !state_publisher_->Due()) return;
+  monitoring::ActorStateData data;
+  const env::FrameStack& frames = env_->frames();
+  for (int f = 0; f < frames.depth(); ++f) {
+    const uint8_t* begin = stack_pixels_.data() + f * frames.frame_size();
+    data.frames.emplace_back(begin, begin + frames.frame_size());
+  }
+  data.frame_size = config_.env().frame_size();
+  data.track_seed = track_seed;
+  data.actions = episode_actions_;
+  data.env = config_.env();
+  data.epsilon = epsilon_.value();
+  data.episode = episode;
+  data.step = static_cast<uint32_t>(agent_env_->agent_steps());
+  data.weights_version = policy_.version();
+  data.running_return = agent_env_->episode_return();
+  state_publisher_->Publish(std::move(data));
 }
 
 Actor::Actor(const proto::RunConfig& config, const ActorOptions& options,
@@ -209,10 +249,13 @@ StatusOr<bool> Actor::WaitForRoom(const std::function<bool()>& should_stop) {
 
 StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   const uint32_t episode = static_cast<uint32_t>(summary_.episodes);
-  XG_RETURN_IF_ERROR(agent_env_->Reset(DeriveSeed(
+  const uint64_t track_seed = DeriveSeed(
       config_.seed(),
-      {kTrackStream, options_.actor_id, options_.incarnation, episode})));
+      {kTrackStream, options_.actor_id, options_.incarnation, episode});
+  XG_RETURN_IF_ERROR(agent_env_->Reset(track_seed));
+  episode_actions_.clear();
   XG_ASSIGN_OR_RETURN(uint64_t first, AddNewestFrame());
+  PublishState(track_seed, episode);
   // At the start the stack repeats the first frame (proto/wire.proto).
   std::deque<uint64_t> ids(config_.env().frame_stack(), first);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -256,6 +299,8 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     summary_.env_frames += step.env_frames;
 
     XG_ASSIGN_OR_RETURN(uint64_t frame_id, AddNewestFrame());
+    episode_actions_.push_back(static_cast<uint32_t>(action));
+    if (!step.done()) PublishState(track_seed, episode);
     proto::Transition t;
     for (uint64_t id : ids) t.add_obs_frame_ids(id);
     ids.pop_front();

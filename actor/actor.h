@@ -45,6 +45,8 @@
 #include "actor/policy.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
+#include "monitoring/actor_state_publisher.h"
+#include "monitoring/resource_reporter.h"
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
 #include "transport/socket.h"
@@ -102,6 +104,8 @@ class Actor {
   void DrainStatsReplies();
   void SendEpisodeStats(const proto::EpisodeStats& stats);
   StatusOr<uint64_t> AddNewestFrame();
+  // Hands the current state to the explainer when its period is due.
+  void PublishState(uint64_t track_seed, uint32_t episode);
   std::ostream& Log();
 
   proto::RunConfig config_;
@@ -119,6 +123,10 @@ class Actor {
   uint64_t next_stats_request_id_ = 1;
   std::vector<uint8_t> stack_pixels_;  // frame_stack frames, oldest first
   std::vector<float> state_;           // network input of the current state
+  // Explainer feeds (null when endpoints.explainer is empty).
+  std::unique_ptr<monitoring::ResourceReporter> reporter_;
+  std::unique_ptr<monitoring::ActorStatePublisher> state_publisher_;
+  std::vector<uint32_t> episode_actions_;  // agent actions since reset
 };
 
 }  // namespace xgdrl::actor
