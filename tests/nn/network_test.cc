@@ -168,6 +168,23 @@ TEST(NetworkTest, BatchedForwardEqualsPerSampleForward) {
   EXPECT_LT((threaded - batched).cwiseAbs().maxCoeff(), 1e-5f);
 }
 
+TEST(NetworkTest, TwoThreadGradientsMatchSingleThread) {
+  ThreadPool pool(2);
+  auto net = Network::Create(PaperPConfig(), 4);
+  ASSERT_TRUE(net.ok());
+  const Data<float> d = RandomData<float>(PaperPConfig(), 9, 1, 0, 1);
+  ASSERT_TRUE(
+      (*net)->ComputeGradients(d.batch(true), LossConfig{}, nullptr).ok());
+  const VectorT<float> single = (*net)->flat_grads();
+  (*net)->set_thread_pool(&pool);
+  ASSERT_TRUE(
+      (*net)->ComputeGradients(d.batch(true), LossConfig{}, nullptr).ok());
+  const VectorT<float> threaded = (*net)->flat_grads();
+  EXPECT_GT(single.cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_LT((threaded - single).cwiseAbs().maxCoeff(),
+            1e-5f * (1 + single.cwiseAbs().maxCoeff()));
+}
+
 TEST(NetworkTest, SameSeedSameWeightsAndSameOutputsAfterSteps) {
   auto run = [](uint64_t seed) {
     auto net = Network::Create(SmallConfig(), seed);
