@@ -186,8 +186,10 @@ STATS_EP="$(sed -E 's/.*stats on ([^,]*),.*/\1/' <<< "$line")"
 # --- explainer (optional) -------------------------------------------------
 EXPLAINER_EP="(not built)"
 if [ -x "$BIN/xgdrl-explainer" ]; then
+  mkdir -p "$RUN_DIR/explainer"
   start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
-    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_EP"
+    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_EP" \
+    --run-dir "$RUN_DIR/explainer"
   if line="$(wait_for_line "$LOGS/explainer.log" 'listening on ' "${PID[explainer]}")"; then
     EXPLAINER_EP="${line##*listening on }"
   else
@@ -206,6 +208,9 @@ start_actor() {  # start_actor ID: next incarnation of actor ID
     "${SET_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
     --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP"
 }
+for ((i = 0; i < ACTORS; i++)); do
+  f="$LOGS/actor-$i.log"; LOG_OFFSET[$f]=$(stat -c %s "$f" 2>/dev/null || echo 0)
+done
 for ((i = 0; i < ACTORS; i++)); do start_actor "$i"; RESTARTS[$i]=0; done
 
 episodes_done() {  # rows of the learner's episodes.csv (header excluded)
@@ -214,10 +219,23 @@ episodes_done() {  # rows of the learner's episodes.csv (header excluded)
   [ "$n" -lt 0 ] && n=0
   echo "$n"
 }
-frames_done() {  # env frames of the finished episodes in every actor log
-  cat "$LOGS"/actor-*.log 2>/dev/null |
-    awk '/\]: episode / { for (i = 1; i < NF; i++) if ($i == "frames") f += $(i + 1) } END { print f + 0 }'
+# Env frames stepped by the actors since this invocation started: per actor
+# process, the "env frames" of its final "stopped:" line, or for a process
+# that died (or still runs) the frames of its finished episodes.
+declare -A LOG_OFFSET
+frames_done() {
+  local f total=0
+  for f in "$LOGS"/actor-*.log; do
+    [ -f "$f" ] || continue
+    total=$(( total + $(tail -c +"$(( ${LOG_OFFSET[$f]:-0} + 1 ))" "$f" | awk '
+      /^=== / { t += seg; seg = 0; stopped = 0; next }
+      /\]: stopped: / { for (i = 1; i < NF; i++) if ($i == "env" && $(i + 1) == "frames") { v = $(i + 2); sub(",", "", v); seg = v } stopped = 1; next }
+      /\]: episode / && !stopped { for (i = 1; i < NF; i++) if ($i == "frames") seg += $(i + 1) }
+      END { print t + seg + 0 }') ))
+  done
+  echo "$total"
 }
+
 # "step S, U updates/s, ..., weights vV" of the learner's newest progress line.
 learner_progress() {
   grep -E '^xgdrl-learner: step [0-9]+, ' "$LOGS/learner.log" 2>/dev/null | tail -1 |
@@ -225,7 +243,6 @@ learner_progress() {
 }
 
 EPISODES_AT_START=$(episodes_done)
-FRAMES_AT_START=$(frames_done)
 cat <<EOF
 xgdrl local cluster: $ACTORS actors, config $CONFIG
   run dir    $RUN_DIR$( [ "$RESUMED" = 1 ] && echo " (resumed: $EPISODES_AT_START episodes so far)")
@@ -277,7 +294,7 @@ while [ -z "$STOP_REASON" ]; do
   if [ $((SECONDS - last_progress)) -ge "$PROGRESS_PERIOD" ]; then
     last_progress=$SECONDS
     elapsed=$((SECONDS - START_TIME))
-    frames=$(( $(frames_done) - FRAMES_AT_START ))
+    frames=$(frames_done)
     echo "[$(printf '%5d' "$elapsed")s] episodes $done_episodes${EPISODES:+/$EPISODES}, frames $frames ($(awk -v f="$frames" -v t="$elapsed" 'BEGIN { printf "%.0f", (t > 0 ? f / t : 0) }')/s), $(learner_progress)"
   fi
 done
@@ -288,14 +305,14 @@ stop_all
 trap - INT TERM
 
 # --- summary --------------------------------------------------------------
-FRAMES=$(( $(frames_done) - FRAMES_AT_START ))
+FRAMES=$(frames_done)
 UPDATES="$(grep -E '^xgdrl-learner: stopped at step ' "$LOGS/learner.log" | tail -1 | sed -E 's/.*stopped at step ([0-9]+).*/\1/')"
 MEAN100="$(awk -F, 'NR > 1 { r[n++] = $4 } END { if (n == 0) { print "n/a"; exit }
   s = 0; k = n < 100 ? n : 100; for (i = n - k; i < n; i++) s += r[i]; printf "%.1f (over %d)", s / k, k }' \
   "$RUN_DIR/episodes.csv" 2>/dev/null || echo n/a)"
 echo "summary ($RUN_DIR):"
 echo "  episodes         $(episodes_done) total, $(( $(episodes_done) - EPISODES_AT_START )) in this run"
-echo "  env frames       $FRAMES in this run's finished episodes, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
+echo "  env frames       $FRAMES stepped in this run, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
 echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
 echo "  mean return      $MEAN100, last 100 episodes"
 echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTARTS[$i]}"; done)"
