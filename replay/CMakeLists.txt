@@ -6,6 +6,7 @@ xgdrl_add_library(xgdrl_replay
           replay_service.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport)
 
-xgdrl_add_binary(xgdrl-replay SOURCES main.cc DEPS xgdrl_replay)
+xgdrl_add_binary(xgdrl-replay SOURCES main.cc
+  DEPS xgdrl_replay xgdrl_monitoring)
 xgdrl_add_binary(xgdrl-replay-bench SOURCES bench.cc
   DEPS xgdrl_replay opencv_core opencv_imgproc opencv_imgcodecs)

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "common/flags.h"
+#include "monitoring/resource_reporter.h"
 #include "replay/replay_service.h"
 #include "replay/table.h"
 #include "transport/config_loader.h"
@@ -60,6 +61,18 @@ Status Main(int argc, char** argv, bool* help) {
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;
+  // The cluster's resource ledger (kept by the explainer, if configured).
+  std::unique_ptr<monitoring::ResourceReporter> reporter;
+  if (!config.endpoints().explainer().empty()) {
+    monitoring::ResourceReporterOptions ro;
+    ro.endpoint = config.endpoints().explainer();
+    ro.role = "replay";
+    ro.period_s = config.actor().resource_report_period_s() > 0
+                      ? config.actor().resource_report_period_s()
+                      : 10;
+    XG_ASSIGN_OR_RETURN(reporter, monitoring::ResourceReporter::Create(ro));
+    reporter->Start();
+  }
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
   const std::string& path = config.replay().checkpoint_path();
