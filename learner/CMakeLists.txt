@@ -9,3 +9,4 @@ xgdrl_add_library(xgdrl_learner
 target_compile_options(xgdrl_learner PRIVATE -Wno-maybe-uninitialized)
 
 xgdrl_add_binary(xgdrl-learner SOURCES main.cc DEPS xgdrl_learner)
+xgdrl_add_binary(xgdrl-learner-bench SOURCES bench.cc DEPS xgdrl_learner)

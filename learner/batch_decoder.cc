@@ -1,15 +1,24 @@
 #include "learner/batch_decoder.h"
 
+#include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <string>
 
 #include "transport/frame_codec.h"
 
 namespace xgdrl::learner {
+namespace {
+
+void ToFloat(const uint8_t* pixels, int64_t count, float* out) {
+  constexpr float kScale = 1.0f / 255.0f;
+  for (int64_t p = 0; p < count; ++p) out[p] = pixels[p] * kScale;
+}
+
+}  // namespace
 
 BatchDecoder::BatchDecoder(uint32_t frame_stack, uint32_t frame_size,
-                           int num_actions, nn::ThreadPool* pool)
+                           int num_actions, nn::ThreadPool* pool,
+                           int cache_frames)
     : stack_(frame_stack),
       size_(frame_size),
       num_actions_(num_actions),
@@ -17,8 +26,23 @@ BatchDecoder::BatchDecoder(uint32_t frame_stack, uint32_t frame_size,
       frame_floats_(int64_t{frame_size} * frame_size),
       state_floats_(int64_t{frame_stack} * frame_size * frame_size) {
   const int threads = pool_ != nullptr ? pool_->num_threads() : 1;
-  scratch_.resize(threads);
   thread_status_.resize(threads);
+  slots_.resize(std::max(1, cache_frames));
+}
+
+int BatchDecoder::TakeVictim() {
+  // Slots of the current batch are never evicted: the cache holds at least
+  // twice a batch's frames, so this loop ends.
+  while (slots_[next_victim_].valid &&
+         slots_[next_victim_].stamp == generation_) {
+    next_victim_ = (next_victim_ + 1) % static_cast<int>(slots_.size());
+  }
+  const int victim = next_victim_;
+  next_victim_ = (next_victim_ + 1) % static_cast<int>(slots_.size());
+  Slot& slot = slots_[victim];
+  if (slot.valid) index_.erase(slot.handle);
+  slot.valid = false;
+  return victim;
 }
 
 Status BatchDecoder::CheckItem(const proto::SampledItem& item,
@@ -57,29 +81,66 @@ Status BatchDecoder::CheckItem(const proto::SampledItem& item,
 
 Status BatchDecoder::DecodeFrames(const proto::SampleBatch& batch) {
   const int num_frames = batch.frames_size();
-  frames_.resize(static_cast<size_t>(num_frames) * frame_floats_);
-  // PNG inflate dominates; frames are independent, so split them.
+  if (static_cast<int>(slots_.size()) < 2 * num_frames) {
+    // Growing invalidates nothing: slots keep their contents and indices.
+    slots_.resize(2 * num_frames);
+  }
+  ++generation_;
+  frame_slot_.assign(num_frames, -1);
+  misses_list_.clear();
+  for (int f = 0; f < num_frames; ++f) {
+    const proto::Frame& frame = batch.frames(f);
+    auto it = index_.find(frame.frame_id());
+    if (it != index_.end()) {
+      Slot& slot = slots_[it->second];
+      if (slot.encoding == frame.encoding() && slot.encoded == frame.data()) {
+        slot.stamp = generation_;
+        frame_slot_[f] = it->second;
+        ++hits_;
+        continue;
+      }
+      slot.valid = false;  // same handle, other bytes: a restarted replay
+      index_.erase(it);
+    }
+    // A handle twice in one batch would be a replay bug; decode both.
+    const int victim = TakeVictim();
+    Slot& slot = slots_[victim];
+    slot.stamp = generation_;
+    slot.handle = frame.frame_id();
+    frame_slot_[f] = victim;
+    misses_list_.push_back(f);
+  }
+  misses_ += misses_list_.size();
+  // PNG inflate dominates; misses are independent, so split them.
   auto decode = [&](int begin, int end, int thread) {
-    std::vector<uint8_t>& pixels = scratch_[thread];
     Status& status = thread_status_[thread];
-    status = Status::Ok();
-    constexpr float kScale = 1.0f / 255.0f;
-    for (int f = begin; f < end && status.ok(); ++f) {
-      status =
-          transport::DecodeGrayFrame(batch.frames(f), size_, size_, &pixels);
-      if (!status.ok()) break;
-      float* dst = frames_.data() + f * frame_floats_;
-      for (int64_t p = 0; p < frame_floats_; ++p) dst[p] = pixels[p] * kScale;
+    for (int m = begin; m < end && status.ok(); ++m) {
+      const int f = misses_list_[m];
+      status = transport::DecodeGrayFrame(batch.frames(f), size_, size_,
+                                          &slots_[frame_slot_[f]].pixels);
     }
   };
+  for (Status& s : thread_status_) s = Status::Ok();
+  const int count = static_cast<int>(misses_list_.size());
   if (pool_ != nullptr) {
-    for (Status& s : thread_status_) s = Status::Ok();
-    pool_->ParallelRange(num_frames, decode);
+    pool_->ParallelRange(count, decode);
   } else {
-    decode(0, num_frames, 0);
+    decode(0, count, 0);
   }
-  for (const Status& s : thread_status_) XG_RETURN_IF_ERROR(s);
-  return Status::Ok();
+  Status result = Status::Ok();
+  for (const Status& s : thread_status_) {
+    if (result.ok() && !s.ok()) result = s;
+  }
+  // Only successfully decoded frames enter the index.
+  for (int f : misses_list_) {
+    Slot& slot = slots_[frame_slot_[f]];
+    if (!result.ok()) continue;
+    slot.valid = true;
+    slot.encoding = batch.frames(f).encoding();
+    slot.encoded = batch.frames(f).data();
+    index_[slot.handle] = frame_slot_[f];
+  }
+  return result;
 }
 
 Status BatchDecoder::Decode(const proto::SampleBatch& batch,
@@ -95,7 +156,6 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
   s.Resize(n);
   out->states.resize(static_cast<size_t>(n) * state_floats_);
   out->next_states.resize(static_cast<size_t>(n) * state_floats_);
-  const size_t frame_bytes = frame_floats_ * sizeof(float);
   for (int i = 0; i < n; ++i) {
     const proto::SampledItem& item = batch.items(i);
     s.keys[i] = item.key();
@@ -108,13 +168,10 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
     float* state = out->states.data() + i * state_floats_;
     float* next = out->next_states.data() + i * state_floats_;
     for (uint32_t k = 0; k < stack_; ++k) {
-      std::memcpy(state + k * frame_floats_,
-                  frames_.data() + item.obs_frame_indices(k) * frame_floats_,
-                  frame_bytes);
-      std::memcpy(
-          next + k * frame_floats_,
-          frames_.data() + item.next_obs_frame_indices(k) * frame_floats_,
-          frame_bytes);
+      ToFloat(slots_[frame_slot_[item.obs_frame_indices(k)]].pixels.data(),
+              frame_floats_, state + k * frame_floats_);
+      ToFloat(slots_[frame_slot_[item.next_obs_frame_indices(k)]].pixels.data(),
+              frame_floats_, next + k * frame_floats_);
     }
   }
   out->table_size = batch.table_size();

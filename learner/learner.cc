@@ -21,6 +21,15 @@ constexpr auto kRepublishPeriod = std::chrono::seconds(2);
 constexpr auto kFlushPeriod = std::chrono::seconds(1);
 constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
+// Every stored transition adds about one frame; the slack covers episode
+// starts and frames the replay evicted but a batch in flight still holds.
+int DecoderCacheFrames(const proto::RunConfig& config) {
+  const uint64_t frames =
+      config.replay().capacity() + config.replay().capacity() / 8 +
+      4 * config.env().frame_stack() * config.learner().batch_size();
+  return static_cast<int>(std::min<uint64_t>(frames, 1 << 20));
+}
+
 double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
@@ -52,7 +61,8 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
                       UpdateCore::Create(core_config, l->pool_.get()));
   l->decoder_ = std::make_unique<BatchDecoder>(
       config.env().frame_stack(), config.env().frame_size(),
-      static_cast<int>(config.env().num_actions()), l->pool_.get());
+      static_cast<int>(config.env().num_actions()), l->pool_.get(),
+      DecoderCacheFrames(config));
   l->prioritized_ =
       config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
   l->request_items_ =

@@ -7,7 +7,9 @@
 //      once (the replay samples while the learner trains). With
 //      learner.p_own_batch the request is for 2 x batch_size items: the first
 //      half trains Q, the second P (each frame still decoded once).
-//   2. Decode (learner/batch_decoder.h), UpdateCore::Step.
+//   2. Decode (learner/batch_decoder.h: decoded frames are cached by replay
+//      handle, about replay.capacity * 1.125 frames of frame_size^2 bytes
+//      plus their PNG bytes, ~70 MB for the paper preset), UpdateCore::Step.
 //   3. Prioritised replay: PriorityUpdate{keys, |TD| + priority_epsilon} for
 //      Q's items (not awaited; an ErrorReply is logged).
 //   4. Targets: hard copy every target_update.every_steps updates, or every

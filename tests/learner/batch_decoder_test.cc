@@ -80,6 +80,36 @@ TEST(BatchDecoderTest, RebuildsStacksAndScalars) {
   }
 }
 
+TEST(BatchDecoderTest, CachesFramesByHandleAndChecksTheirBytes) {
+  BatchDecoder decoder(2, kSize, 12, nullptr, 4);
+  DecodedBatch out;
+  proto::SampleBatch batch = MakeBatch();
+  for (int f = 0; f < 4; ++f) batch.mutable_frames(f)->set_frame_id(10 + f);
+  ASSERT_TRUE(decoder.Decode(batch, &out).ok());
+  EXPECT_EQ(decoder.cache_misses(), 4u);
+  ASSERT_TRUE(decoder.Decode(batch, &out).ok());
+  EXPECT_EQ(decoder.cache_hits(), 4u);
+  EXPECT_EQ(decoder.cache_misses(), 4u);
+  // Handle 12 now names other pixels (a restarted replay): decoded afresh.
+  const auto px = Pixels(7);
+  ASSERT_TRUE(transport::EncodeGrayFrame(px.data(), kSize, kSize,
+                                         proto::FRAME_PNG_GRAY8, 3,
+                                         batch.mutable_frames(2))
+                  .ok());
+  ASSERT_TRUE(decoder.Decode(batch, &out).ok());
+  EXPECT_EQ(decoder.cache_misses(), 5u);
+  ExpectFrame(out.states.data() + 2 * kSize * kSize, 7);
+  ExpectFrame(out.next_states.data() + 1 * kSize * kSize, 7);
+  ExpectFrame(out.states.data() + 0 * kSize * kSize, 0);
+  // A batch with new handles evicts (cache of 4 grown to 8) and stays right.
+  proto::SampleBatch other = MakeBatch();
+  for (int f = 0; f < 4; ++f) other.mutable_frames(f)->set_frame_id(20 + f);
+  for (int round = 0; round < 3; ++round) {
+    ASSERT_TRUE(decoder.Decode(round % 2 ? batch : other, &out).ok());
+    ExpectFrame(out.states.data() + 2 * kSize * kSize, round % 2 ? 7 : 2);
+  }
+}
+
 TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
   BatchDecoder decoder(2, kSize, 12);
   DecodedBatch out;
