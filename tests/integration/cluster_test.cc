@@ -74,12 +74,16 @@ ActorAccount ParseStopped(const std::string& log) {
 
 class Cluster {
  public:
-  explicit Cluster(const std::string& name) : dir_(TempDir(name)) {}
+  explicit Cluster(const std::string& name,
+                   std::vector<std::string> sets = kSets)
+      : dir_(TempDir(name)), sets_(std::move(sets)) {}
 
-  void StartReplay(std::vector<std::string> extra = {}) {
-    extra.insert(extra.begin(), {"--endpoint", "tcp://127.0.0.1:*"});
-    replay_ = std::make_unique<Process>(Args(XGDRL_REPLAY_BIN, extra),
-                                        dir_ + "/replay.log");
+  void StartReplay(std::vector<std::string> extra = {},
+                   const std::string& endpoint = "tcp://127.0.0.1:*") {
+    extra.insert(extra.begin(), {"--endpoint", endpoint});
+    replay_ = std::make_unique<Process>(
+        Args(XGDRL_REPLAY_BIN, extra, sets_),
+        dir_ + "/replay-" + std::to_string(replay_starts_++) + ".log");
     std::string text;
     auto m = replay_->WaitFor("listening on (\\S+)", kStartTimeoutS, &text);
     ASSERT_TRUE(m) << text;
@@ -94,7 +98,7 @@ class Cluster {
                  {"--run-dir", dir_, "--replay", replay_endpoint_, "--weights",
                   weights, "--stats", stats, "--progress-period", "0.5"});
     learner_ = std::make_unique<Process>(
-        Args(XGDRL_LEARNER_BIN, extra),
+        Args(XGDRL_LEARNER_BIN, extra, sets_),
         dir_ + "/learner-" + std::to_string(learner_starts_++) + ".log");
     std::string text;
     auto m = learner_->WaitFor("weights on ([^,]+), stats on ([^,]+),",
@@ -110,9 +114,16 @@ class Cluster {
              {"--actor-id", std::to_string(id), "--incarnation",
               std::to_string(incarnation), "--max-episodes", "0", "--replay",
               replay_endpoint_, "--weights", weights_endpoint_,
-              "--learner-stats", stats_endpoint_}),
+              "--learner-stats", stats_endpoint_},
+             sets_),
         dir_ + "/actor-" + std::to_string(id) + ".log"));
     return actors_.back().get();
+  }
+
+  void SetLearnerEndpoints(const std::string& weights,
+                           const std::string& stats) {
+    weights_endpoint_ = weights;
+    stats_endpoint_ = stats;
   }
 
   proto::ReplayStats ReplayStats() {
@@ -139,11 +150,13 @@ class Cluster {
 
  private:
   std::string dir_;
+  std::vector<std::string> sets_;
   std::unique_ptr<Process> replay_;
   std::unique_ptr<Process> learner_;
   std::vector<std::unique_ptr<Process>> actors_;
   std::string replay_endpoint_, weights_endpoint_, stats_endpoint_;
   int learner_starts_ = 0;
+  int replay_starts_ = 0;
 };
 
 // Transitions sent equal transitions stored, per stream; whatever is not
@@ -272,10 +285,48 @@ TEST(ClusterTest, MalformedAndWrongVersionMessagesAreRejected) {
   }
   EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0);
   EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0);
-  const std::string replay_log = ReadFile(c.dir() + "/replay.log");
+  const std::string replay_log = ReadFile(c.dir() + "/replay-0.log");
   const std::string learner_log = ReadFile(c.dir() + "/learner-0.log");
   EXPECT_NE(replay_log.find("protocol"), std::string::npos) << replay_log;
   EXPECT_NE(learner_log.find("protocol"), std::string::npos) << learner_log;
+}
+
+// A replay stopped with SIGTERM (checkpoint) and restarted on its port with
+// --restore loses nothing: the running actor reconnects, resends what was
+// not acknowledged, and the restored stream counts equal the actor's.
+TEST(ClusterTest, ActorSurvivesAReplayRestart) {
+  std::vector<std::string> sets = kSets;
+  sets.push_back("replay.samples_per_insert=0");  // no learner in this test
+  Cluster c("replay_restart", sets);
+  const std::string checkpoint = c.dir() + "/replay.ckpt";
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay({"--checkpoint", checkpoint}));
+  const std::string endpoint = c.replay_endpoint();
+
+  // No learner: this test's own PUB and ROUTER stand in for its sockets.
+  transport::Context context;
+  auto pub = transport::Socket::Create(&context, transport::SocketKind::kPub);
+  auto stats_router =
+      transport::Socket::Create(&context, transport::SocketKind::kRouter);
+  ASSERT_TRUE(pub.ok() && pub->Bind("tcp://127.0.0.1:*").ok());
+  ASSERT_TRUE(stats_router.ok() &&
+              stats_router->Bind("tcp://127.0.0.1:*").ok());
+  c.SetLearnerEndpoints(*pub->LastEndpoint(), *stats_router->LastEndpoint());
+  Process* actor = c.StartActor(0);
+  std::string text;
+  ASSERT_TRUE(actor->WaitFor("\\]: episode 0 ", 60, &text)) << text;
+  ASSERT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay(
+      {"--checkpoint", checkpoint, "--restore", checkpoint}, endpoint));
+  ASSERT_TRUE(actor->WaitFor("\\]: episode 2 ", 60, &text)) << text;
+  ASSERT_EQ(actor->Stop(SIGTERM, 20), 0);
+  const ActorAccount account = ParseStopped(actor->Log());
+  EXPECT_EQ(account.unacked, 0u) << actor->Log();
+  EXPECT_EQ(account.acknowledged, account.transitions);
+  const proto::ReplayStats stats = c.ReplayStats();
+  ASSERT_EQ(stats.actors_size(), 1);
+  EXPECT_EQ(stats.actors(0).transitions(), account.acknowledged);
+  EXPECT_NE(actor->Log().find("lost by replay 0"), std::string::npos);
+  EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0);
 }
 
 // With 1 and with 3 actors the replay keeps samples/inserts within the
