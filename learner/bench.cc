@@ -2,6 +2,8 @@
 // SampleBatch as the replay sends it (PNG frames, 4 distinct frames per item
 // as uniform sampling from a large table gives), then times: envelope parse,
 // decode to float stacks, the Q+P update, and the whole update.
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -102,6 +104,12 @@ class BenchReplay {
   std::deque<proto::Frame> frames_;
 };
 
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 double Ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
@@ -150,12 +158,14 @@ Status Main(int argc, char** argv, bool* help) {
   DecodedBatch batch;
   std::vector<float> td;
   double parse_ms = 0, decode_ms = 0, step_ms = 0;
+  double cpu_s = 0;  // this thread's CPU time in the timed phases
   auto one = [&](bool timed) -> Status {
     replay.Insert();
     proto::Envelope envelope;
     *envelope.mutable_sample_batch() = replay.Sample(items, &rng);
     frames_sent += envelope.sample_batch().frames_size();
     wire = transport::EncodeEnvelope(std::move(envelope));
+    const double c0 = ThreadCpuSeconds();
     const Clock::time_point t0 = Clock::now();
     XG_ASSIGN_OR_RETURN(
         proto::Envelope received,
@@ -169,6 +179,7 @@ Status Main(int argc, char** argv, bool* help) {
     (void)r;
     const Clock::time_point t3 = Clock::now();
     if (timed) {
+      cpu_s += ThreadCpuSeconds() - c0;
       parse_ms += Ms(t1 - t0);
       decode_ms += Ms(t2 - t1);
       step_ms += Ms(t3 - t2);
@@ -204,8 +215,13 @@ Status Main(int argc, char** argv, bool* help) {
       "replay-side batch building excluded)\n",
       1000.0 * n / total_ms, static_cast<long long>(iterations),
       total_ms / 1000.0);
+  std::printf(
+      "this thread's CPU time: %.1f ms per update, i.e. %.1f "
+      "updates/s on an otherwise idle core\n",
+      1000.0 * cpu_s / n, n / cpu_s);
   return Status::Ok();
 }
+
 }  // namespace
 }  // namespace xgdrl::learner
 

@@ -67,6 +67,11 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
       config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
   l->request_items_ =
       lc.batch_size() * (lc.train_p() && lc.p_own_batch() ? 2 : 1);
+  if (l->request_items_ > config.replay().max_batch_size()) {
+    return InvalidArgumentError(
+        "learner.p_own_batch samples 2 x learner.batch_size items per update, "
+        "more than replay.max_batch_size");
+  }
 
   if (options.resume) {
     XG_ASSIGN_OR_RETURN(
