@@ -100,7 +100,7 @@ wait_for_line() {
 }
 peak_kb() { awk '/^VmHWM:/ {print $2}' "/proc/$1/status" 2>/dev/null; }
 
-declare -A PID PEAK_KB NAME_OF
+declare -A PID PEAK_KB NAME_OF LOG_OFFSET
 STOPPING=0
 START_TIME=$SECONDS
 
@@ -222,7 +222,6 @@ episodes_done() {  # rows of the learner's episodes.csv (header excluded)
 # Env frames stepped by the actors since this invocation started: per actor
 # process, the "env frames" of its final "stopped:" line, or for a process
 # that died (or still runs) the frames of its finished episodes.
-declare -A LOG_OFFSET
 frames_done() {
   local f total=0
   for f in "$LOGS"/actor-*.log; do

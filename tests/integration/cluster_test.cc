@@ -221,11 +221,22 @@ TEST(ClusterTest, LearnerResumeContinuesStepsAndWeights) {
   ASSERT_TRUE(resumed) << text;
   EXPECT_EQ(std::stoull((*resumed)[1]), step);
   EXPECT_EQ(std::stoull((*resumed)[2]), version);
-  // It trains on from there, and the actor switches to a newer version.
-  const std::string next_version = std::to_string(version + 1);
-  ASSERT_TRUE(actor->WaitFor("weights " + next_version + " \\(learner step",
-                             120, &text))
-      << text;
+  // It trains on from there, and the actor switches to a version the
+  // resumed learner published (CONFLATE may skip some: any newer one).
+  bool switched = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  const std::regex switch_re("weights ([0-9]+) \\(learner step ([0-9]+)\\)");
+  while (!switched && std::chrono::steady_clock::now() < end) {
+    text = actor->Log();
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), switch_re);
+         it != std::sregex_iterator(); ++it) {
+      if (std::stoull((*it)[1]) > version && std::stoull((*it)[2]) > step) {
+        switched = true;
+      }
+    }
+    if (!switched) std::this_thread::sleep_for(milliseconds(100));
+  }
+  ASSERT_TRUE(switched) << text;
   auto later =
       c.learner()->WaitFor("step ([0-9]+), [0-9.e+-]+ updates/s", 60, &text);
   ASSERT_TRUE(later);
