@@ -1,0 +1,162 @@
+// xgdrl-eval: evaluates a learner checkpoint on fixed seeds with the
+// unmodified CarRacing reward and, optionally, scores the calibration of
+// both success probabilities against Monte-Carlo rollouts
+// (eval/evaluator.h). Exit 0 on success, 1 on an error, 2 on bad usage.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "common/flags.h"
+#include "eval/checkpoint_weights.h"
+#include "eval/eval_output.h"
+#include "eval/evaluator.h"
+#include "transport/config_loader.h"
+
+namespace {
+
+using xgdrl::Status;
+
+// A one-line bar redrawn in place on stderr (only when it is a terminal).
+void DrawProgress(int done, int total) {
+  constexpr int kWidth = 30;
+  const int filled = total > 0 ? done * kWidth / total : kWidth;
+  std::cerr << "\r[" << std::string(filled, '#')
+            << std::string(kWidth - filled, ' ') << "] " << done << "/"
+            << total << " episodes" << (done == total ? "\n" : "")
+            << std::flush;
+}
+
+int Run(int argc, char** argv) {
+  xgdrl::FlagSet flags(
+      "xgdrl-eval",
+      "Evaluates a learner checkpoint: greedy (or epsilon-greedy) episodes "
+      "on seeds seed-base + i with the unmodified CarRacing reward (no "
+      "shaping, no early end), frame skip as trained; prints return mean / "
+      "std / median, lap-finish rate and tile fraction; with "
+      "--calibration-episodes, scores the learning- and introspection-based "
+      "P against K Monte-Carlo rollouts per action (Brier, ECE, Pearson, "
+      "Spearman). Files go to --out (see eval/eval_output.h).");
+  xgdrl::transport::ConfigFlags config_flags;
+  config_flags.path = "orchestration/configs/paper.textproto";
+  xgdrl::transport::RegisterConfigFlags(&flags, &config_flags);
+  std::string checkpoint, out_dir;
+  int64_t episodes = 100, seed_base = 1000000, workers = 1, max_frames = 1000;
+  int64_t calib_episodes = 0, calib_interval = 50, rollouts = 8, horizon = 0;
+  int64_t max_rollout_steps = 1000000;
+  double epsilon = 0, calib_epsilon = 0.1;
+  flags.AddString("checkpoint", &checkpoint,
+                  "learner checkpoint (RUN_DIR/learner.ckpt); required");
+  flags.AddString("out", &out_dir,
+                  "output directory (default: the checkpoint's directory + "
+                  "/eval)");
+  flags.AddInt("episodes", &episodes, "evaluation episodes");
+  flags.AddInt("seed-base", &seed_base, "episode i uses track seed base + i");
+  flags.AddDouble("epsilon", &epsilon, "exploration rate (0: greedy)");
+  flags.AddInt("workers", &workers,
+               "threads, one env and network copy each (results do not "
+               "depend on it)");
+  flags.AddInt("max-frames", &max_frames, "env frames per episode");
+  flags.AddInt("calibration-episodes", &calib_episodes,
+               "score states of the first N episodes (0: no calibration)");
+  flags.AddInt("calibration-interval", &calib_interval,
+               "agent steps between scored states");
+  flags.AddInt("rollouts", &rollouts, "Monte-Carlo rollouts per action (K)");
+  flags.AddDouble("calibration-epsilon", &calib_epsilon,
+                  "epsilon of the rollout policy (0 makes the K rollouts of "
+                  "an action identical)");
+  flags.AddInt("horizon", &horizon,
+               "rollout cut in agent steps, counted as not finished (0: none)");
+  flags.AddInt("max-rollout-steps", &max_rollout_steps,
+               "worst-case rollout agent steps per state; larger requests "
+               "are refused");
+  Status s = flags.Parse(argc, argv);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-eval: " << s << "\n" << flags.Usage();
+    return 2;
+  }
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    return 0;
+  }
+  if (checkpoint.empty() || !flags.positional().empty()) {
+    std::cerr << "xgdrl-eval: --checkpoint FILE is required and no "
+                 "positional arguments are taken\n"
+              << flags.Usage();
+    return 2;
+  }
+  if (episodes < 1 || workers < 1 || max_frames < 1 || seed_base < 0 ||
+      calib_episodes < 0 || calib_interval < 1 || rollouts < 1 ||
+      horizon < 0 || max_rollout_steps < 1) {
+    std::cerr << "xgdrl-eval: counts must be positive (see --help)\n";
+    return 2;
+  }
+
+  xgdrl::StatusOr<xgdrl::proto::RunConfig> config =
+      xgdrl::transport::LoadConfig(config_flags);
+  if (config.ok()) {
+    Status v = xgdrl::transport::ValidateEnvConfig(*config);
+    if (!v.ok()) config = v;
+  }
+  if (!config.ok()) {
+    std::cerr << "xgdrl-eval: " << config.status() << "\n";
+    return 2;
+  }
+  xgdrl::StatusOr<xgdrl::eval::CheckpointWeights> weights =
+      xgdrl::eval::LoadCheckpointWeights(*config, checkpoint);
+  if (!weights.ok()) {
+    std::cerr << "xgdrl-eval: " << weights.status() << "\n";
+    return 1;
+  }
+
+  xgdrl::eval::EvalReport report;
+  xgdrl::eval::EvalOptions& o = report.options;
+  o.episodes = static_cast<int>(episodes);
+  o.seed_base = static_cast<uint64_t>(seed_base);
+  o.epsilon = epsilon;
+  o.workers = static_cast<int>(workers);
+  o.max_frames = static_cast<uint32_t>(max_frames);
+  o.calibration_episodes = static_cast<int>(calib_episodes);
+  o.calibration_interval = static_cast<int>(calib_interval);
+  o.rollouts_per_action = static_cast<int>(rollouts);
+  o.calibration_epsilon = calib_epsilon;
+  o.horizon_steps = static_cast<int>(horizon);
+  o.max_rollout_agent_steps = static_cast<uint64_t>(max_rollout_steps);
+  report.checkpoint = checkpoint;
+  report.learner_step = weights->header.learner_step();
+
+  const bool tty = isatty(STDERR_FILENO) == 1;
+  xgdrl::StatusOr<xgdrl::eval::EvalResult> result = xgdrl::eval::RunEvaluation(
+      *config, weights->weights, o,
+      tty ? xgdrl::eval::ProgressFn(DrawProgress) : nullptr);
+  if (!result.ok()) {
+    std::cerr << "xgdrl-eval: " << result.status() << "\n";
+    return 1;
+  }
+  report.result = std::move(result).value();
+  report.scores_all =
+      xgdrl::eval::ScoreCalibration(report.result.calibration, false);
+  report.scores_greedy =
+      xgdrl::eval::ScoreCalibration(report.result.calibration, true);
+  if (report.result.calibration.empty()) {
+    report.scores_all.clear();
+    report.scores_greedy.clear();
+  }
+  if (out_dir.empty()) {
+    out_dir = (std::filesystem::path(checkpoint).parent_path() / "eval")
+                  .string();
+  }
+  s = xgdrl::eval::WriteEvalFiles(out_dir, report);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-eval: " << s << "\n";
+    return 1;
+  }
+  std::cout << xgdrl::eval::FormatEvalSummary(report) << "files in "
+            << out_dir << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Run(argc, argv); }

@@ -1,0 +1,226 @@
+// The evaluator on a checkpoint written here (paper architecture, the
+// learner's seeded initial weights): determinism in the seeds, independence
+// of the worker count, the unmodified reward rules and the calibration set.
+#include "eval/evaluator.h"
+
+#include <memory>
+#include <string>
+
+#include "eval/checkpoint_weights.h"
+#include "gtest/gtest.h"
+#include "learner/checkpoint.h"
+#include "learner/update_core.h"
+#include "transport/config_loader.h"
+
+namespace xgdrl::eval {
+namespace {
+
+proto::RunConfig PaperConfig() {
+  StatusOr<proto::RunConfig> c =
+      transport::LoadRunConfigFile("orchestration/configs/paper.textproto");
+  EXPECT_TRUE(c.ok()) << c.status();
+  return *c;
+}
+
+// A checkpoint of the learner's initial networks for `config`.
+std::string WriteCheckpoint(const proto::RunConfig& config,
+                            const std::string& name) {
+  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(config);
+  EXPECT_TRUE(cc.ok()) << cc.status();
+  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
+      learner::UpdateCore::Create(*cc, nullptr);
+  EXPECT_TRUE(core.ok()) << core.status();
+  const std::string path = ::testing::TempDir() + "/" + name;
+  proto::LearnerCheckpointHeader header;
+  header.set_learner_step(7);
+  header.set_weights_version(3);
+  Status s = learner::SaveLearnerCheckpoint(path, header, core->get());
+  EXPECT_TRUE(s.ok()) << s;
+  return path;
+}
+
+class EvaluatorTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    config_ = new proto::RunConfig(PaperConfig());
+    StatusOr<CheckpointWeights> w = LoadCheckpointWeights(
+        *config_, WriteCheckpoint(*config_, "eval_test.ckpt"));
+    ASSERT_TRUE(w.ok()) << w.status();
+    weights_ = new CheckpointWeights(*w);
+  }
+  static void TearDownTestSuite() {
+    delete config_;
+    delete weights_;
+  }
+  static EvalOptions SmallOptions() {
+    EvalOptions o;
+    o.episodes = 3;
+    o.seed_base = 40;
+    o.epsilon = 0.3;  // varied actions, so the rng streams matter
+    o.max_frames = 90;  // 30 agent steps
+    o.calibration_episodes = 2;
+    o.calibration_interval = 10;
+    o.rollouts_per_action = 2;
+    o.calibration_epsilon = 0.5;
+    o.horizon_steps = 6;
+    return o;
+  }
+  static EvalResult Run(const EvalOptions& o) {
+    StatusOr<EvalResult> r = RunEvaluation(*config_, weights_->weights, o);
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r.ok() ? *r : EvalResult{};
+  }
+  static proto::RunConfig* config_;
+  static CheckpointWeights* weights_;
+};
+proto::RunConfig* EvaluatorTest::config_ = nullptr;
+CheckpointWeights* EvaluatorTest::weights_ = nullptr;
+
+void ExpectSameResults(const EvalResult& a, const EvalResult& b) {
+  ASSERT_EQ(a.episodes.size(), b.episodes.size());
+  for (size_t i = 0; i < a.episodes.size(); ++i) {
+    SCOPED_TRACE("episode " + std::to_string(i));
+    EXPECT_EQ(a.episodes[i].seed, b.episodes[i].seed);
+    EXPECT_EQ(a.episodes[i].episode_return, b.episodes[i].episode_return);
+    EXPECT_EQ(a.episodes[i].length, b.episodes[i].length);
+    EXPECT_EQ(a.episodes[i].tiles_visited, b.episodes[i].tiles_visited);
+    EXPECT_EQ(a.episodes[i].lap_finished, b.episodes[i].lap_finished);
+  }
+  ASSERT_EQ(a.calibration.size(), b.calibration.size());
+  for (size_t i = 0; i < a.calibration.size(); ++i) {
+    const CalibrationSample& x = a.calibration[i];
+    const CalibrationSample& y = b.calibration[i];
+    EXPECT_EQ(x.episode, y.episode);
+    EXPECT_EQ(x.step, y.step);
+    EXPECT_EQ(x.action, y.action);
+    EXPECT_EQ(x.q, y.q);
+    EXPECT_EQ(x.p_learning, y.p_learning);
+    EXPECT_EQ(x.p_introspection_normalized, y.p_introspection_normalized);
+    EXPECT_EQ(x.rollouts_finished, y.rollouts_finished);
+  }
+  EXPECT_EQ(a.rollout_agent_steps, b.rollout_agent_steps);
+}
+
+TEST_F(EvaluatorTest, SameCheckpointAndSeedsGiveSameResultsForAnyWorkerCount) {
+  EvalOptions o = SmallOptions();
+  const EvalResult one = Run(o);
+  ASSERT_EQ(one.episodes.size(), 3u);
+  ExpectSameResults(one, Run(o));
+  o.workers = 2;
+  ExpectSameResults(one, Run(o));
+  // Reloading the checkpoint gives the same networks, hence the same run.
+  StatusOr<CheckpointWeights> again = LoadCheckpointWeights(
+      *config_, WriteCheckpoint(*config_, "eval_test_again.ckpt"));
+  ASSERT_TRUE(again.ok()) << again.status();
+  StatusOr<EvalResult> reloaded =
+      RunEvaluation(*config_, again->weights, SmallOptions());
+  ASSERT_TRUE(reloaded.ok()) << reloaded.status();
+  ExpectSameResults(one, *reloaded);
+}
+
+TEST_F(EvaluatorTest, EpisodesUseSeedBasePlusIndexAndTheSeedsMatter) {
+  EvalOptions o = SmallOptions();
+  o.calibration_episodes = 0;
+  const EvalResult a = Run(o);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a.episodes[i].seed, 40u + i);
+  o.seed_base = 41;
+  const EvalResult b = Run(o);
+  // Episode i of base 41 is on episode i+1's track of base 40, but with its
+  // own action stream; different bases give different outcomes.
+  bool differs = false;
+  for (int i = 0; i < 3; ++i) {
+    differs |= a.episodes[i].episode_return != b.episodes[i].episode_return;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_TRUE(a.calibration.empty());
+}
+
+TEST_F(EvaluatorTest, UnmodifiedRewardRunsToTheFrameLimit) {
+  const proto::EnvConfig e = EvalEnvConfig(config_->env(), 1000);
+  EXPECT_EQ(e.protocol(), proto::EnvConfig::GYMNASIUM);
+  EXPECT_EQ(e.max_frames(), 1000u);
+  EXPECT_EQ(e.frame_skip(), config_->env().frame_skip());
+  EXPECT_EQ(e.negative_streak_limit(), 0u);
+  EXPECT_FALSE(e.end_on_negative_return());
+  EXPECT_EQ(e.gas_reward_scale(), 1.0f);
+
+  EvalOptions o = SmallOptions();
+  o.calibration_episodes = 0;
+  o.epsilon = 0;
+  o.max_frames = 150;
+  for (const EpisodeResult& r : Run(o).episodes) {
+    // Only the env ends an episode early (off the playfield or a lap);
+    // the paper's negative-return rule would have cut these (-0.1 a frame
+    // with few tiles).
+    if (!r.off_playfield && !r.lap_finished) EXPECT_EQ(r.env_frames, 150);
+    EXPECT_EQ(r.length * 3, r.env_frames);
+    EXPECT_GT(r.tiles_total, 0);
+    EXPECT_LE(r.tiles_visited, r.tiles_total);
+  }
+}
+
+TEST_F(EvaluatorTest, CalibrationScoresEveryActionOfStatesAtTheInterval) {
+  const EvalResult r = Run(SmallOptions());
+  // Episodes 0 and 1 last 30 agent steps: states at steps 10 and 20.
+  ASSERT_EQ(r.calibration.size(), 2u * 2u * 12u);
+  for (size_t i = 0; i < r.calibration.size(); ++i) {
+    const CalibrationSample& s = r.calibration[i];
+    EXPECT_EQ(s.episode, static_cast<int>(i / 24));
+    EXPECT_EQ(s.step, 10 * static_cast<int>(1 + (i / 12) % 2));
+    EXPECT_EQ(s.action, static_cast<int>(i % 12));
+    EXPECT_EQ(s.rollouts, 2);
+    ASSERT_TRUE(s.p_learning.has_value());
+    EXPECT_GE(*s.p_learning, 0.0);
+    EXPECT_LE(*s.p_learning, 1.0);
+    EXPECT_GE(s.p_introspection_normalized, 0.0);
+    EXPECT_LE(s.p_introspection_normalized, 1.0);
+    EXPECT_LE(s.wilson_low, s.p_monte_carlo());
+    EXPECT_GE(s.wilson_high, s.p_monte_carlo());
+    // A 6-step horizon cannot finish a lap.
+    EXPECT_EQ(s.rollouts_finished, 0);
+  }
+  int greedy = 0;
+  for (const CalibrationSample& s : r.calibration) greedy += s.greedy;
+  EXPECT_EQ(greedy, 4);  // one per state
+  EXPECT_GT(r.rollout_agent_steps, 0u);
+
+  const std::vector<MethodScore> all = ScoreCalibration(r.calibration, false);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].method, "learning");
+  EXPECT_EQ(all[0].n, 48);
+  EXPECT_EQ(ScoreCalibration(r.calibration, true)[0].n, 4);
+  // Every target is 0, so the Brier score is the mean squared prediction.
+  double sq = 0;
+  for (const CalibrationSample& s : r.calibration) {
+    sq += *s.p_learning * *s.p_learning;
+  }
+  EXPECT_NEAR(all[0].brier, sq / 48, 1e-12);
+  EXPECT_FALSE(all[0].pearson.has_value());  // constant target
+}
+
+TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
+  EvalOptions o = SmallOptions();
+  o.calibration_episodes = 5;  // more than episodes
+  EXPECT_EQ(RunEvaluation(*config_, weights_->weights, o).status().code(),
+            StatusCode::kInvalidArgument);
+  o = SmallOptions();
+  o.workers = 0;
+  EXPECT_EQ(RunEvaluation(*config_, weights_->weights, o).status().code(),
+            StatusCode::kInvalidArgument);
+
+  proto::RunConfig no_p = *config_;
+  no_p.mutable_learner()->set_train_p(false);
+  StatusOr<CheckpointWeights> w = LoadCheckpointWeights(
+      no_p, WriteCheckpoint(*config_, "eval_test_with_p.ckpt"));
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.status().message().find("learner.train_p=true"),
+            std::string::npos)
+      << w.status();
+  EXPECT_EQ(LoadCheckpointWeights(*config_, "/nonexistent/x.ckpt")
+                .status()
+                .code() == StatusCode::kOk,
+            false);
+}
+
+}  // namespace
+}  // namespace xgdrl::eval
