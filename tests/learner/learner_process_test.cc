@@ -303,7 +303,8 @@ TEST(LearnerProcessTest,
   learner = std::make_unique<Subprocess>(std::vector<std::string>{
       XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
       dir, "--resume", "--weights", weights_ep, "--stats", "tcp://127.0.0.1:*",
-      "--set", "learner.max_updates=" + std::to_string(saved_step + 30)});
+      "--set", "learner.max_updates=" + std::to_string(saved_step + 30),
+      "replay.sampler=PRIORITIZED"});
   line = learner->ReadLineWith("weights on", milliseconds(10000));
   ASSERT_TRUE(line.has_value());
   EXPECT_NE(line->find("step " + std::to_string(saved_step)),
@@ -321,13 +322,23 @@ TEST(LearnerProcessTest,
   ASSERT_TRUE(q_net.ok()) << q_net.status();
   EXPECT_EQ(Params(**q_net), Params((*core)->q()));  // bitwise
 
-  // The replay comes back on the same port, empty; the learner reconnects
-  // and finishes its 30 updates.
+  // The replay comes back on the same port, empty and now prioritised; the
+  // learner reconnects, finishes its 30 updates and sends priorities.
   replay = std::make_unique<Subprocess>(std::vector<std::string>{
-      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", replay_ep});
+      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", replay_ep, "--set",
+      "replay.sampler=PRIORITIZED"});
   ASSERT_TRUE(replay->ReadLineWith("listening on", milliseconds(10000)));
   FeedReplay(&context, replay_ep, 4);
   ASSERT_EQ(learner->Wait(milliseconds(30000)), 0);
+  {
+    Client control(&context, transport::SocketKind::kDealer, replay_ep);
+    proto::Envelope request;
+    request.mutable_control()->set_command(proto::Control::STATS);
+    const proto::Envelope reply = control.Call(request);
+    ASSERT_TRUE(reply.has_replay_stats()) << reply.DebugString();
+    EXPECT_GE(reply.replay_stats().priority_updates(), 1u);
+    EXPECT_GE(reply.replay_stats().samples(), 30u * 64);  // Q + P batches
+  }
   replay->Signal(SIGTERM);
   EXPECT_EQ(replay->Wait(milliseconds(10000)), 0);
 
