@@ -99,7 +99,11 @@ Status MetricsWriter::WriteLosses(uint64_t step, float q_loss,
 Status MetricsWriter::WriteResources(const proto::ResourceReport& r,
                                      double wall_time_s) {
   std::ostringstream row;
-  row << Num(wall_time_s) << ',' << r.role() << ',' << r.role_index() << ','
+  std::string role = r.role();  // peer text: keep the CSV well-formed
+  for (char& c : role) {
+    if (c == ',' || c == '\n' || c == '\r' || c == '"') c = '_';
+  }
+  row << Num(wall_time_s) << ',' << role << ',' << r.role_index() << ','
       << r.pid() << ',' << Num(r.cpu_percent()) << ',' << r.rss_bytes() << ','
       << r.peak_rss_bytes() << ',' << r.vms_bytes() << ',' << r.threads();
   return resources_.WriteRow(row.str());
