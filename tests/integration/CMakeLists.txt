@@ -11,3 +11,15 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
     XGDRL_ACTOR_BIN="$<TARGET_FILE:xgdrl-actor>")
   add_dependencies(cluster_tests xgdrl-replay xgdrl-learner xgdrl-actor)
 endif()
+
+# "It learns" (label slow, ~2 min): random vs a 90 s smoke training run.
+if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
+  xgdrl_add_test(learning_tests
+    SOURCES learning_test.cc
+    DEPS xgdrl_common
+    LABELS slow
+    TIMEOUT 600)
+  target_compile_definitions(learning_tests PRIVATE
+    XGDRL_ACTOR_BIN="$<TARGET_FILE:xgdrl-actor>")
+  add_dependencies(learning_tests xgdrl-replay xgdrl-learner xgdrl-actor)
+endif()
