@@ -20,9 +20,8 @@ StatusOr<CheckpointWeights> LoadCheckpointWeights(
   if (!header.ok()) {
     Status s = header.status().WithContext("checkpoint " + path);
     if (s.code() == StatusCode::kFailedPrecondition) {
-      s = FailedPreconditionError(
-          s.message() + " (try --set learner.train_p=" +
-          (core->has_p() ? "false" : "true") + ")");
+      s = FailedPreconditionError(s.message() + " (try --set learner.train_p=" +
+                                  (core->has_p() ? "false" : "true") + ")");
     }
     return s;
   }

@@ -39,8 +39,8 @@ std::string EpisodesCsv(const EvalResult& r) {
   for (const EpisodeResult& e : r.episodes) {
     os << e.episode << ',' << e.seed << ',' << Num(e.episode_return) << ','
        << e.length << ',' << e.env_frames << ',' << int{e.lap_finished} << ','
-       << int{e.off_playfield} << ',' << e.tiles_visited << ','
-       << e.tiles_total << ',' << Num(e.tile_fraction()) << '\n';
+       << int{e.off_playfield} << ',' << e.tiles_visited << ',' << e.tiles_total
+       << ',' << Num(e.tile_fraction()) << '\n';
   }
   return os.str();
 }
@@ -52,9 +52,9 @@ std::string SamplesCsv(const EvalResult& r) {
         "p_introspection_normalized,introspection_defined,rollouts,"
         "rollouts_finished,p_monte_carlo,wilson_low,wilson_high\n";
   for (const CalibrationSample& s : r.calibration) {
-    os << s.episode << ',' << s.step << ',' << s.action << ','
-       << int{s.greedy} << ',' << Num(s.q) << ',' << Num(s.running_return)
-       << ',' << Opt(s.p_learning) << ',' << Num(s.p_introspection_raw) << ','
+    os << s.episode << ',' << s.step << ',' << s.action << ',' << int{s.greedy}
+       << ',' << Num(s.q) << ',' << Num(s.running_return) << ','
+       << Opt(s.p_learning) << ',' << Num(s.p_introspection_raw) << ','
        << Num(s.p_introspection_rectified) << ','
        << Num(s.p_introspection_normalized) << ','
        << int{s.introspection_defined} << ',' << s.rollouts << ','
@@ -73,8 +73,7 @@ void ScoreRows(const std::vector<MethodScore>& scores, const char* subset,
     for (const ReliabilityBin& b : m.reliability) {
       *bins_csv << m.method << ',' << subset << ',' << Num(b.lower) << ','
                 << Num(b.upper) << ',' << b.count << ','
-                << Num(b.mean_predicted) << ',' << Num(b.mean_observed)
-                << '\n';
+                << Num(b.mean_predicted) << ',' << Num(b.mean_observed) << '\n';
     }
   }
 }
@@ -115,8 +114,7 @@ std::string SummaryJson(const EvalReport& rep) {
      << ",\n  \"return_median\": " << Num(s.median)
      << ",\n  \"return_min\": " << Num(s.min)
      << ",\n  \"return_max\": " << Num(s.max)
-     << ",\n  \"lap_finish_rate\": "
-     << Num(s.n > 0 ? double(laps) / s.n : 0.0)
+     << ",\n  \"lap_finish_rate\": " << Num(s.n > 0 ? double(laps) / s.n : 0.0)
      << ",\n  \"tile_fraction_mean\": " << Num(t.mean)
      << ",\n  \"calibration_episodes\": " << o.calibration_episodes
      << ",\n  \"calibration_interval\": " << o.calibration_interval
@@ -130,9 +128,9 @@ std::string SummaryJson(const EvalReport& rep) {
   for (const auto* set : {&rep.scores_all, &rep.scores_greedy}) {
     const char* subset = set == &rep.scores_all ? "all" : "greedy";
     for (const MethodScore& m : *set) {
-      os << (first ? "\n" : ",\n") << "    {\"method\": "
-         << JsonString(m.method) << ", \"subset\": \"" << subset
-         << "\", \"n\": " << m.n << ", \"brier\": " << Num(m.brier)
+      os << (first ? "\n" : ",\n")
+         << "    {\"method\": " << JsonString(m.method) << ", \"subset\": \""
+         << subset << "\", \"n\": " << m.n << ", \"brier\": " << Num(m.brier)
          << ", \"ece\": " << Num(m.ece)
          << ", \"pearson\": " << JsonOpt(m.pearson)
          << ", \"spearman\": " << JsonOpt(m.spearman) << "}";
@@ -156,10 +154,10 @@ Status WriteEvalFiles(const std::string& dir, const EvalReport& report) {
   std::filesystem::create_directories(dir, ec);
   if (ec) return UnavailableError("cannot create " + dir + ": " + ec.message());
   const std::filesystem::path d(dir);
-  XG_RETURN_IF_ERROR(WriteFile(d / "eval_episodes.csv",
-                               EpisodesCsv(report.result)));
-  XG_RETURN_IF_ERROR(WriteFile(d / "calibration_samples.csv",
-                               SamplesCsv(report.result)));
+  XG_RETURN_IF_ERROR(
+      WriteFile(d / "eval_episodes.csv", EpisodesCsv(report.result)));
+  XG_RETURN_IF_ERROR(
+      WriteFile(d / "calibration_samples.csv", SamplesCsv(report.result)));
   std::ostringstream scores, bins;
   scores << "method,subset,n,brier,ece,pearson,spearman\n";
   bins << "method,subset,bin_lower,bin_upper,count,mean_predicted,"
@@ -186,9 +184,8 @@ std::string FormatEvalSummary(const EvalReport& report) {
   std::ostringstream os;
   os << "evaluation of " << report.checkpoint << " (learner step "
      << report.learner_step << "): " << s.n << " episodes, seeds "
-     << report.options.seed_base << ".."
-     << report.options.seed_base + s.n - 1 << ", epsilon "
-     << report.options.epsilon << ", unshaped reward, "
+     << report.options.seed_base << ".." << report.options.seed_base + s.n - 1
+     << ", epsilon " << report.options.epsilon << ", unshaped reward, "
      << report.options.max_frames << "-frame limit\n"
      << "  return        mean " << Fixed(s.mean, 1) << "  std "
      << Fixed(s.std, 1) << "  median " << Fixed(s.median, 1) << "  min "
@@ -214,9 +211,9 @@ std::string FormatEvalSummary(const EvalReport& report) {
       const char* subset = set == &report.scores_all ? "all" : "greedy";
       for (const MethodScore& m : *set) {
         os << "  " << std::left << std::setw(26) << m.method << std::setw(8)
-           << subset << std::setw(6) << m.n << std::setw(9)
-           << Fixed(m.brier, 4) << std::setw(9) << Fixed(m.ece, 4)
-           << std::setw(9) << opt(m.pearson) << opt(m.spearman) << "\n";
+           << subset << std::setw(6) << m.n << std::setw(9) << Fixed(m.brier, 4)
+           << std::setw(9) << Fixed(m.ece, 4) << std::setw(9) << opt(m.pearson)
+           << opt(m.spearman) << "\n";
       }
     }
   }

@@ -58,7 +58,8 @@ Status ValidateOptions(const EvalOptions& o) {
   if (!(o.calibration_epsilon >= 0 && o.calibration_epsilon <= 1)) {
     return InvalidArgumentError("--calibration-epsilon must be in [0, 1]");
   }
-  if (o.horizon_steps < 0) return InvalidArgumentError("--horizon must be >= 0");
+  if (o.horizon_steps < 0)
+    return InvalidArgumentError("--horizon must be >= 0");
   return Status::Ok();
 }
 
@@ -71,8 +72,8 @@ StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
   XG_ASSIGN_OR_RETURN(w.env, env::CarRacingEnv::Create(env_options));
   const int64_t input_size =
       int64_t{e.frame_stack()} * e.frame_size() * e.frame_size();
-  if (input_size != int64_t{e.frame_stack()} * env::kStateWidth *
-                        env::kStateHeight) {
+  if (input_size !=
+      int64_t{e.frame_stack()} * env::kStateWidth * env::kStateHeight) {
     return InvalidArgumentError("env.frame_size must be the env's " +
                                 std::to_string(env::kStateWidth) + " pixels");
   }
@@ -92,8 +93,8 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
   actor::AgentEnv agent(w->env.get(), env_config);
   const uint64_t seed = o.seed_base + static_cast<uint64_t>(episode);
   XG_RETURN_IF_ERROR(agent.Reset(seed));
-  std::mt19937_64 rng(DeriveSeed(o.seed_base, {kEpisodeStream,
-                                               static_cast<uint64_t>(episode)}));
+  std::mt19937_64 rng(DeriveSeed(
+      o.seed_base, {kEpisodeStream, static_cast<uint64_t>(episode)}));
   const uint64_t num_actions = env_config.num_actions();
   std::vector<float> state(w->env->frames().size());
   actor::AgentStep step;
@@ -154,8 +155,8 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
 
     explainer::GroundTruthOptions gt;
     gt.rollouts_per_action = o.rollouts_per_action;
-    gt.seed = DeriveSeed(o.seed_base, {kGroundTruthStream,
-                                       static_cast<uint64_t>(episode), t});
+    gt.seed = DeriveSeed(
+        o.seed_base, {kGroundTruthStream, static_cast<uint64_t>(episode), t});
     gt.epsilon = o.calibration_epsilon;
     gt.horizon_steps = o.horizon_steps;
     gt.max_agent_steps = o.max_rollout_agent_steps;
@@ -185,8 +186,8 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
       in.question = proto::WHY;
       in.q = r.q;
       in.p = r.p;
-      in.goal.value =
-          ec.fixed_goal_reward() > 0 ? ec.fixed_goal_reward() : r.running_return;
+      in.goal.value = ec.fixed_goal_reward() > 0 ? ec.fixed_goal_reward()
+                                                 : r.running_return;
       in.goal.source = ec.fixed_goal_reward() > 0 ? "fixed" : "running return";
       in.sigma = ec.sigma();
       XG_ASSIGN_OR_RETURN(proto::Explanation e,
@@ -277,11 +278,11 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
     while (!failed) {
       const int i = next.fetch_add(1);
       if (i >= n) break;
-      Status s = RunEpisode(env_config, options, i, &*worker,
-                            &out.episodes[i], &actions);
+      Status s = RunEpisode(env_config, options, i, &*worker, &out.episodes[i],
+                            &actions);
       if (s.ok() && i < options.calibration_episodes) {
-        s = ScoreEpisodeStates(env_config, options, i, actions,
-                               &*worker, &records[i], &rollout_steps[i]);
+        s = ScoreEpisodeStates(env_config, options, i, actions, &*worker,
+                               &records[i], &rollout_steps[i]);
       }
       if (!s.ok()) {
         errors[i] = s.WithContext("episode " + std::to_string(i));
@@ -303,9 +304,9 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   for (const Status& s : errors) XG_RETURN_IF_ERROR(s);
   XG_ASSIGN_OR_RETURN(out.calibration, BuildSamples(config, records));
   for (uint64_t s : rollout_steps) out.rollout_agent_steps += s;
-  out.wall_time_s = std::chrono::duration<double>(
-                        std::chrono::steady_clock::now() - start)
-                        .count();
+  out.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   return out;
 }
 
@@ -323,7 +324,8 @@ std::vector<MethodScore> ScoreCalibration(
     }
   }
   std::vector<MethodScore> scores;
-  if (!learning.empty()) scores.push_back(Score("learning", learning, learning_y));
+  if (!learning.empty())
+    scores.push_back(Score("learning", learning, learning_y));
   scores.push_back(Score("introspection_rectified", rectified, y));
   scores.push_back(Score("introspection_normalized", normalized, y));
   return scores;

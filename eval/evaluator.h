@@ -58,7 +58,7 @@ struct EvalOptions {
   int workers = 1;
   uint32_t max_frames = 1000;  // env frames per episode
   // Calibration.
-  int calibration_episodes = 0;  // 0: off
+  int calibration_episodes = 0;   // 0: off
   int calibration_interval = 50;  // agent steps between scored states
   int rollouts_per_action = 8;    // K
   double calibration_epsilon = 0.1;
@@ -88,7 +88,7 @@ struct CalibrationSample {
   int action = 0;
   bool greedy = false;  // action == argmax Q of the state
   double q = 0;
-  double running_return = 0;  // R_T used
+  double running_return = 0;         // R_T used
   std::optional<double> p_learning;  // absent without a P-network
   double p_introspection_raw = 0;
   double p_introspection_rectified = 0;
@@ -114,7 +114,7 @@ struct MethodScore {
 };
 
 struct EvalResult {
-  std::vector<EpisodeResult> episodes;        // by episode index
+  std::vector<EpisodeResult> episodes;         // by episode index
   std::vector<CalibrationSample> calibration;  // by (episode, step, action)
   uint64_t rollout_agent_steps = 0;
   double wall_time_s = 0;

@@ -23,9 +23,8 @@ void DrawProgress(int done, int total) {
   constexpr int kWidth = 30;
   const int filled = total > 0 ? done * kWidth / total : kWidth;
   std::cerr << "\r[" << std::string(filled, '#')
-            << std::string(kWidth - filled, ' ') << "] " << done << "/"
-            << total << " episodes" << (done == total ? "\n" : "")
-            << std::flush;
+            << std::string(kWidth - filled, ' ') << "] " << done << "/" << total
+            << " episodes" << (done == total ? "\n" : "") << std::flush;
 }
 
 int Run(int argc, char** argv) {
@@ -87,8 +86,8 @@ int Run(int argc, char** argv) {
     return 2;
   }
   if (episodes < 1 || workers < 1 || max_frames < 1 || seed_base < 0 ||
-      calib_episodes < 0 || calib_interval < 1 || rollouts < 1 ||
-      horizon < 0 || max_rollout_steps < 1) {
+      calib_episodes < 0 || calib_interval < 1 || rollouts < 1 || horizon < 0 ||
+      max_rollout_steps < 1) {
     std::cerr << "xgdrl-eval: counts must be positive (see --help)\n";
     return 2;
   }
@@ -144,16 +143,16 @@ int Run(int argc, char** argv) {
     report.scores_greedy.clear();
   }
   if (out_dir.empty()) {
-    out_dir = (std::filesystem::path(checkpoint).parent_path() / "eval")
-                  .string();
+    out_dir =
+        (std::filesystem::path(checkpoint).parent_path() / "eval").string();
   }
   s = xgdrl::eval::WriteEvalFiles(out_dir, report);
   if (!s.ok()) {
     std::cerr << "xgdrl-eval: " << s << "\n";
     return 1;
   }
-  std::cout << xgdrl::eval::FormatEvalSummary(report) << "files in "
-            << out_dir << "\n";
+  std::cout << xgdrl::eval::FormatEvalSummary(report) << "files in " << out_dir
+            << "\n";
   return 0;
 }
 

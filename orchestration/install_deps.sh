@@ -9,6 +9,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libbox2d-dev libosmesa6-dev
   libgtest-dev
+  python3-numpy python3-matplotlib
 )
 
 missing=()

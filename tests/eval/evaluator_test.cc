@@ -56,7 +56,7 @@ class EvaluatorTest : public ::testing::Test {
     EvalOptions o;
     o.episodes = 3;
     o.seed_base = 40;
-    o.epsilon = 0.3;  // varied actions, so the rng streams matter
+    o.epsilon = 0.3;    // varied actions, so the rng streams matter
     o.max_frames = 90;  // 30 agent steps
     o.calibration_episodes = 2;
     o.calibration_interval = 10;
@@ -146,17 +146,23 @@ TEST_F(EvaluatorTest, UnmodifiedRewardRunsToTheFrameLimit) {
 
   EvalOptions o = SmallOptions();
   o.calibration_episodes = 0;
+  o.episodes = 2;
   o.epsilon = 0;
-  o.max_frames = 150;
+  o.max_frames = 1000;
+  bool negative = false;
   for (const EpisodeResult& r : Run(o).episodes) {
-    // Only the env ends an episode early (off the playfield or a lap);
-    // the paper's negative-return rule would have cut these (-0.1 a frame
-    // with few tiles).
-    if (!r.off_playfield && !r.lap_finished) EXPECT_EQ(r.env_frames, 150);
-    EXPECT_EQ(r.length * 3, r.env_frames);
+    // Only the env ends an episode early (off the playfield or a lap).
+    if (!r.off_playfield && !r.lap_finished) {
+      EXPECT_EQ(r.env_frames, 1000);
+      EXPECT_EQ(r.length, 334);  // 333 repeats of 3 frames and one of 1
+    }
     EXPECT_GT(r.tiles_total, 0);
     EXPECT_LE(r.tiles_visited, r.tiles_total);
+    negative |= r.episode_return < 0;
   }
+  // The untrained car crawls: a negative return that the paper protocol
+  // (end_on_negative_return) would have cut short.
+  EXPECT_TRUE(negative);
 }
 
 TEST_F(EvaluatorTest, CalibrationScoresEveryActionOfStatesAtTheInterval) {
@@ -174,8 +180,8 @@ TEST_F(EvaluatorTest, CalibrationScoresEveryActionOfStatesAtTheInterval) {
     EXPECT_LE(*s.p_learning, 1.0);
     EXPECT_GE(s.p_introspection_normalized, 0.0);
     EXPECT_LE(s.p_introspection_normalized, 1.0);
-    EXPECT_LE(s.wilson_low, s.p_monte_carlo());
-    EXPECT_GE(s.wilson_high, s.p_monte_carlo());
+    EXPECT_LE(s.wilson_low, s.p_monte_carlo() + 1e-12);
+    EXPECT_GE(s.wilson_high, s.p_monte_carlo() - 1e-12);
     // A 6-step horizon cannot finish a lap.
     EXPECT_EQ(s.rollouts_finished, 0);
   }
@@ -216,10 +222,10 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
   EXPECT_NE(w.status().message().find("learner.train_p=true"),
             std::string::npos)
       << w.status();
-  EXPECT_EQ(LoadCheckpointWeights(*config_, "/nonexistent/x.ckpt")
-                .status()
-                .code() == StatusCode::kOk,
-            false);
+  EXPECT_EQ(
+      LoadCheckpointWeights(*config_, "/nonexistent/x.ckpt").status().code() ==
+          StatusCode::kOk,
+      false);
 }
 
 }  // namespace

@@ -1,0 +1,8 @@
+# orchestration/report.sh on the small recorded run directories under
+# data/ (two short smoke-preset runs, one with xgdrl-eval output): every
+# figure and the summary must be produced, with the paper's numbers beside
+# ours. Needs python3 with numpy and matplotlib (install_deps.sh).
+add_test(NAME report_generation
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_out)
+set_tests_properties(report_generation PROPERTIES LABELS unit TIMEOUT 120)
