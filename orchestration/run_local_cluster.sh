@@ -24,7 +24,9 @@
 #
 # Ctrl-C (or SIGTERM) stops actors first (they drain their unacknowledged
 # chunks), then the learner (checkpoint), then the replay (checkpoint), and
-# prints the summary; the run directory can be resumed. A crashed actor is
+# prints the summary; the run directory can be resumed. (A script started in
+# the background by a non-interactive shell ignores SIGINT, as bash does for
+# every such job: stop it with SIGTERM.) A crashed actor is
 # restarted with a new incarnation; a crashed learner or replay stops the
 # cluster (exit 1), as does the learner finishing learner.max_updates (exit 0). Exit 0 when the episode or time budget is reached.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
@@ -43,7 +45,7 @@ BUILD=1
 PROGRESS_PERIOD=10
 SETS=()
 
-usage() { sed -n '2,30p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,32p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
