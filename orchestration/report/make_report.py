@@ -440,6 +440,8 @@ def summary_md(runs, table, figures):
                 st["peak_rss_mb"][2]))
         total = sum(st["peak_rss_mb"][0] for st in table.values())
         lines.append("")
+        lines.append("Only processes that sent resource reports appear (%s)."
+                     % ", ".join(table))
         lines.append("Sum of the processes' peak RSS (an upper bound of the "
                      "cluster's resident memory): %s MB." % fmt(total, 1))
     else:
