@@ -8,7 +8,8 @@
 #
 # Usage: orchestration/reproduce_paper.sh [--root DIR] [--runs N]
 #          [--episodes M] [--actors A] [--eval-episodes E]
-#          [--calibration-episodes C] [--rollouts K] [--workers W] [--no-eval]
+#          [--calibration-episodes C] [--rollouts K] [--workers W]
+#          [--base-port P] [--no-eval] [--no-build]
 #   --root DIR   parent of run-1..run-N and report/ (default runs/paper-repro)
 #   --runs N     training runs (default 5, seeds 1..N: --set seed=i)
 #   --episodes M episodes per run (default 500)
@@ -19,6 +20,7 @@
 #   --workers W               xgdrl-eval threads (default 2)
 #   --base-port P  run i uses ports P+10i..P+10i+3 (default 5700)
 #   --no-eval    skip xgdrl-eval
+#   --no-build   do not run orchestration/build.sh first
 # An interrupted invocation resumes: run_local_cluster.sh continues an
 # existing run dir, a finished one is skipped.
 #
@@ -44,7 +46,8 @@ ROLLOUTS=8
 WORKERS=2
 BASE_PORT=5700
 EVAL=1
-usage() { sed -n '2,28p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+BUILD=1
+usage() { sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "reproduce_paper.sh: $*" >&2; exit 2; }
 posint() { [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "$1 needs a positive integer"; }
 while [ $# -gt 0 ]; do
@@ -59,6 +62,7 @@ while [ $# -gt 0 ]; do
     --workers) WORKERS="${2:-}"; posint "$1" "$WORKERS"; shift 2 ;;
     --base-port) BASE_PORT="${2:-}"; posint "$1" "$BASE_PORT"; shift 2 ;;
     --no-eval) EVAL=0; shift ;;
+    --no-build) BUILD=0; shift ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
@@ -69,7 +73,9 @@ mkdir -p "$OUT_ROOT"
 OUT_ROOT="$(cd "$OUT_ROOT" && pwd)"
 CONFIG="$ROOT/orchestration/configs/paper.textproto"
 
-XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
+if [ "$BUILD" = 1 ]; then
+  XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
+fi
 [ -x "$BUILD_DIR/bin/xgdrl-eval" ] || [ "$EVAL" = 0 ] || die "missing $BUILD_DIR/bin/xgdrl-eval"
 
 start=$SECONDS
