@@ -8,5 +8,6 @@ xgdrl_add_library(xgdrl_learner
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_nn xgdrl_nn_proto)
 target_compile_options(xgdrl_learner PRIVATE -Wno-maybe-uninitialized)
 
-xgdrl_add_binary(xgdrl-learner SOURCES main.cc DEPS xgdrl_learner)
+xgdrl_add_binary(xgdrl-learner SOURCES main.cc
+  DEPS xgdrl_learner xgdrl_monitoring)
 xgdrl_add_binary(xgdrl-learner-bench SOURCES bench.cc DEPS xgdrl_learner)

@@ -2,9 +2,11 @@
 // SIGTERM, a SHUTDOWN message or learner.max_updates; checkpoints and exits
 // 0. See learner/learner.h for the loop and proto/wire.proto for sockets.
 #include <iostream>
+#include <memory>
 
 #include "common/flags.h"
 #include "learner/learner.h"
+#include "monitoring/resource_reporter.h"
 #include "transport/config_loader.h"
 #include "transport/shutdown.h"
 
@@ -79,6 +81,18 @@ Status Main(int argc, char** argv, bool* help) {
             << ", stats on " << learner->stats_endpoint() << ", replay "
             << config.endpoints().replay() << ", step " << learner->step()
             << std::endl;
+  // The cluster's resource ledger (kept by the explainer, if configured).
+  std::unique_ptr<monitoring::ResourceReporter> reporter;
+  if (!config.endpoints().explainer().empty()) {
+    monitoring::ResourceReporterOptions ro;
+    ro.endpoint = config.endpoints().explainer();
+    ro.role = "learner";
+    ro.period_s = config.actor().resource_report_period_s() > 0
+                      ? config.actor().resource_report_period_s()
+                      : 10;
+    XG_ASSIGN_OR_RETURN(reporter, monitoring::ResourceReporter::Create(ro));
+    reporter->Start();
+  }
   const Status run =
       learner->Run([] { return transport::ShutdownRequested(); });
   std::cout << "xgdrl-learner: stopped at step " << learner->step()
