@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs an xgdrl training cluster on this machine: one replay, one learner,
-# N actors (and the explainer when build/bin/xgdrl-explainer exists).
+# N actors, and first the explainer when build/bin/xgdrl-explainer exists
+# (its endpoint overrides endpoints.explainer of every other process).
 #
 # Usage: orchestration/run_local_cluster.sh [--actors N]
 #          [--episodes M | --duration SECONDS] [--config FILE] [--run-dir DIR]
@@ -45,7 +46,7 @@ BUILD=1
 PROGRESS_PERIOD=10
 SETS=()
 
-usage() { sed -n '2,32p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -162,8 +163,41 @@ on_signal() { echo; echo "run_local_cluster.sh: stopping (signal)"; STOP_REASON=
 trap on_signal INT TERM
 STOP_REASON=""
 
+# --- explainer (optional, first) -----------------------------------------
+# Every other process reports to the explainer (resources; actors also their
+# latest state), so it starts first and its bound endpoint overrides
+# endpoints.explainer for all of them. It subscribes to the learner's weights,
+# which do not exist yet: the learner is given a weights port chosen here
+# (ZeroMQ's SUB connects before the PUB binds).
+free_port() {  # a TCP port free on 127.0.0.1 right now
+  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+WEIGHTS_BIND="$(endpoint 1)"
+EXPLAINER_EP="(not built)"
+ROLE_SETS=("${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
+if [ -x "$BIN/xgdrl-explainer" ]; then
+  if [ -z "$BASE_PORT" ]; then
+    port="$(free_port)" || die "cannot choose a weights port (python3 needed)"
+    WEIGHTS_BIND="tcp://127.0.0.1:$port"
+  fi
+  mkdir -p "$RUN_DIR/explainer"
+  start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
+    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_BIND" \
+    --run-dir "$RUN_DIR/explainer"
+  if line="$(wait_for_line "$LOGS/explainer.log" 'listening on ' "${PID[explainer]}")"; then
+    EXPLAINER_EP="${line##*listening on }"
+    ROLE_SETS=("${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
+  else
+    EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
+    wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"
+  fi
+fi
+# Replay, learner and actors: the user's --set plus the explainer endpoint
+# (one --set list: a second --set would replace the first).
+ROLE_ARGS=(--set "${ROLE_SETS[@]}")
+
 # --- replay ---------------------------------------------------------------
-REPLAY_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --endpoint "$(endpoint 0)"
+REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$(endpoint 0)"
              --checkpoint "$RUN_DIR/replay.ckpt")
 RESUMED=0
 if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
@@ -174,8 +208,8 @@ line="$(wait_for_line "$LOGS/replay.log" 'listening on ' "${PID[replay]}")" || {
 REPLAY_EP="${line##*listening on }"
 
 # --- learner --------------------------------------------------------------
-LEARNER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --run-dir "$RUN_DIR"
-              --replay "$REPLAY_EP" --weights "$(endpoint 1)" --stats "$(endpoint 2)"
+LEARNER_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
+              --replay "$REPLAY_EP" --weights "$WEIGHTS_BIND" --stats "$(endpoint 2)"
               --progress-period "$PROGRESS_PERIOD")
 if [ -f "$RUN_DIR/learner.ckpt" ]; then LEARNER_ARGS+=(--resume); RESUMED=1; fi
 start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${LEARNER_ARGS[@]}"
@@ -185,21 +219,6 @@ line="$(wait_for_line "$LOGS/learner.log" 'weights on .*, stats on ' "${PID[lear
 WEIGHTS_EP="$(sed -E 's/.*weights on ([^,]*),.*/\1/' <<< "$line")"
 STATS_EP="$(sed -E 's/.*stats on ([^,]*),.*/\1/' <<< "$line")"
 
-# --- explainer (optional) -------------------------------------------------
-EXPLAINER_EP="(not built)"
-if [ -x "$BIN/xgdrl-explainer" ]; then
-  mkdir -p "$RUN_DIR/explainer"
-  start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
-    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_EP" \
-    --run-dir "$RUN_DIR/explainer"
-  if line="$(wait_for_line "$LOGS/explainer.log" 'listening on ' "${PID[explainer]}")"; then
-    EXPLAINER_EP="${line##*listening on }"
-  else
-    EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
-    wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"
-  fi
-fi
-
 # --- actors ---------------------------------------------------------------
 declare -A RESTARTS
 start_actor() {  # start_actor ID: next incarnation of actor ID
@@ -207,7 +226,7 @@ start_actor() {  # start_actor ID: next incarnation of actor ID
   [ -f "$file" ] && inc=$(( $(cat "$file") + 1 ))
   echo "$inc" > "$file"
   start "actor-$id" "$LOGS/actor-$id.log" "$BIN/xgdrl-actor" --config "$CONFIG" \
-    "${SET_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
+    "${ROLE_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
     --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP"
 }
 for ((i = 0; i < ACTORS; i++)); do

@@ -23,3 +23,17 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
     XGDRL_ACTOR_BIN="$<TARGET_FILE:xgdrl-actor>")
   add_dependencies(learning_tests xgdrl-replay xgdrl-learner xgdrl-actor)
 endif()
+
+# run_local_cluster.sh with the explainer: why --actor and resources.csv.
+if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
+   TARGET xgdrl-explainer AND TARGET xgdrl-explain)
+  xgdrl_add_test(explainer_cluster_tests
+    SOURCES explainer_cluster_test.cc
+    DEPS xgdrl_common
+    LABELS integration
+    TIMEOUT 300)
+  target_compile_definitions(explainer_cluster_tests PRIVATE
+    XGDRL_EXPLAIN_BIN="$<TARGET_FILE:xgdrl-explain>")
+  add_dependencies(explainer_cluster_tests xgdrl-replay xgdrl-learner
+                   xgdrl-actor xgdrl-explainer xgdrl-explain)
+endif()
