@@ -1,3 +1,3 @@
 xgdrl_add_library(xgdrl_common
-  SOURCES status.cc check.cc flags.cc resource_usage.cc
+  SOURCES status.cc check.cc flags.cc resource_usage.cc tool_main.cc
   DEPS Threads::Threads)

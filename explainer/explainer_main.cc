@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "explainer/explainer_service.h"
 #include "monitoring/resource_reporter.h"
 #include "nn/io/weights_file.h"
@@ -27,7 +28,7 @@ StatusOr<std::string> ReadWeightsPayload(const std::string& path,
   return payload;
 }
 
-Status Main(int argc, char** argv, bool* help) {
+Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-explainer",
                 "Explainer service: why / why-not answers with both success "
                 "probabilities, Monte-Carlo ground truth and the resource "
@@ -56,7 +57,6 @@ Status Main(int argc, char** argv, bool* help) {
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    *help = true;
     return Status::Ok();
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
@@ -117,11 +117,6 @@ Status Main(int argc, char** argv, bool* help) {
 }  // namespace xgdrl::explainer
 
 int main(int argc, char** argv) {
-  bool help = false;
-  xgdrl::Status s = xgdrl::explainer::Main(argc, argv, &help);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-explainer: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-explainer",
+                            [&] { return xgdrl::explainer::Main(argc, argv); });
 }

@@ -13,6 +13,7 @@
 
 #include "common/flags.h"
 #include "common/seed.h"
+#include "common/tool_main.h"
 #include "learner/batch_decoder.h"
 #include "learner/update_core.h"
 #include "transport/config_loader.h"
@@ -114,7 +115,7 @@ double Ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
-Status Main(int argc, char** argv, bool* help) {
+Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-learner-bench",
                 "Times the learner update (parse, decode, Q+P step) on "
                 "synthetic replay batches; prints updates/s.");
@@ -128,7 +129,6 @@ Status Main(int argc, char** argv, bool* help) {
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    *help = true;
     return Status::Ok();
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
@@ -226,11 +226,6 @@ Status Main(int argc, char** argv, bool* help) {
 }  // namespace xgdrl::learner
 
 int main(int argc, char** argv) {
-  bool help = false;
-  xgdrl::Status s = xgdrl::learner::Main(argc, argv, &help);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-learner-bench: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-learner-bench",
+                            [&] { return xgdrl::learner::Main(argc, argv); });
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "replay/replay_service.h"
 #include "replay/table.h"
 #include "transport/envelope.h"
@@ -180,7 +181,7 @@ StatusOr<std::vector<std::vector<uint8_t>>> LoadFrames(const std::string& dir,
   return frames;
 }
 
-Status Main(int argc, char** argv, bool* help) {
+Status Main(int argc, char** argv) {
   FlagSet flags(
       "xgdrl-replay-bench",
       "Measures replay insert/sample rates and bytes per transition.");
@@ -207,7 +208,6 @@ Status Main(int argc, char** argv, bool* help) {
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    *help = true;
     return Status::Ok();
   }
 
@@ -334,11 +334,6 @@ Status Main(int argc, char** argv, bool* help) {
 }  // namespace xgdrl::replay
 
 int main(int argc, char** argv) {
-  bool help = false;
-  xgdrl::Status s = xgdrl::replay::Main(argc, argv, &help);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-replay-bench: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-replay-bench",
+                            [&] { return xgdrl::replay::Main(argc, argv); });
 }

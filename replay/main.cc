@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "monitoring/resource_reporter.h"
 #include "replay/replay_service.h"
 #include "replay/table.h"
@@ -13,7 +14,7 @@
 namespace xgdrl::replay {
 namespace {
 
-Status Main(int argc, char** argv, bool* help) {
+Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-replay",
                 "Replay server: actors insert transition chunks, the learner "
                 "samples batches and updates priorities (proto/wire.proto).");
@@ -31,7 +32,6 @@ Status Main(int argc, char** argv, bool* help) {
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    *help = true;
     return Status::Ok();
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
@@ -93,11 +93,6 @@ Status Main(int argc, char** argv, bool* help) {
 }  // namespace xgdrl::replay
 
 int main(int argc, char** argv) {
-  bool help = false;
-  xgdrl::Status s = xgdrl::replay::Main(argc, argv, &help);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-replay: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-replay",
+                            [&] { return xgdrl::replay::Main(argc, argv); });
 }
