@@ -203,6 +203,7 @@ void Actor::PollWeights() {
   if (*installed) {
     ++summary_.weights_installed;
     summary_.weights_version = policy_.version();
+    epsilon_.ObserveLearnerStep(policy_.learner_step());
     Log() << "weights " << policy_.version() << " (learner step "
           << policy_.learner_step() << ")" << std::endl;
   }

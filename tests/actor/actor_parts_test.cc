@@ -46,6 +46,54 @@ TEST(EpsilonScheduleTest, PaperScheduleReachesTheFloorAfter23kSteps) {
   EXPECT_DOUBLE_EQ(p.value(), 0.1);
 }
 
+TEST(EpsilonScheduleTest, ActorStepsClockIgnoresTheLearnerStep) {
+  proto::EpsilonSchedule config;
+  config.set_start(1.0);
+  config.set_decay(0.5);
+  config.set_min(0.1);
+  config.set_clock(proto::ACTOR_STEPS);
+  EpsilonSchedule eps(config);
+  eps.ObserveLearnerStep(3);
+  EXPECT_DOUBLE_EQ(eps.value(), 1.0);
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 0.5);
+}
+
+TEST(EpsilonScheduleTest, GlobalStepsClockFollowsTheLearnerStepOnly) {
+  proto::EpsilonSchedule config;
+  config.set_start(0.8);
+  config.set_decay(0.5);
+  config.set_min(0.1);
+  config.set_clock(proto::GLOBAL_STEPS);
+  EpsilonSchedule eps(config);
+  EXPECT_DOUBLE_EQ(eps.value(), 0.8);  // no weights yet
+  eps.Step();
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 0.8);  // own steps do not decay it
+  EXPECT_EQ(eps.steps(), 2u);
+  eps.ObserveLearnerStep(2);
+  EXPECT_DOUBLE_EQ(eps.value(), 0.2);  // 0.8 * 0.5^2
+  eps.ObserveLearnerStep(1);           // a restarted learner goes back
+  EXPECT_DOUBLE_EQ(eps.value(), 0.4);
+  eps.ObserveLearnerStep(3);  // 0.1 is the floor
+  EXPECT_DOUBLE_EQ(eps.value(), 0.1);
+  eps.ObserveLearnerStep(1000000);
+  EXPECT_DOUBLE_EQ(eps.value(), 0.1);
+}
+
+TEST(EpsilonScheduleTest, GlobalStepsMatchesOneAgentDecayingPerStep) {
+  proto::EpsilonSchedule paper;
+  paper.set_start(1.0);
+  paper.set_decay(0.9999);
+  paper.set_min(0.1);
+  EpsilonSchedule single(paper);
+  paper.set_clock(proto::GLOBAL_STEPS);
+  EpsilonSchedule global(paper);
+  for (int i = 0; i < 12345; ++i) single.Step();
+  global.ObserveLearnerStep(12345);
+  EXPECT_NEAR(global.value(), single.value(), 1e-9);
+}
+
 class AgentEnvTest : public ::testing::Test {
  protected:
   void SetUp() override {
