@@ -18,3 +18,5 @@ xgdrl_add_binary(xgdrl-explainer SOURCES explainer_main.cc
 xgdrl_add_binary(xgdrl-explain SOURCES explain_main.cc DEPS xgdrl_explainer)
 xgdrl_add_binary(xgdrl-explainer-bench SOURCES bench_main.cc
   DEPS xgdrl_explainer)
+xgdrl_add_binary(xgdrl-ground-truth-bench SOURCES ground_truth_bench_main.cc
+  DEPS xgdrl_explainer)

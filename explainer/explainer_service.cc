@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "env/car_racing_env.h"
 #include "explainer/episode_restore.h"
 #include "explainer/ground_truth.h"
 #include "explainer/state_input.h"
 #include "monitoring/explain_wire.h"
+#include "nn/io/proto_convert.h"
+#include "proto/nn.pb.h"
 #include "transport/envelope.h"
 
 namespace xgdrl::explainer {
@@ -536,6 +539,12 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   // Thread-local state of the worker: its env (GL context) and networks.
   static thread_local std::unique_ptr<env::CarRacingEnv> env;
   static thread_local std::unique_ptr<actor::LocalPolicy> policy;
+  // Ground truth: the lockstep rollouts' extra envs (env is the first) and
+  // a batch copy of the Q-network, parsed once per weights version.
+  static thread_local std::vector<std::unique_ptr<env::CarRacingEnv>>
+      rollout_envs;
+  static thread_local std::unique_ptr<nn::Network> batch_q;
+  static thread_local uint64_t batch_q_version = 0;
   const uint64_t id = job.request_id;
   auto fail = [id](const Status& s) {
     return monitoring::MakeExplainError(id, s);
@@ -625,8 +634,39 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   if (!e.ok()) return fail(e.status());
   *e->mutable_state() = info;
   const auto start = Clock::now();
+  if (batch_q == nullptr || batch_q_version != policy->version()) {
+    proto::NnWeights weights;
+    if (!weights.ParseFromString(job.weights->network())) {
+      return fail(DataLossError("WeightsUpdate.network: not an NnWeights"));
+    }
+    StatusOr<std::unique_ptr<nn::Network>> net = nn::NetworkFromProto(weights);
+    if (!net.ok()) return fail(net.status().WithContext("Q-network"));
+    batch_q = std::move(net).value();
+    batch_q_version = policy->version();
+  }
+  // One env per concurrent rollout, each restored from the same snapshot
+  // (a Box2D world cannot be copied).
+  const size_t width =
+      std::min<size_t>(settings_.rollout_envs,
+                       size_t{r.rollouts_per_action()} * settings_.num_actions);
+  std::vector<RestoredEpisode> extra;
+  extra.reserve(width);
+  std::vector<RestoredEpisode*> starts = {&*restored};
+  for (size_t i = 1; i < width; ++i) {
+    if (rollout_envs.size() < i) {
+      StatusOr<std::unique_ptr<env::CarRacingEnv>> created =
+          env::CarRacingEnv::Create(env::EnvOptions{});
+      if (!created.ok()) return fail(created.status());
+      rollout_envs.push_back(std::move(created).value());
+    }
+    StatusOr<RestoredEpisode> again =
+        RestoredEpisode::Restore(snapshot, limits, rollout_envs[i - 1].get());
+    if (!again.ok()) return fail(again.status().WithContext("snapshot"));
+    extra.push_back(std::move(again).value());
+    starts.push_back(&extra.back());
+  }
   StatusOr<GroundTruthResult> result =
-      RunGroundTruth(&*restored, policy.get(), options);
+      RunGroundTruthLockstep(starts, batch_q.get(), options);
   if (!result.ok()) return fail(result.status());
   proto::GroundTruthReply* gt = reply.mutable_ground_truth();
   gt->set_weights_version(policy->version());

@@ -72,6 +72,9 @@ struct ExplainerSettings {
   size_t normalization_window = 256;
   uint32_t max_rollouts_per_action = 256;
   uint64_t max_rollout_agent_steps = 250000;
+  // Ground truth: envs stepped in lockstep (one rollout each, one batched
+  // Q-network Forward per agent step); each holds a renderer (GL context).
+  size_t rollout_envs = 16;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
   int frame_stack = 3;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <random>
 
 #include "common/seed.h"
@@ -31,48 +33,21 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
          uint64_t(std::max(0, per_rollout));
 }
 
-Status RunRollout(RestoredEpisode* start, actor::LocalPolicy* policy,
-                  int first_action, uint64_t rollout_seed, double epsilon,
-                  int horizon_steps, int num_actions, bool* finished,
-                  int* steps, double* ret, bool* cut) {
-  XG_RETURN_IF_ERROR(start->Rewind());
-  actor::AgentEnv agent = start->agent_env();  // the protocol's counters
-  env::CarRacingEnv* env = start->env();
-  std::mt19937_64 rng(rollout_seed);
-  std::vector<float> state(env->frames().size());
-  *finished = false;
-  *cut = false;
-  *steps = 0;
-  *ret = 0;
-  int action = first_action;
-  for (;;) {
-    if (*steps > 0) {
-      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-      if (u < epsilon) {
-        action = static_cast<int>(rng() % static_cast<uint64_t>(num_actions));
-      } else {
-        env->frames().WriteFloat(state.data());
-        action = actor::ArgMax(policy->Q(state.data()));
-      }
-    }
-    XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
-    XG_ASSIGN_OR_RETURN(actor::AgentStep step, agent.Step(a));
-    ++*steps;
-    *ret += step.reward;
-    if (step.done()) {
-      *finished = step.lap_finished;
-      return Status::Ok();
-    }
-    if (horizon_steps > 0 && *steps >= horizon_steps) {
-      *cut = true;
-      return Status::Ok();
-    }
+namespace {
+
+// Greedy actions (first maximum of Q) of n states, n x input floats.
+using GreedyFn = std::function<Status(const float* states, int n, int* out)>;
+
+int FirstMax(const float* q, int num_actions) {
+  int best = 0;
+  for (int i = 1; i < num_actions; ++i) {
+    if (q[i] > q[best]) best = i;
   }
+  return best;
 }
 
-StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
-                                           actor::LocalPolicy* policy,
-                                           const GroundTruthOptions& options) {
+Status CheckRequest(const RestoredEpisode& start,
+                    const GroundTruthOptions& options) {
   if (options.rollouts_per_action < 1) {
     return InvalidArgumentError("rollouts per action must be >= 1");
   }
@@ -82,11 +57,7 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
   if (options.horizon_steps < 0 || options.num_actions < 1) {
     return InvalidArgumentError("bad horizon or action count");
   }
-  if (!policy->has_q()) {
-    return FailedPreconditionError("no Q-network weights yet");
-  }
-  const uint64_t cost =
-      GroundTruthCost(options, start->remaining_agent_steps());
+  const uint64_t cost = GroundTruthCost(options, start.remaining_agent_steps());
   if (cost > options.max_agent_steps) {
     return OutOfRangeError(
         std::to_string(options.rollouts_per_action) + " rollouts x " +
@@ -98,31 +69,166 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
         std::to_string(options.max_agent_steps) +
         "; use fewer rollouts or a horizon");
   }
+  return Status::Ok();
+}
+
+// One env carrying one rollout at a time.
+struct Slot {
+  RestoredEpisode* start = nullptr;
+  std::optional<actor::AgentEnv> agent;  // the protocol's counters
+  std::mt19937_64 rng;
+  int rollout = -1;  // a * K + k; -1: idle
+  int action = 0;
+  int steps = 0;
+  double ret = 0;
+};
+
+struct RolloutEnd {
+  bool finished = false;
+  bool cut = false;
+  int steps = 0;
+  double ret = 0;
+};
+
+StatusOr<GroundTruthResult> RunLockstep(
+    const std::vector<RestoredEpisode*>& starts, const GreedyFn& greedy,
+    const GroundTruthOptions& options) {
+  const int k_per_action = options.rollouts_per_action;
+  const int total = k_per_action * options.num_actions;
+  const size_t input = starts[0]->env()->frames().size();
+  std::vector<Slot> slots(std::min<size_t>(starts.size(), total));
+  for (size_t i = 0; i < slots.size(); ++i) slots[i].start = starts[i];
+
+  std::vector<RolloutEnd> ends(total);
+  int next = 0;
+  size_t live = 0;
+  auto begin_next = [&](Slot* s) -> Status {
+    if (next >= total) {
+      s->rollout = -1;
+      return Status::Ok();
+    }
+    XG_RETURN_IF_ERROR(s->start->Rewind());
+    s->agent.emplace(s->start->agent_env());
+    s->rollout = next++;
+    const int a = s->rollout / k_per_action;
+    const int k = s->rollout % k_per_action;
+    s->rng.seed(DeriveSeed(options.seed, {uint64_t(a), uint64_t(k)}));
+    s->action = a;
+    s->steps = 0;
+    s->ret = 0;
+    return Status::Ok();
+  };
+  for (Slot& s : slots) {
+    XG_RETURN_IF_ERROR(begin_next(&s));
+    ++live;
+  }
+
+  std::vector<float> states(slots.size() * input);
+  std::vector<int> greedy_slots, greedy_actions;
+  while (live > 0) {
+    // Actions: epsilon draws per rollout, then one batch for the greedy.
+    greedy_slots.clear();
+    for (size_t i = 0; i < slots.size(); ++i) {
+      Slot& s = slots[i];
+      if (s.rollout < 0 || s.steps == 0) continue;
+      const double u = static_cast<double>(s.rng() >> 11) * 0x1.0p-53;
+      if (u < options.epsilon) {
+        s.action = static_cast<int>(s.rng() %
+                                    static_cast<uint64_t>(options.num_actions));
+      } else {
+        s.start->env()->frames().WriteFloat(states.data() +
+                                            greedy_slots.size() * input);
+        greedy_slots.push_back(static_cast<int>(i));
+      }
+    }
+    if (!greedy_slots.empty()) {
+      greedy_actions.resize(greedy_slots.size());
+      XG_RETURN_IF_ERROR(greedy(states.data(),
+                                static_cast<int>(greedy_slots.size()),
+                                greedy_actions.data()));
+      for (size_t j = 0; j < greedy_slots.size(); ++j) {
+        slots[greedy_slots[j]].action = greedy_actions[j];
+      }
+    }
+    // One agent step of every live rollout.
+    for (Slot& s : slots) {
+      if (s.rollout < 0) continue;
+      XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(s.action));
+      XG_ASSIGN_OR_RETURN(actor::AgentStep step, s.agent->Step(a));
+      ++s.steps;
+      s.ret += step.reward;
+      const bool cut = !step.done() && options.horizon_steps > 0 &&
+                       s.steps >= options.horizon_steps;
+      if (!step.done() && !cut) continue;
+      ends[s.rollout] = {step.done() && step.lap_finished, cut, s.steps, s.ret};
+      XG_RETURN_IF_ERROR(begin_next(&s));
+      if (s.rollout < 0) --live;
+    }
+  }
+
+  // Sums in rollout order, whatever order the rollouts ended in.
   GroundTruthResult result;
   for (int a = 0; a < options.num_actions; ++a) {
     ActionOutcome outcome;
     outcome.action = a;
-    for (int k = 0; k < options.rollouts_per_action; ++k) {
-      bool finished = false, cut = false;
-      int steps = 0;
-      double ret = 0;
-      XG_RETURN_IF_ERROR(
-          RunRollout(start, policy, a,
-                     DeriveSeed(options.seed, {uint64_t(a), uint64_t(k)}),
-                     options.epsilon, options.horizon_steps,
-                     options.num_actions, &finished, &steps, &ret, &cut));
+    for (int k = 0; k < k_per_action; ++k) {
+      const RolloutEnd& e = ends[a * k_per_action + k];
       ++outcome.rollouts;
-      outcome.lap_finished += finished ? 1 : 0;
-      outcome.cut_by_horizon += cut ? 1 : 0;
-      outcome.sum_return += ret;
-      outcome.sum_steps += steps;
-      result.agent_steps += steps;
+      outcome.lap_finished += e.finished ? 1 : 0;
+      outcome.cut_by_horizon += e.cut ? 1 : 0;
+      outcome.sum_return += e.ret;
+      outcome.sum_steps += e.steps;
+      result.agent_steps += e.steps;
     }
     result.actions.push_back(outcome);
   }
-  // Leave the env where the caller found it.
-  XG_RETURN_IF_ERROR(start->Rewind());
+  // Leave the envs where the caller found them.
+  for (RestoredEpisode* start : starts) XG_RETURN_IF_ERROR(start->Rewind());
   return result;
+}
+
+}  // namespace
+
+StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
+                                           actor::LocalPolicy* policy,
+                                           const GroundTruthOptions& options) {
+  XG_RETURN_IF_ERROR(CheckRequest(*start, options));
+  if (!policy->has_q()) {
+    return FailedPreconditionError("no Q-network weights yet");
+  }
+  const size_t input = start->env()->frames().size();
+  GreedyFn greedy = [policy, input](const float* states, int n, int* out) {
+    for (int j = 0; j < n; ++j) {
+      out[j] = actor::ArgMax(policy->Q(states + j * input));
+    }
+    return Status::Ok();
+  };
+  return RunLockstep({start}, greedy, options);
+}
+
+StatusOr<GroundTruthResult> RunGroundTruthLockstep(
+    const std::vector<RestoredEpisode*>& starts, nn::Network* q,
+    const GroundTruthOptions& options) {
+  if (starts.empty()) return InvalidArgumentError("no rollout envs");
+  XG_RETURN_IF_ERROR(CheckRequest(*starts[0], options));
+  if (q == nullptr) return FailedPreconditionError("no Q-network weights yet");
+  const int64_t input = static_cast<int64_t>(starts[0]->env()->frames().size());
+  if (q->input_size() != input || q->num_actions() != options.num_actions) {
+    return InvalidArgumentError(
+        "the Q-network " + q->config().ToString() +
+        " does not fit the state of " + std::to_string(input) + " floats and " +
+        std::to_string(options.num_actions) + " actions");
+  }
+  const int num_actions = options.num_actions;
+  GreedyFn greedy = [q, num_actions](const float* states, int n, int* out) {
+    // num_actions x n, one column per state.
+    const nn::ConstMatrixMapT<float> values = q->Forward(states, n);
+    for (int j = 0; j < n; ++j) {
+      out[j] = FirstMax(values.data() + int64_t{j} * num_actions, num_actions);
+    }
+    return Status::Ok();
+  };
+  return RunLockstep(starts, greedy, options);
 }
 
 }  // namespace xgdrl::explainer

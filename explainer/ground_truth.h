@@ -13,12 +13,26 @@
 // not finished, in cut_by_horizon). Rollouts render only the frame the
 // policy needs per agent step (FrameSkipEnv renders the last repeat).
 //
+// Rollout r = a * K + k is a pure function of (seed, a, k), the start state
+// and the network: results are identical whatever the number of envs the
+// rollouts share, and sums are taken in rollout order. This relies on a
+// state's Q-values not depending on the batch it is evaluated in
+// (nn::Network's convolutions run per sample; tests/explainer compares
+// lockstep and batch-1 results bitwise).
+//
+// Lockstep (RunGroundTruthLockstep): W restored envs each carry one rollout;
+// every agent step evaluates Q for all live rollouts that act greedily in
+// one batched Forward, then steps every env; a finished rollout's env
+// rewinds (RestoredEpisode::Rewind: a physics-only rebuild and replay of
+// the snapshot's log, no rendering) and takes the next pending rollout. Memory:
+// W envs (each with its renderer) plus W states of input floats.
+//
 // Cost bound: K * num_actions * min(horizon, remaining agent steps) must
 // not exceed max_agent_steps, or the request is refused up front
 // (OutOfRange) before any work.
 //
 // The 95% Wilson score interval is reported with each empirical
-// probability. Not thread-safe (uses the borrowed env and policy).
+// probability. Not thread-safe (uses the borrowed envs and networks).
 #ifndef XGDRL_EXPLAINER_GROUND_TRUTH_H_
 #define XGDRL_EXPLAINER_GROUND_TRUTH_H_
 
@@ -28,6 +42,7 @@
 #include "actor/policy.h"
 #include "common/status.h"
 #include "explainer/episode_restore.h"
+#include "nn/network.h"
 
 namespace xgdrl::explainer {
 
@@ -67,19 +82,22 @@ WilsonInterval Wilson(int successes, int n, double z = 1.959963984540054);
 uint64_t GroundTruthCost(const GroundTruthOptions& options,
                          int remaining_agent_steps);
 
-// One rollout from the restored state (rewinds first). Sets *finished,
-// *steps and *ret (shaped return from the state on); *cut if the horizon
-// ended it. REQUIRES: policy->has_q().
-Status RunRollout(RestoredEpisode* start, actor::LocalPolicy* policy,
-                  int first_action, uint64_t rollout_seed, double epsilon,
-                  int horizon_steps, int num_actions, bool* finished,
-                  int* steps, double* ret, bool* cut);
-
-// All K rollouts of every action. InvalidArgument for bad options,
-// OutOfRange over budget, FailedPrecondition without a Q-network.
+// All K rollouts of every action, one at a time on start's env (batch-1
+// inference). InvalidArgument for bad options, OutOfRange over budget,
+// FailedPrecondition without a Q-network.
 StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
                                            actor::LocalPolicy* policy,
                                            const GroundTruthOptions& options);
+
+// The same rollouts (the same result, bitwise) in lockstep on the envs of
+// `starts`: each entry is the same snapshot restored on its own env (see
+// RestoredEpisode::Restore); q is the policy's Q-network (num_actions
+// outputs, borrowed; its thread pool, if any, splits each batch). Leaves
+// every env at the start state. Same errors as RunGroundTruth;
+// InvalidArgument for no starts or a network of the wrong shape.
+StatusOr<GroundTruthResult> RunGroundTruthLockstep(
+    const std::vector<RestoredEpisode*>& starts, nn::Network* q,
+    const GroundTruthOptions& options);
 
 }  // namespace xgdrl::explainer
 

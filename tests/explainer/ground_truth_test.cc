@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "actor/agent_env.h"
 #include "actor/policy.h"
@@ -14,6 +16,9 @@
 #include "env/car_racing_env.h"
 #include "explainer/client.h"
 #include "explainer/episode_restore.h"
+#include "nn/io/proto_convert.h"
+#include "nn/net_config.h"
+#include "proto/nn.pb.h"
 #include "tests/explainer/test_util.h"
 #include "transport/envelope.h"
 
@@ -166,6 +171,73 @@ TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
   bad = snapshot;
   bad.set_track_file("/nonexistent/track.json");
   EXPECT_FALSE(RestoredEpisode::Restore(bad, {}, env->get()).ok());
+}
+
+// Lockstep rollouts on any number of envs give bitwise the sequential
+// (batch-1) result: each rollout depends on (seed, action, index) only, and
+// the envs end at the start state.
+TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
+  constexpr int kEnvs = 5;
+  std::vector<std::unique_ptr<env::CarRacingEnv>> envs;
+  std::vector<RestoredEpisode> restored;
+  restored.reserve(kEnvs);
+  for (int i = 0; i < kEnvs; ++i) {
+    auto env = env::CarRacingEnv::Create({});
+    ASSERT_TRUE(env.ok());
+    envs.push_back(std::move(env).value());
+    auto r = RestoredEpisode::Restore(FixedSnapshot(), {}, envs.back().get());
+    ASSERT_TRUE(r.ok()) << r.status();
+    restored.push_back(std::move(r).value());
+  }
+  const proto::WeightsUpdate weights = testing::MakeWeights(1, 7);
+  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  ASSERT_TRUE(policy.Install(weights).ok());
+  proto::NnWeights net_proto;
+  ASSERT_TRUE(net_proto.ParseFromString(weights.network()));
+  auto q = nn::NetworkFromProto(net_proto);
+  ASSERT_TRUE(q.ok());
+
+  GroundTruthOptions o;
+  o.rollouts_per_action = 3;
+  o.seed = 77;
+  o.epsilon = 0.3;
+  o.horizon_steps = 15;
+  auto sequential = RunGroundTruth(&restored[0], &policy, o);
+  ASSERT_TRUE(sequential.ok()) << sequential.status();
+  int64_t steps = 0;
+  for (const ActionOutcome& a : sequential->actions) steps += a.sum_steps;
+  EXPECT_EQ(sequential->agent_steps, static_cast<uint64_t>(steps));
+
+  for (int width : {1, 2, kEnvs}) {
+    std::vector<RestoredEpisode*> starts;
+    for (int i = 0; i < width; ++i) starts.push_back(&restored[i]);
+    auto lockstep = RunGroundTruthLockstep(starts, q->get(), o);
+    ASSERT_TRUE(lockstep.ok()) << lockstep.status();
+    EXPECT_EQ(lockstep->agent_steps, sequential->agent_steps) << width;
+    ASSERT_EQ(lockstep->actions.size(), 12u);
+    for (int a = 0; a < 12; ++a) {
+      const ActionOutcome& x = lockstep->actions[a];
+      const ActionOutcome& y = sequential->actions[a];
+      EXPECT_EQ(x.rollouts, 3);
+      EXPECT_EQ(x.lap_finished, y.lap_finished) << width << " " << a;
+      EXPECT_EQ(x.cut_by_horizon, y.cut_by_horizon) << width << " " << a;
+      EXPECT_EQ(x.sum_steps, y.sum_steps) << width << " " << a;
+      EXPECT_EQ(x.sum_return, y.sum_return) << width << " " << a;
+    }
+  }
+  for (int i = 0; i < kEnvs; ++i) {
+    std::vector<uint8_t> pixels(envs[i]->frames().size());
+    envs[i]->frames().WriteUint8(pixels.data());
+    EXPECT_EQ(pixels, restored[i].pixels()) << i;
+  }
+
+  // A network that does not fit the state is refused.
+  auto q12 = nn::Network::Create(nn::PaperQConfig(), 1);
+  ASSERT_TRUE(q12.ok());
+  o.num_actions = 5;
+  EXPECT_EQ(
+      RunGroundTruthLockstep({&restored[0]}, q12->get(), o).status().code(),
+      StatusCode::kInvalidArgument);
 }
 
 TEST(GroundTruthTest, OverBudgetIsRefusedUpFront) {

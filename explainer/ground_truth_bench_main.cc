@@ -1,0 +1,179 @@
+// xgdrl-ground-truth-bench: speed and memory of the Monte-Carlo ground truth.
+// Restores a snapshot --start-steps agent steps into an episode (gas, then
+// alternating steering) under --config's env, with a seeded paper-shaped
+// Q-network, and runs the K x 12 rollouts one at a time (RunGroundTruth,
+// batch-1 inference: --mode sequential) and/or in lockstep on --envs envs
+// (RunGroundTruthLockstep: --mode lockstep). Prints seconds, rollouts/s,
+// agent steps/s, the resident memory each env adds, and whether both modes
+// gave the same result (--mode both).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "actor/policy.h"
+#include "common/flags.h"
+#include "env/car_racing_env.h"
+#include "explainer/episode_restore.h"
+#include "explainer/ground_truth.h"
+#include "nn/io/proto_convert.h"
+#include "nn/net_config.h"
+#include "nn/network.h"
+#include "transport/config_loader.h"
+
+namespace xgdrl::explainer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ResidentMiB() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return double(resident) * sysconf(_SC_PAGESIZE) / (1 << 20);
+}
+
+void Print(const char* mode, const GroundTruthResult& r, int envs,
+           double seconds) {
+  int rollouts = 0, finished = 0;
+  for (const ActionOutcome& o : r.actions) {
+    rollouts += o.rollouts;
+    finished += o.lap_finished;
+  }
+  std::printf(
+      "%-10s envs %3d  %5d rollouts  %8llu agent steps  %7.1f s  "
+      "%7.2f rollouts/s  %7.0f agent steps/s  (%d laps)\n",
+      mode, envs, rollouts, static_cast<unsigned long long>(r.agent_steps),
+      seconds, rollouts / seconds, r.agent_steps / seconds, finished);
+}
+
+bool Same(const GroundTruthResult& a, const GroundTruthResult& b) {
+  if (a.agent_steps != b.agent_steps || a.actions.size() != b.actions.size())
+    return false;
+  for (size_t i = 0; i < a.actions.size(); ++i) {
+    const ActionOutcome &x = a.actions[i], &y = b.actions[i];
+    if (x.lap_finished != y.lap_finished || x.sum_steps != y.sum_steps ||
+        x.sum_return != y.sum_return || x.cut_by_horizon != y.cut_by_horizon)
+      return false;
+  }
+  return true;
+}
+
+Status Main(int argc, char** argv) {
+  FlagSet flags("xgdrl-ground-truth-bench",
+                "Monte-Carlo ground truth: sequential vs lockstep speed.");
+  int64_t rollouts = 64, start_steps = 50, envs = 16, horizon = 0, seed = 1,
+          track_seed = 0;
+  double epsilon = 0.05;
+  std::string mode = "lockstep",
+              config_path = "orchestration/configs/paper.textproto";
+  flags.AddInt("rollouts", &rollouts, "K, rollouts per action");
+  flags.AddInt("start-steps", &start_steps, "agent steps of the snapshot");
+  flags.AddInt("envs", &envs, "lockstep envs (one rollout each)");
+  flags.AddInt("horizon", &horizon, "agent steps per rollout (0: to the end)");
+  flags.AddInt("seed", &seed, "rollout and network seed");
+  flags.AddInt("track-seed", &track_seed, "track of the snapshot");
+  flags.AddDouble("epsilon", &epsilon, "epsilon of the explained policy");
+  flags.AddString("mode", &mode, "lockstep, sequential or both");
+  flags.AddString("config", &config_path, "run config (its env section)");
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
+  if (flags.help_requested()) {
+    std::cout << flags.Usage();
+    return Status::Ok();
+  }
+  if (mode != "lockstep" && mode != "sequential" && mode != "both") {
+    return InvalidArgumentError("--mode must be lockstep, sequential or both");
+  }
+  if (rollouts < 1 || envs < 1 || start_steps < 0) {
+    return InvalidArgumentError("--rollouts, --envs >= 1, --start-steps >= 0");
+  }
+  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
+                      transport::LoadRunConfigFile(config_path));
+  proto::EpisodeSnapshot snapshot;
+  snapshot.set_track_seed(static_cast<uint64_t>(track_seed));
+  for (int i = 0; i < start_steps; ++i) {
+    snapshot.add_actions(i < 40 ? 4 : (i % 2 ? 3 : 5));
+  }
+  *snapshot.mutable_env() = config.env();
+
+  XG_ASSIGN_OR_RETURN(auto q, nn::Network::Create(nn::PaperQConfig(), seed));
+  proto::WeightsUpdate update;
+  update.set_version(1);
+  update.set_network(nn::WeightsToProto(*q).SerializeAsString());
+  actor::LocalPolicy policy(q->input_size(), q->num_actions());
+  XG_RETURN_IF_ERROR(policy.Install(update).status());
+
+  GroundTruthOptions options;
+  options.rollouts_per_action = static_cast<int>(rollouts);
+  options.seed = static_cast<uint64_t>(seed);
+  options.epsilon = epsilon;
+  options.horizon_steps = static_cast<int>(horizon);
+  options.max_agent_steps = ~uint64_t{0};
+
+  const double rss0 = ResidentMiB();
+  std::vector<std::unique_ptr<env::CarRacingEnv>> env_pool;
+  std::vector<RestoredEpisode> restored;
+  const int n_envs = mode == "sequential" ? 1 : static_cast<int>(envs);
+  restored.reserve(n_envs);
+  const auto restore_begin = Clock::now();
+  for (int i = 0; i < n_envs; ++i) {
+    XG_ASSIGN_OR_RETURN(auto env, env::CarRacingEnv::Create({}));
+    XG_ASSIGN_OR_RETURN(RestoredEpisode r,
+                        RestoredEpisode::Restore(snapshot, {}, env.get()));
+    env_pool.push_back(std::move(env));
+    restored.push_back(std::move(r));
+  }
+  const double restore_s =
+      std::chrono::duration<double>(Clock::now() - restore_begin).count();
+  std::printf(
+      "state: track %lld, %d agent steps in, %d agent steps left; K = %lld, "
+      "epsilon %.3g; worst case %llu agent steps\n",
+      static_cast<long long>(track_seed), restored[0].agent_steps(),
+      restored[0].remaining_agent_steps(), static_cast<long long>(rollouts),
+      epsilon,
+      static_cast<unsigned long long>(
+          GroundTruthCost(options, restored[0].remaining_agent_steps())));
+  std::printf(
+      "%d envs: +%.1f MiB resident (%.1f MiB each), restored in %.2f s\n",
+      n_envs, ResidentMiB() - rss0, (ResidentMiB() - rss0) / n_envs, restore_s);
+
+  GroundTruthResult sequential, lockstep;
+  if (mode != "lockstep") {
+    const auto t0 = Clock::now();
+    XG_ASSIGN_OR_RETURN(sequential,
+                        RunGroundTruth(&restored[0], &policy, options));
+    Print("sequential", sequential, 1,
+          std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (mode != "sequential") {
+    std::vector<RestoredEpisode*> starts;
+    for (RestoredEpisode& r : restored) starts.push_back(&r);
+    const auto t0 = Clock::now();
+    XG_ASSIGN_OR_RETURN(lockstep,
+                        RunGroundTruthLockstep(starts, q.get(), options));
+    Print("lockstep", lockstep, n_envs,
+          std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (mode == "both") {
+    std::printf("same result: %s\n", Same(sequential, lockstep) ? "yes" : "NO");
+  }
+  std::printf("resident at the end: %.1f MiB\n", ResidentMiB());
+  return Status::Ok();
+}
+
+}  // namespace
+}  // namespace xgdrl::explainer
+
+int main(int argc, char** argv) {
+  xgdrl::Status s = xgdrl::explainer::Main(argc, argv);
+  if (!s.ok()) {
+    std::cerr << "xgdrl-ground-truth-bench: " << s << std::endl;
+    return 1;
+  }
+  return 0;
+}
