@@ -1,16 +1,16 @@
 // AgentEnv: the environment as the actor steps it, driven by EnvConfig
-// (proto/config.proto): one agent step repeats the action env.frame_skip
-// times (env::FrameSkipEnv, which renders only the last repeat), then
-// applies the configured protocol:
+// (proto/config.proto): an env::PaperProtocol whose options come from the
+// config. One agent step repeats the action env.frame_skip times
+// (env::FrameSkipEnv, which renders only the last repeat), then:
 //
 //   PAPER      reward x gas_reward_scale when gas == 1 and brake == 0; the
 //              episode is cut after negative_streak_limit consecutive
 //              negative (unshaped) agent-step rewards once the agent step
 //              count exceeds negative_streak_after_steps (limit 0: off), and
 //              when end_on_negative_return and the shaped return drops
-//              below 0. These rules match env::PaperProtocol, with each one
-//              switchable from the config.
-//   GYMNASIUM  the env's rewards and ends only.
+//              below 0.
+//   GYMNASIUM  the env's rewards and ends only (the same protocol with
+//              every rule off).
 //
 // Both cut the episode once env.max_frames env frames were stepped. Cuts
 // (time limit, early-end rules) are reported as truncated; leaving the
@@ -51,19 +51,14 @@ class AgentEnv {
   StatusOr<AgentStep> Step(const env::Action& action);
 
   env::CarRacingEnv* env() { return env_; }
-  int agent_steps() const { return agent_steps_; }
-  int env_frames() const { return env_frames_; }
-  double episode_return() const { return return_; }  // shaped
+  int agent_steps() const { return protocol_.agent_steps(); }
+  int env_frames() const { return protocol_.env_frames(); }
+  double episode_return() const { return protocol_.shaped_total(); }
 
  private:
   env::CarRacingEnv* env_;
-  proto::EnvConfig config_;
-  env::FrameSkipEnv skip_;
-  int agent_steps_ = 0;
-  int env_frames_ = 0;
-  int negative_run_ = 0;
-  double return_ = 0;
-  bool ended_ = true;
+  env::PaperProtocol protocol_;
+  bool ended_ = true;  // until the first Reset
 };
 
 }  // namespace xgdrl::actor

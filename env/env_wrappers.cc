@@ -35,6 +35,7 @@ PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)
 
 void PaperProtocol::BeginEpisode() {
   agent_step_ = 0;
+  env_frames_ = 0;
   negative_run_ = 0;
   total_ = 0;
   ended_ = false;
@@ -47,11 +48,13 @@ StatusOr<ProtocolStepResult> PaperProtocol::Step(const Action& action) {
   }
   XG_ASSIGN_OR_RETURN(SkipStepResult s, skip_.Step(action));
   agent_step_ += 1;  // the paper's time_frame_counter for this step
+  env_frames_ += s.env_steps;
   ProtocolStepResult out;
   out.raw_reward = s.reward;
   out.terminated = s.terminated;
   out.truncated = s.truncated;
   out.lap_finished = s.lap_finished;
+  out.env_steps = s.env_steps;
   negative_run_ = (agent_step_ > options_.negative_grace_steps && s.reward < 0)
                       ? negative_run_ + 1
                       : 0;
@@ -60,8 +63,13 @@ StatusOr<ProtocolStepResult> PaperProtocol::Step(const Action& action) {
     out.reward *= options_.full_gas_bonus;
   }
   total_ += out.reward;
+  const bool negative_streak = options_.negative_patience > 0 &&
+                               negative_run_ >= options_.negative_patience;
+  const bool negative_total = options_.end_on_negative_return && total_ < 0;
+  const bool time_limit =
+      options_.max_env_frames > 0 && env_frames_ >= options_.max_env_frames;
   out.early_stop =
-      !s.done() && (negative_run_ >= options_.negative_patience || total_ < 0);
+      !s.done() && (negative_streak || negative_total || time_limit);
   ended_ = out.done();
   return out;
 }

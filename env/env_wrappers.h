@@ -9,8 +9,9 @@
 // of a FrameSkipEnv (car_racing.md 8); it is opt-in and changes nothing
 // unless used: the summed reward is x1.5 when gas == 1 and brake == 0, and
 // the episode ends early after 25 consecutive negative agent-step rewards
-// past agent step 100, or as soon as the shaped total drops below 0. Early
-// ends are reported as early_stop (the paper stores them with done = false).
+// past agent step 100, or as soon as the shaped total drops below 0 (each
+// rule switchable), or after max_env_frames env frames if set. Early ends
+// are reported as early_stop (the paper stores them with done = false).
 //
 // Both hold a non-owning pointer to the env, which must outlive them. Not
 // thread-safe.
@@ -52,7 +53,9 @@ struct ProtocolOptions {
   int repeat = 3;                  // SKIP_FRAMES + 1
   double full_gas_bonus = 1.5;     // reward factor for gas 1, brake 0
   int negative_grace_steps = 100;  // agent steps before counting negatives
-  int negative_patience = 25;      // consecutive negatives that end it
+  int negative_patience = 25;      // consecutive negatives that end it; 0: off
+  bool end_on_negative_return = true;  // end when the shaped total < 0
+  int max_env_frames = 0;  // end once this many env frames ran; 0: no limit
 };
 
 struct ProtocolStepResult {
@@ -62,6 +65,7 @@ struct ProtocolStepResult {
   bool truncated = false;
   bool lap_finished = false;
   bool early_stop = false;  // ended by the protocol, not the env
+  int env_steps = 0;        // env steps executed, 1..repeat
   bool done() const { return terminated || truncated || early_stop; }
 };
 
@@ -76,12 +80,14 @@ class PaperProtocol {
   StatusOr<ProtocolStepResult> Step(const Action& action);
 
   int agent_steps() const { return agent_step_; }
+  int env_frames() const { return env_frames_; }  // this episode's
   double shaped_total() const { return total_; }
 
  private:
   FrameSkipEnv skip_;
   ProtocolOptions options_;
   int agent_step_ = 0;  // agent steps taken (time_frame_counter - 1)
+  int env_frames_ = 0;
   int negative_run_ = 0;
   double total_ = 0;
   bool ended_ = false;

@@ -163,6 +163,30 @@ TEST(PaperProtocolTest, EndsAfterConsecutiveNegativesPastTheGrace) {
   EXPECT_GT(protocol.shaped_total(), 0);
 }
 
+TEST(PaperProtocolTest, RulesSwitchOffAndTheFrameLimitCuts) {
+  auto env = MakeEnv(false);
+  ASSERT_TRUE(env->Reset(0).ok());
+  ProtocolOptions options;
+  options.negative_patience = 0;  // off
+  options.end_on_negative_return = false;
+  options.max_env_frames = 100;
+  PaperProtocol protocol(env.get(), options);
+  protocol.BeginEpisode();
+  // Standing still goes negative at agent step 21 (see above); only the
+  // frame limit ends it: 34 agent steps of 3 frames reach 100 frames.
+  StatusOr<ProtocolStepResult> p = ProtocolStepResult{};
+  do {
+    p = protocol.Step({0, 0, 1});
+    ASSERT_TRUE(p.ok());
+    EXPECT_EQ(p->env_steps, 3);
+  } while (!p->done());
+  EXPECT_TRUE(p->early_stop);
+  EXPECT_FALSE(p->terminated || p->truncated);
+  EXPECT_EQ(protocol.agent_steps(), 34);
+  EXPECT_EQ(protocol.env_frames(), 102);
+  EXPECT_LT(protocol.shaped_total(), 0);
+}
+
 TEST(CarRacingEnvTest, RestoreGivesTheSameImagesAgain) {
   auto env = MakeEnv();
   ASSERT_TRUE(env->Reset(6).ok());
