@@ -71,10 +71,17 @@ struct ExplainerSettings {
   double sigma = 0;
   size_t normalization_window = 256;
   uint32_t max_rollouts_per_action = 256;
-  uint64_t max_rollout_agent_steps = 250000;
+  // 300000 covers K = 64 from any state of a 1000-frame, frame-skip-3
+  // episode (worst case 64 x 12 x 334 = 256512 agent steps); measured
+  // ~1.2k agent steps/s on the loaded 2-core dev box (xgdrl-ground-truth-
+  // bench): ~50 s when PAPER early ends cut rollouts (~57k steps from 50
+  // steps in), up to ~3.5 min if every rollout runs to max_frames.
+  uint64_t max_rollout_agent_steps = 300000;
   // Ground truth: envs stepped in lockstep (one rollout each, one batched
-  // Q-network Forward per agent step); each holds a renderer (GL context).
-  size_t rollout_envs = 16;
+  // Q-network Forward per agent step); each adds ~16 MiB resident (its
+  // OSMesa renderer). Measured: no faster than 1 env on the 2-core box
+  // (physics + rendering dominate, convolutions run per sample), so few.
+  size_t rollout_envs = 4;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
   int frame_stack = 3;

@@ -51,7 +51,7 @@ struct GroundTruthOptions {
   uint64_t seed = 0;
   double epsilon = 0;     // in [0, 1]
   int horizon_steps = 0;  // 0: until the episode ends
-  uint64_t max_agent_steps = 250000;
+  uint64_t max_agent_steps = 300000;  // see ExplainerSettings
   int num_actions = 12;
 };
 

@@ -24,6 +24,7 @@
 #include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
 #include "nn/network.h"
+#include "nn/thread_pool.h"
 #include "transport/config_loader.h"
 
 namespace xgdrl::explainer {
@@ -68,7 +69,7 @@ Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-ground-truth-bench",
                 "Monte-Carlo ground truth: sequential vs lockstep speed.");
   int64_t rollouts = 64, start_steps = 50, envs = 16, horizon = 0, seed = 1,
-          track_seed = 0;
+          track_seed = 0, threads = 1;
   double epsilon = 0.05;
   std::string mode = "lockstep",
               config_path = "orchestration/configs/paper.textproto";
@@ -78,6 +79,8 @@ Status Main(int argc, char** argv) {
   flags.AddInt("horizon", &horizon, "agent steps per rollout (0: to the end)");
   flags.AddInt("seed", &seed, "rollout and network seed");
   flags.AddInt("track-seed", &track_seed, "track of the snapshot");
+  flags.AddInt("threads", &threads,
+               "lockstep: threads of each batched Forward");
   flags.AddDouble("epsilon", &epsilon, "epsilon of the explained policy");
   flags.AddString("mode", &mode, "lockstep, sequential or both");
   flags.AddString("config", &config_path, "run config (its env section)");
@@ -89,8 +92,9 @@ Status Main(int argc, char** argv) {
   if (mode != "lockstep" && mode != "sequential" && mode != "both") {
     return InvalidArgumentError("--mode must be lockstep, sequential or both");
   }
-  if (rollouts < 1 || envs < 1 || start_steps < 0) {
-    return InvalidArgumentError("--rollouts, --envs >= 1, --start-steps >= 0");
+  if (rollouts < 1 || envs < 1 || threads < 1 || start_steps < 0) {
+    return InvalidArgumentError(
+        "--rollouts, --envs, --threads >= 1, --start-steps >= 0");
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
                       transport::LoadRunConfigFile(config_path));
@@ -151,6 +155,8 @@ Status Main(int argc, char** argv) {
           std::chrono::duration<double>(Clock::now() - t0).count());
   }
   if (mode != "sequential") {
+    nn::ThreadPool pool(static_cast<int>(threads));
+    q->set_thread_pool(&pool);
     std::vector<RestoredEpisode*> starts;
     for (RestoredEpisode& r : restored) starts.push_back(&r);
     const auto t0 = Clock::now();
@@ -158,6 +164,7 @@ Status Main(int argc, char** argv) {
                         RunGroundTruthLockstep(starts, q.get(), options));
     Print("lockstep", lockstep, n_envs,
           std::chrono::duration<double>(Clock::now() - t0).count());
+    q->set_thread_pool(nullptr);
   }
   if (mode == "both") {
     std::printf("same result: %s\n", Same(sequential, lockstep) ? "yes" : "NO");
