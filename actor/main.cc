@@ -5,6 +5,7 @@
 
 #include "actor/actor.h"
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "transport/config_loader.h"
 #include "transport/shutdown.h"
 
@@ -67,10 +68,6 @@ Status Main(int argc, char** argv) {
 }  // namespace xgdrl::actor
 
 int main(int argc, char** argv) {
-  xgdrl::Status s = xgdrl::actor::Main(argc, argv);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-actor: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-actor",
+                            [&] { return xgdrl::actor::Main(argc, argv); });
 }

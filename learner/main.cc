@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "learner/learner.h"
 #include "monitoring/resource_reporter.h"
 #include "transport/config_loader.h"
@@ -13,7 +14,7 @@
 namespace xgdrl::learner {
 namespace {
 
-Status Main(int argc, char** argv, bool* help) {
+Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-learner",
                 "Learner: samples the replay, trains Q and P, broadcasts "
                 "weights, writes metrics CSVs and checkpoints.");
@@ -44,7 +45,6 @@ Status Main(int argc, char** argv, bool* help) {
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    *help = true;
     return Status::Ok();
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
@@ -106,11 +106,6 @@ Status Main(int argc, char** argv, bool* help) {
 }  // namespace xgdrl::learner
 
 int main(int argc, char** argv) {
-  bool help = false;
-  xgdrl::Status s = xgdrl::learner::Main(argc, argv, &help);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-learner: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-learner",
+                            [&] { return xgdrl::learner::Main(argc, argv); });
 }
