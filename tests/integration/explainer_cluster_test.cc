@@ -79,7 +79,8 @@ TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
         << role << " missing from " << csv << ":\n"
         << text;
   }
-  EXPECT_EQ(script.Stop(SIGINT, 120), 0) << script.Log();
+  // SIGTERM, as supervisors stop it; Ctrl-C is covered by ClusterScriptTest.
+  EXPECT_EQ(script.Stop(SIGTERM, 120), 0) << script.Log();
 }
 
 }  // namespace
