@@ -91,11 +91,14 @@ LOGS="$RUN_DIR/logs"
 endpoint() {  # endpoint INDEX: a fixed port from --base-port, or a free one
   if [ -n "$BASE_PORT" ]; then echo "tcp://127.0.0.1:$((BASE_PORT + $1))"; else echo "tcp://127.0.0.1:*"; fi
 }
-# Waits until FILE has a line matching REGEX (or PID died); prints the line.
+# wait_for_line NAME REGEX: waits until the process started as NAME wrote a
+# line matching REGEX to its log (only this incarnation's part: the logs
+# are appended to across resumes) or died; prints the line.
 wait_for_line() {
-  local file="$1" regex="$2" pid="$3" line
+  local name="$1" regex="$2" line
+  local file="${LOG_OF[$1]}" pid="${PID[$1]}" from=$(( ${LOG_START[$1]} + 1 ))
   for _ in $(seq 1 600); do
-    line="$(grep -m1 -E "$regex" "$file" 2>/dev/null)" && { echo "$line"; return 0; }
+    line="$(tail -c +"$from" "$file" 2>/dev/null | grep -m1 -E "$regex")" && { echo "$line"; return 0; }
     kill -0 "$pid" 2>/dev/null || return 1
     sleep 0.1
   done
@@ -103,7 +106,7 @@ wait_for_line() {
 }
 peak_kb() { awk '/^VmHWM:/ {print $2}' "/proc/$1/status" 2>/dev/null; }
 
-declare -A PID PEAK_KB NAME_OF LOG_OFFSET
+declare -A PID PEAK_KB NAME_OF LOG_OFFSET LOG_OF LOG_START
 STOPPING=0
 START_TIME=$SECONDS
 
@@ -121,6 +124,8 @@ sample_memory() {
 start() {
   local name="$1" log="$2"; shift 2
   echo "=== $(date '+%F %T') starting: $*" >> "$log"
+  LOG_OF[$name]="$log"
+  LOG_START[$name]=$(stat -c %s "$log")
   setsid "$@" >> "$log" 2>&1 < /dev/null &
   PID[$name]=$!
   NAME_OF[$!]=$name
@@ -184,7 +189,7 @@ if [ -x "$BIN/xgdrl-explainer" ]; then
   start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
     "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_BIND" \
     --run-dir "$RUN_DIR/explainer"
-  if line="$(wait_for_line "$LOGS/explainer.log" 'listening on ' "${PID[explainer]}")"; then
+  if line="$(wait_for_line explainer 'listening on ')"; then
     EXPLAINER_EP="${line##*listening on }"
     ROLE_SETS=("${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
   else
@@ -202,7 +207,7 @@ REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$(endpoint 0)"
 RESUMED=0
 if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
 start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${REPLAY_ARGS[@]}"
-line="$(wait_for_line "$LOGS/replay.log" 'listening on ' "${PID[replay]}")" || {
+line="$(wait_for_line replay 'listening on ')" || {
   echo "run_local_cluster.sh: the replay did not start; see $LOGS/replay.log:" >&2
   tail -5 "$LOGS/replay.log" >&2; stop_all; exit 1; }
 REPLAY_EP="${line##*listening on }"
@@ -213,7 +218,7 @@ LEARNER_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
               --progress-period "$PROGRESS_PERIOD")
 if [ -f "$RUN_DIR/learner.ckpt" ]; then LEARNER_ARGS+=(--resume); RESUMED=1; fi
 start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${LEARNER_ARGS[@]}"
-line="$(wait_for_line "$LOGS/learner.log" 'weights on .*, stats on ' "${PID[learner]}")" || {
+line="$(wait_for_line learner 'weights on .*, stats on ')" || {
   echo "run_local_cluster.sh: the learner did not start; see $LOGS/learner.log:" >&2
   tail -5 "$LOGS/learner.log" >&2; stop_all; exit 1; }
 WEIGHTS_EP="$(sed -E 's/.*weights on ([^,]*),.*/\1/' <<< "$line")"
@@ -256,9 +261,11 @@ frames_done() {
   echo "$total"
 }
 
+# The learner's log since this script started it.
+learner_log() { tail -c +"$(( ${LOG_START[learner]} + 1 ))" "$LOGS/learner.log" 2>/dev/null; }
 # "step S, U updates/s, ..., weights vV" of the learner's newest progress line.
 learner_progress() {
-  grep -E '^xgdrl-learner: step [0-9]+, ' "$LOGS/learner.log" 2>/dev/null | tail -1 |
+  learner_log | grep -E '^xgdrl-learner: step [0-9]+, ' | tail -1 |
     sed -E 's/^xgdrl-learner: step ([0-9]+), ([0-9.e+-]+) updates\/s, .*weights v([0-9]+).*/learner step \1 (\2 updates\/s), weights v\3/;t;s/.*/learner starting/'
 }
 
@@ -326,7 +333,7 @@ trap - INT TERM
 
 # --- summary --------------------------------------------------------------
 FRAMES=$(frames_done)
-UPDATES="$(grep -E '^xgdrl-learner: stopped at step ' "$LOGS/learner.log" | tail -1 | sed -E 's/.*stopped at step ([0-9]+).*/\1/')"
+UPDATES="$(learner_log | grep -E '^xgdrl-learner: stopped at step ' | tail -1 | sed -E 's/.*stopped at step ([0-9]+).*/\1/')"
 MEAN100="$(awk -F, 'NR > 1 { r[n++] = $4 } END { if (n == 0) { print "n/a"; exit }
   s = 0; k = n < 100 ? n : 100; for (i = n - k; i < n; i++) s += r[i]; printf "%.1f (over %d)", s / k, k }' \
   "$RUN_DIR/episodes.csv" 2>/dev/null || echo n/a)"

@@ -451,8 +451,25 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
       << script->Log();
   EXPECT_NE(ReadFile(run_dir + "/logs/learner.log").find("resumed from"),
             std::string::npos);
-  EXPECT_NE(ReadFile(run_dir + "/logs/replay.log").find("restored"),
-            std::string::npos);
+  const std::string replay_log = ReadFile(run_dir + "/logs/replay.log");
+  EXPECT_NE(replay_log.find("restored"), std::string::npos);
+  // The resumed processes talk to the new replay (free ports differ between
+  // runs; the logs are appended to, so stale endpoints must not be reused).
+  auto resumed_banner =
+      script->WaitFor("replay +(tcp://127.0.0.1:[0-9]+)", 5, &text);
+  ASSERT_TRUE(resumed_banner) << text;
+  const std::string new_replay = (*resumed_banner)[1];
+  const size_t listening = replay_log.rfind("listening on ");
+  ASSERT_NE(listening, std::string::npos);
+  EXPECT_EQ(replay_log.substr(listening + 13, new_replay.size() + 1),
+            new_replay + "\n")
+      << "the banner names an endpoint the new replay does not bind";
+  const std::string learner_log = ReadFile(run_dir + "/logs/learner.log");
+  const size_t last_start = learner_log.rfind("starting: ");
+  ASSERT_NE(last_start, std::string::npos);
+  EXPECT_NE(learner_log.find("--replay " + new_replay, last_start),
+            std::string::npos)
+      << learner_log.substr(last_start);
   EXPECT_EQ(Pgrep(run_dir), "");
 }
 
