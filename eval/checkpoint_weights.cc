@@ -9,6 +9,19 @@
 
 namespace xgdrl::eval {
 
+StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path) {
+  StatusOr<proto::LearnerCheckpointHeader> header =
+      learner::ReadLearnerCheckpointHeader(path);
+  if (!header.ok()) return header.status().WithContext("checkpoint " + path);
+  if (!header->has_run_config()) {
+    return FailedPreconditionError(
+        "checkpoint " + path +
+        " records no run configuration (written by an older learner); "
+        "pass the run's --config FILE and --set overrides");
+  }
+  return header->run_config();
+}
+
 StatusOr<CheckpointWeights> LoadCheckpointWeights(
     const proto::RunConfig& config, const std::string& path) {
   XG_ASSIGN_OR_RETURN(learner::CoreConfig core_config,

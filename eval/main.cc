@@ -36,9 +36,12 @@ int Run(int argc, char** argv) {
       "std / median, lap-finish rate and tile fraction; with "
       "--calibration-episodes, scores the learning- and introspection-based "
       "P against K Monte-Carlo rollouts per action (Brier, ECE, Pearson, "
-      "Spearman). Files go to --out (see eval/eval_output.h).");
+      "Spearman). Files go to --out (see eval/eval_output.h). The run's "
+      "configuration is the one the checkpoint records; --config FILE "
+      "replaces it (needed for checkpoints that record none), --set "
+      "overrides fields of either.");
+  // No default --config: the checkpoint records its run's configuration.
   xgdrl::transport::ConfigFlags config_flags;
-  config_flags.path = "orchestration/configs/paper.textproto";
   xgdrl::transport::RegisterConfigFlags(&flags, &config_flags);
   std::string checkpoint, out_dir;
   int64_t episodes = 100, seed_base = 1000000, workers = 1, max_frames = 1000;
@@ -93,7 +96,13 @@ int Run(int argc, char** argv) {
   }
 
   xgdrl::StatusOr<xgdrl::proto::RunConfig> config =
-      xgdrl::transport::LoadConfig(config_flags);
+      config_flags.path.empty() ? xgdrl::eval::CheckpointRunConfig(checkpoint)
+                                : xgdrl::transport::LoadConfig(config_flags);
+  if (config.ok() && config_flags.path.empty()) {
+    Status o = xgdrl::transport::ApplyConfigOverrides(config_flags.sets,
+                                                      &config.value());
+    if (!o.ok()) config = o;
+  }
   if (config.ok()) {
     Status v = xgdrl::transport::ValidateEnvConfig(*config);
     if (!v.ok()) config = v;

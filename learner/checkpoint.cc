@@ -34,6 +34,40 @@ uint64_t GetLittleEndian(const char* p, int bytes) {
 using google::protobuf::util::ParseDelimitedFromZeroCopyStream;
 using google::protobuf::util::SerializeDelimitedToZeroCopyStream;
 
+// The verified payload of a checkpoint file (magic, size and CRC checked).
+StatusOr<std::string> ReadPayload(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError("cannot open checkpoint " + path);
+  const std::string file((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  if (file.size() < kPrefixBytes ||
+      std::memcmp(file.data(), kMagic, sizeof(kMagic)) != 0) {
+    return DataLossError(path + " is not a learner checkpoint");
+  }
+  const uint64_t size = GetLittleEndian(file.data() + 8, 8);
+  const uint32_t crc =
+      static_cast<uint32_t>(GetLittleEndian(file.data() + 16, 4));
+  if (size != file.size() - kPrefixBytes) {
+    return DataLossError(path + " is truncated");
+  }
+  std::string payload = file.substr(kPrefixBytes);
+  if (nn::Crc32(payload) != crc) {
+    return DataLossError(path + " fails its CRC check");
+  }
+  return payload;
+}
+
+Status ParseHeader(const std::string& path,
+                   google::protobuf::io::ZeroCopyInputStream* stream,
+                   proto::LearnerCheckpointHeader* header) {
+  const bool ok = ParseDelimitedFromZeroCopyStream(header, stream, nullptr);
+  if (!ok || header->format_version() != kLearnerCheckpointFormat) {
+    return DataLossError(path + ": unknown checkpoint format " +
+                         std::to_string(header->format_version()));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status SaveLearnerCheckpoint(const std::string& path,
@@ -70,44 +104,33 @@ Status SaveLearnerCheckpoint(const std::string& path,
   return nn::WriteFileAtomically(path, file);
 }
 
-StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
-    const std::string& path, UpdateCore* core) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError("cannot open checkpoint " + path);
-  const std::string file((std::istreambuf_iterator<char>(in)),
-                         std::istreambuf_iterator<char>());
-  if (file.size() < kPrefixBytes ||
-      std::memcmp(file.data(), kMagic, sizeof(kMagic)) != 0) {
-    return DataLossError(path + " is not a learner checkpoint");
-  }
-  const uint64_t size = GetLittleEndian(file.data() + 8, 8);
-  const uint32_t crc =
-      static_cast<uint32_t>(GetLittleEndian(file.data() + 16, 4));
-  if (size != file.size() - kPrefixBytes) {
-    return DataLossError(path + " is truncated");
-  }
-  const std::string payload = file.substr(kPrefixBytes);
-  if (nn::Crc32(payload) != crc) {
-    return DataLossError(path + " fails its CRC check");
-  }
+StatusOr<proto::LearnerCheckpointHeader> ReadLearnerCheckpointHeader(
+    const std::string& path) {
+  XG_ASSIGN_OR_RETURN(const std::string payload, ReadPayload(path));
   google::protobuf::io::ArrayInputStream stream(
       payload.data(), static_cast<int>(payload.size()));
   proto::LearnerCheckpointHeader header;
+  XG_RETURN_IF_ERROR(ParseHeader(path, &stream, &header));
+  return header;
+}
+
+StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
+    const std::string& path, UpdateCore* core) {
+  XG_ASSIGN_OR_RETURN(const std::string payload, ReadPayload(path));
+  google::protobuf::io::ArrayInputStream stream(
+      payload.data(), static_cast<int>(payload.size()));
+  proto::LearnerCheckpointHeader header;
+  XG_RETURN_IF_ERROR(ParseHeader(path, &stream, &header));
   proto::NnCheckpoint q, p;
   proto::NnWeights q_target, p_target;
-  bool ok = ParseDelimitedFromZeroCopyStream(&header, &stream, nullptr);
-  if (!ok || header.format_version() != kLearnerCheckpointFormat) {
-    return DataLossError(path + ": unknown checkpoint format " +
-                         std::to_string(header.format_version()));
-  }
   if (header.has_p() != core->has_p()) {
     return FailedPreconditionError(
         path + (header.has_p()
                     ? " has a P-network but learner.train_p is off"
                     : " has no P-network but learner.train_p is on"));
   }
-  ok = ParseDelimitedFromZeroCopyStream(&q, &stream, nullptr) &&
-       ParseDelimitedFromZeroCopyStream(&q_target, &stream, nullptr);
+  bool ok = ParseDelimitedFromZeroCopyStream(&q, &stream, nullptr) &&
+            ParseDelimitedFromZeroCopyStream(&q_target, &stream, nullptr);
   if (ok && header.has_p()) {
     ok = ParseDelimitedFromZeroCopyStream(&p, &stream, nullptr) &&
          ParseDelimitedFromZeroCopyStream(&p_target, &stream, nullptr);

@@ -6,7 +6,9 @@
 // File: "XGLRCKP1", uint64 payload size, uint32 CRC-32 of the payload (both
 // little-endian), then the payload: length-delimited LearnerCheckpointHeader,
 // NnCheckpoint(Q), NnWeights(Q target) and, if header.has_p,
-// NnCheckpoint(P), NnWeights(P target) (tensors as raw float32 bytes).
+// NnCheckpoint(P), NnWeights(P target) (tensors as raw float32 bytes). The
+// header also records the run's RunConfig, so a checkpoint describes its
+// own architecture (xgdrl-eval needs no --config).
 // Written atomically (temp file, fsync, rename: nn/io/weights_file.h), so a
 // crash leaves the previous checkpoint intact.
 //
@@ -30,6 +32,12 @@ inline constexpr uint32_t kLearnerCheckpointFormat = 1;
 Status SaveLearnerCheckpoint(const std::string& path,
                              proto::LearnerCheckpointHeader header,
                              UpdateCore* core);
+
+// The header alone (magic, size, CRC and format checked; networks not
+// parsed): counters and, in files written since it was added, the training
+// run's RunConfig.
+StatusOr<proto::LearnerCheckpointHeader> ReadLearnerCheckpointHeader(
+    const std::string& path);
 
 // Loads into `core` (which must have the checkpoint's architecture and the
 // same train_p) and returns the header.

@@ -1,6 +1,7 @@
 #include "learner/learner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -110,7 +111,11 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
   };
   handlers.on_resources = [self](const proto::ResourceReport& r) {
     if (!self->metrics_open_) return;
-    const Status s = self->metrics_.WriteResources(r, self->WallTime());
+    const double unix_time_s =
+        std::chrono::duration<double>(
+            std::chrono::system_clock::now().time_since_epoch())
+            .count();
+    const Status s = self->metrics_.WriteResources(r, unix_time_s);
     if (!s.ok()) *self->options_.log << "xgdrl-learner: " << s << std::endl;
   };
   handlers.on_control = [self](const proto::Control& c) {
@@ -236,6 +241,7 @@ Status Learner::Checkpoint() {
   h.set_target_copies(target_copies_);
   h.set_wall_time_s(WallTime());
   h.set_samples(samples_);
+  *h.mutable_run_config() = config_;
   if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
   return SaveLearnerCheckpoint(options_.checkpoint_path, h, core_.get());
 }

@@ -7,3 +7,12 @@ xgdrl_add_test(eval_evaluator_tests
   SOURCES evaluator_test.cc
   DEPS xgdrl_eval xgdrl_transport
   LABELS unit)
+
+# Spawns the real xgdrl-eval (a few short episodes).
+xgdrl_add_test(eval_binary_tests
+  SOURCES eval_binary_test.cc
+  DEPS xgdrl_learner xgdrl_transport
+  LABELS integration)
+target_compile_definitions(eval_binary_tests PRIVATE
+  XGDRL_EVAL_BIN="$<TARGET_FILE:xgdrl-eval>")
+add_dependencies(eval_binary_tests xgdrl-eval)

@@ -228,5 +228,32 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
       false);
 }
 
+TEST(CheckpointRunConfigTest, ReturnsTheRecordedConfigOrSaysItIsMissing) {
+  proto::RunConfig config = PaperConfig();
+  config.mutable_learner()->set_batch_size(48);
+  const std::string old_style = WriteCheckpoint(config, "eval_no_config.ckpt");
+  StatusOr<proto::RunConfig> missing = CheckpointRunConfig(old_style);
+  EXPECT_EQ(missing.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(missing.status().message().find("--config"), std::string::npos)
+      << missing.status();
+
+  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(config);
+  ASSERT_TRUE(cc.ok()) << cc.status();
+  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
+      learner::UpdateCore::Create(*cc, nullptr);
+  ASSERT_TRUE(core.ok()) << core.status();
+  const std::string path = ::testing::TempDir() + "/eval_with_config.ckpt";
+  proto::LearnerCheckpointHeader header;
+  *header.mutable_run_config() = config;
+  ASSERT_TRUE(learner::SaveLearnerCheckpoint(path, header, core->get()).ok());
+  StatusOr<proto::RunConfig> recorded = CheckpointRunConfig(path);
+  ASSERT_TRUE(recorded.ok()) << recorded.status();
+  EXPECT_EQ(recorded->learner().batch_size(), 48u);
+  EXPECT_EQ(recorded->SerializeAsString(), config.SerializeAsString());
+
+  EXPECT_EQ(CheckpointRunConfig("/nonexistent/x.ckpt").status().code(),
+            StatusCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace xgdrl::eval

@@ -273,6 +273,16 @@ TEST(LearnerProcessTest,
   EXPECT_GE(saved_step, 600u);
   EXPECT_GE(header->weights_version(), versions.back());
   EXPECT_EQ(header->episodes(), 1u);
+  // It records the run's configuration, flags applied (--replay here).
+  ASSERT_TRUE(header->has_run_config());
+  EXPECT_EQ(header->run_config().learner().gamma(),
+            testing::TestConfig().learner().gamma());
+  EXPECT_EQ(header->run_config().endpoints().replay(), replay_ep);
+  auto header_only = ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
+  ASSERT_TRUE(header_only.ok()) << header_only.status();
+  EXPECT_EQ(header_only->learner_step(), saved_step);
+  EXPECT_EQ(header_only->run_config().SerializeAsString(),
+            header->run_config().SerializeAsString());
   for (int s = 0; s < kStates; ++s) {
     const auto x = StateStack(s);
     const auto q = (*core)->q().Forward(x.data(), 1);

@@ -1,0 +1,83 @@
+// The real xgdrl-eval process on a checkpoint that records its run's
+// configuration: no --config needed, from any working directory; --set
+// still applies; a checkpoint without a recorded config is refused with
+// a pointer to --config.
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "gtest/gtest.h"
+#include "learner/checkpoint.h"
+#include "learner/update_core.h"
+#include "tests/learner/subprocess.h"
+#include "transport/config_loader.h"
+
+namespace xgdrl::eval {
+namespace {
+
+using learner::testing::Subprocess;
+using std::chrono::milliseconds;
+
+std::string WriteCheckpoint(const std::string& name, bool record_config) {
+  StatusOr<proto::RunConfig> config =
+      transport::LoadRunConfigFile("orchestration/configs/paper.textproto");
+  EXPECT_TRUE(config.ok()) << config.status();
+  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(*config);
+  EXPECT_TRUE(cc.ok()) << cc.status();
+  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
+      learner::UpdateCore::Create(*cc, nullptr);
+  EXPECT_TRUE(core.ok()) << core.status();
+  const std::string path = ::testing::TempDir() + "/" + name;
+  proto::LearnerCheckpointHeader header;
+  header.set_learner_step(11);
+  if (record_config) *header.mutable_run_config() = *config;
+  Status s = learner::SaveLearnerCheckpoint(path, header, core->get());
+  EXPECT_TRUE(s.ok()) << s;
+  return path;
+}
+
+// Runs xgdrl-eval with `args` from the root directory (no repo-relative
+// paths resolve there); returns its exit code and the stdout line with
+// `needle` (empty if none).
+std::pair<int, std::string> RunEval(const std::string& args,
+                                    const std::string& needle) {
+  Subprocess p(
+      {"/bin/sh", "-c",
+       std::string("cd / && exec ") + XGDRL_EVAL_BIN + " " + args + " 2>&1"});
+  std::optional<std::string> line = p.ReadLineWith(needle, milliseconds(60000));
+  std::optional<int> code = p.Wait(milliseconds(60000));
+  EXPECT_TRUE(code.has_value()) << "xgdrl-eval did not exit";
+  return {code.value_or(-1), line.value_or("")};
+}
+
+TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {
+  const std::string ckpt = WriteCheckpoint("binary_with_config.ckpt", true);
+  const std::string out = ::testing::TempDir() + "/binary_eval_out";
+  auto [code, line] = RunEval(
+      "--checkpoint " + ckpt + " --episodes 2 --max-frames 30 --out " + out,
+      "learner step");
+  EXPECT_EQ(code, 0);
+  EXPECT_NE(line.find("learner step 11"), std::string::npos) << line;
+  EXPECT_NE(line.find("2 episodes"), std::string::npos) << line;
+  EXPECT_TRUE(std::ifstream(out + "/eval_episodes.csv").good());
+
+  // --set applies on top of the recorded config: a checkpoint with a P
+  // network cannot be read as one without.
+  auto [bad, message] = RunEval(
+      "--checkpoint " + ckpt + " --episodes 1 --set learner.train_p=false",
+      "train_p");
+  EXPECT_NE(bad, 0);
+  EXPECT_NE(message.find("learner.train_p=true"), std::string::npos) << message;
+}
+
+TEST(EvalBinaryTest, AsksForConfigWhenTheCheckpointRecordsNone) {
+  const std::string ckpt = WriteCheckpoint("binary_no_config.ckpt", false);
+  auto [code, line] = RunEval("--checkpoint " + ckpt, "--config");
+  EXPECT_NE(code, 0);
+  EXPECT_NE(line.find("records no run configuration"), std::string::npos)
+      << line;
+}
+
+}  // namespace
+}  // namespace xgdrl::eval
