@@ -65,7 +65,7 @@ Status MetricsWriter::Open(const std::string& dir, bool append) {
       dir + "/losses.csv",
       "step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s", append));
   return resources_.Open(dir + "/resources.csv",
-                         "wall_time_s,role,role_index,pid,cpu_percent,"
+                         "unix_time_s,role,role_index,pid,cpu_percent,"
                          "rss_bytes,peak_rss_bytes,vms_bytes,threads",
                          append);
 }
@@ -97,13 +97,13 @@ Status MetricsWriter::WriteLosses(uint64_t step, float q_loss,
 }
 
 Status MetricsWriter::WriteResources(const proto::ResourceReport& r,
-                                     double wall_time_s) {
+                                     double unix_time_s) {
   std::ostringstream row;
   std::string role = r.role();  // peer text: keep the CSV well-formed
   for (char& c : role) {
     if (c == ',' || c == '\n' || c == '\r' || c == '"') c = '_';
   }
-  row << Num(wall_time_s) << ',' << role << ',' << r.role_index() << ','
+  row << Num(unix_time_s) << ',' << role << ',' << r.role_index() << ','
       << r.pid() << ',' << Num(r.cpu_percent()) << ',' << r.rss_bytes() << ','
       << r.peak_rss_bytes() << ',' << r.vms_bytes() << ',' << r.threads();
   return resources_.WriteRow(row.str());

@@ -8,8 +8,10 @@
 //     = training wall time (continues across --resume).
 //   losses.csv    step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s
 //     one row per learner update (p_loss empty when P is not trained).
-//   resources.csv wall_time_s,role,role_index,pid,cpu_percent,rss_bytes,
+//   resources.csv unix_time_s,role,role_index,pid,cpu_percent,rss_bytes,
 //                 peak_rss_bytes,vms_bytes,threads
+//     reports sent to the learner's stats endpoint, stamped on receipt with
+//     the Unix time (the explainer's ledger uses the same columns).
 //
 // On resume the files are appended to (no second header). Rows are buffered
 // and written out by Flush() (the learner flushes every second and at
@@ -57,7 +59,7 @@ class MetricsWriter {
                      float mean_abs_td, uint64_t replay_size,
                      double wall_time_s);
   Status WriteResources(const proto::ResourceReport& report,
-                        double wall_time_s);
+                        double unix_time_s);
   Status Flush();
 
  private:
