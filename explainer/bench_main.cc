@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "explainer/client.h"
 #include "explainer/explainer_service.h"
 #include "nn/io/proto_convert.h"
@@ -133,10 +134,6 @@ Status Main(int argc, char** argv) {
 }  // namespace xgdrl::explainer
 
 int main(int argc, char** argv) {
-  xgdrl::Status s = xgdrl::explainer::Main(argc, argv);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-explainer-bench: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-explainer-bench",
+                            [&] { return xgdrl::explainer::Main(argc, argv); });
 }

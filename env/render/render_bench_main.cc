@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "env/render/renderer.h"
 #include "env/render/synthetic_scene.h"
 
@@ -37,9 +38,7 @@ Scene ScriptedScene(const xgdrl::env::SyntheticRoad& road, int frame) {
   return scene;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+xgdrl::Status RunBench(int argc, char** argv) {
   xgdrl::FlagSet flags("xgdrl-render-bench",
                        "Prints median us/frame of the state and human views.");
   std::string backend = "osmesa";
@@ -51,24 +50,17 @@ int main(int argc, char** argv) {
   flags.AddInt("state_supersample", &supersample,
                "samples per state pixel along each axis");
   flags.AddBool("no_offset", &no_offset, "skip the smoothscale offset table");
-  xgdrl::Status parsed = flags.Parse(argc, argv);
-  if (!parsed.ok()) {
-    std::cerr << parsed << "\n" << flags.Usage();
-    return 2;
-  }
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    return 0;
+    return xgdrl::Status::Ok();
   }
   xgdrl::env::RenderOptions options;
   options.backend = backend;
   options.state_supersample = static_cast<int>(supersample);
   options.smoothscale_offset = !no_offset;
-  auto renderer = xgdrl::env::SceneRenderer::Create(options);
-  if (!renderer.ok()) {
-    std::cerr << renderer.status() << "\n";
-    return 1;
-  }
+  XG_ASSIGN_OR_RETURN(auto renderer,
+                      xgdrl::env::SceneRenderer::Create(options));
   const auto road = xgdrl::env::MakeLoopRoad(150.0, 30);
   std::vector<uint8_t> state(xgdrl::env::kStateBytes);
   std::vector<uint8_t> human(xgdrl::env::kHumanBytes);
@@ -78,9 +70,9 @@ int main(int argc, char** argv) {
       const Scene scene = ScriptedScene(road, static_cast<int>(f));
       const auto t0 = std::chrono::steady_clock::now();
       if (human_view) {
-        (*renderer)->RenderHuman(scene, human.data());
+        renderer->RenderHuman(scene, human.data());
       } else {
-        (*renderer)->RenderState(scene, state.data());
+        renderer->RenderState(scene, state.data());
       }
       const auto t1 = std::chrono::steady_clock::now();
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
@@ -101,5 +93,12 @@ int main(int argc, char** argv) {
       Median(state_us), Median(steady), static_cast<long long>(frames));
   std::printf("human 600x400: median %.1f us/frame, %lld frames\n",
               Median(human_us), static_cast<long long>(human_frames));
-  return 0;
+  return xgdrl::Status::Ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return xgdrl::RunToolMain("xgdrl-render-bench",
+                            [&] { return RunBench(argc, argv); });
 }
