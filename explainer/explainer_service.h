@@ -78,10 +78,11 @@ struct ExplainerSettings {
   // steps in), up to ~3.5 min if every rollout runs to max_frames.
   uint64_t max_rollout_agent_steps = 300000;
   // Ground truth: envs stepped in lockstep (one rollout each, one batched
-  // Q-network Forward per agent step); each adds ~16 MiB resident (its
-  // OSMesa renderer). Measured: no faster than 1 env on the 2-core box
-  // (physics + rendering dominate, convolutions run per sample), so few.
-  size_t rollout_envs = 4;
+  // Q-network Forward per agent step); each extra env adds ~16 MiB resident
+  // (its OSMesa renderer). Measured on the 2-core box: 4 envs no faster
+  // than 1 (46 vs 48 s for K = 64; physics and rendering dominate), so 1,
+  // the plain sequential rollouts; raise it where batched inference pays.
+  size_t rollout_envs = 1;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
   int frame_stack = 3;
