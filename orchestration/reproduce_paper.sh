@@ -24,13 +24,12 @@
 # An interrupted invocation resumes: run_local_cluster.sh continues an
 # existing run dir, a finished one is skipped.
 #
-# Wall time on the 2-core development machine (shared, load ~8): the
-# learner paces training at one update (2 x 64 samples) per agent step,
-# measured at ~18 updates/s, i.e. ~18 agent steps/s (~54 env frames/s). A
-# 500-episode run is ~100k-150k agent steps (episodes grow from ~100 to
-# 334 agent steps), so ~1.5-2.5 h per run and ~8-12 h for 5 runs; each
-# evaluation (100 episodes, 2 workers, 3 calibration episodes, K = 8) adds
-# ~10 min. docs/evaluation.md has the measured figures.
+# Wall time on the 2-core development machine (shared): the learner paces
+# training at one update (2 x 64 samples) per agent step, 13-37 updates/s
+# depending on load. Measured: run 1 (seed 1) trained 500 episodes (79k
+# updates) in 1.01 h of learner wall time, its evaluation (100 episodes,
+# 2 workers, 3 calibration episodes, K = 8) took 2.5 min; so 5 runs are
+# ~5-8 h. docs/evaluation.md has the figures.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -47,7 +46,7 @@ WORKERS=2
 BASE_PORT=5700
 EVAL=1
 BUILD=1
-usage() { sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "reproduce_paper.sh: $*" >&2; exit 2; }
 posint() { [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "$1 needs a positive integer"; }
 while [ $# -gt 0 ]; do
