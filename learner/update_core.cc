@@ -75,9 +75,13 @@ StatusOr<std::unique_ptr<UpdateCore>> UpdateCore::Create(
     core->p_trainer_ =
         std::make_unique<nn::Trainer>(core->p_.get(), config.p_trainer);
   }
-  for (nn::Network* net : {core->q_.get(), core->q_target_.get(),
-                           core->p_.get(), core->p_target_.get()}) {
-    if (net != nullptr) net->set_thread_pool(pool);
+  if (config.train_p && pool != nullptr && pool->num_threads() >= 2) {
+    core->qp_pool_ = pool;  // the networks stay single-threaded
+  } else {
+    for (nn::Network* net : {core->q_.get(), core->q_target_.get(),
+                             core->p_.get(), core->p_target_.get()}) {
+      if (net != nullptr) net->set_thread_pool(pool);
+    }
   }
   return core;
 }
@@ -103,7 +107,31 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
     return InvalidArgumentError("batch states do not match the network input");
   }
   Result result;
+  if (qp_pool_ == nullptr) {
+    XG_RETURN_IF_ERROR(StepQ(batch, q_count, &result));
+    if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, &result));
+  } else {
+    Status q_status, p_status;
+    qp_pool_->ParallelRange(2, [&](int begin, int end, int /*thread*/) {
+      for (int part = begin; part < end; ++part) {
+        if (part == 0) {
+          q_status = StepQ(batch, q_count, &result);
+        } else {
+          p_status = StepP(batch, p_begin, p_count, &result);
+        }
+      }
+    });
+    XG_RETURN_IF_ERROR(q_status);
+    XG_RETURN_IF_ERROR(p_status);
+  }
+  if (td_errors != nullptr) *td_errors = td_;
+  return result;
+}
 
+// Writes only Q's members and result->q_loss / mean_abs_td (StepP touches
+// disjoint ones), so the two may run on different threads.
+Status UpdateCore::StepQ(const DecodedBatch& batch, int q_count,
+                         Result* result) {
   const ScalarsView qv = MakeView(batch.scalars, 0, q_count);
   const float* q_next = batch.next_states.data();
   const std::vector<int32_t>* greedy = nullptr;
@@ -120,27 +148,29 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
   qb.weights = qv.importance_weights;
   qb.n = q_count;
   td_.resize(q_count);
-  XG_ASSIGN_OR_RETURN(result.q_loss, q_trainer_->Step(qb, td_.data()));
+  XG_ASSIGN_OR_RETURN(result->q_loss, q_trainer_->Step(qb, td_.data()));
   double abs_sum = 0;
   for (float e : td_) abs_sum += std::fabs(e);
-  result.mean_abs_td = static_cast<float>(abs_sum / q_count);
-  if (td_errors != nullptr) *td_errors = td_;
+  result->mean_abs_td = static_cast<float>(abs_sum / q_count);
+  return Status::Ok();
+}
 
-  if (has_p()) {
-    const ScalarsView pv = MakeView(batch.scalars, p_begin, p_count);
-    const float* p_states = batch.states.data() + int64_t{p_begin} * in;
-    const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
-    ComputePTargets(pv, config_.p_mode, config_.gamma_p,
-                    p_target_->Forward(p_next, p_count), &p_targets_);
-    nn::TrainBatch pb;
-    pb.states = p_states;
-    pb.actions = pv.actions;
-    pb.targets = p_targets_.data();
-    pb.weights = pv.importance_weights;
-    pb.n = p_count;
-    XG_ASSIGN_OR_RETURN(result.p_loss, p_trainer_->Step(pb, nullptr));
-  }
-  return result;
+Status UpdateCore::StepP(const DecodedBatch& batch, int p_begin, int p_count,
+                         Result* result) {
+  const int64_t in = p_->input_size();
+  const ScalarsView pv = MakeView(batch.scalars, p_begin, p_count);
+  const float* p_states = batch.states.data() + int64_t{p_begin} * in;
+  const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
+  ComputePTargets(pv, config_.p_mode, config_.gamma_p,
+                  p_target_->Forward(p_next, p_count), &p_targets_);
+  nn::TrainBatch pb;
+  pb.states = p_states;
+  pb.actions = pv.actions;
+  pb.targets = p_targets_.data();
+  pb.weights = pv.importance_weights;
+  pb.n = p_count;
+  XG_ASSIGN_OR_RETURN(result->p_loss, p_trainer_->Step(pb, nullptr));
+  return Status::Ok();
 }
 
 }  // namespace xgdrl::learner

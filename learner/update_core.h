@@ -10,8 +10,12 @@
 // Networks are created from seeds derived from the run seed, so two cores
 // built from the same config start bit-identical.
 //
-// Not thread-safe. The optional ThreadPool is borrowed and shared by all
-// four networks (they run one after another).
+// Not thread-safe. The optional ThreadPool is borrowed. With P trained and
+// a pool of >= 2 threads, the Q and P updates run concurrently, one pool
+// thread each, with single-threaded networks: the two are independent (own
+// networks, items and buffers), so the result is bitwise that of a core
+// without a pool, at about half the wall time. Otherwise the pool (if any)
+// is shared by all four networks, which run one after another.
 #ifndef XGDRL_LEARNER_UPDATE_CORE_H_
 #define XGDRL_LEARNER_UPDATE_CORE_H_
 
@@ -60,7 +64,7 @@ class UpdateCore {
 
   // Trains Q on items [0, q_count) and P on [p_begin, p_begin + p_count).
   // td_errors (if not null) gets Q's q_count TD errors. InvalidArgument on a
-  // bad batch (the networks are then unchanged, see nn::Trainer).
+  // bad batch (checked first: the networks are then unchanged).
   StatusOr<Result> Step(const DecodedBatch& batch, int q_count, int p_begin,
                         int p_count, std::vector<float>* td_errors);
 
@@ -79,8 +83,12 @@ class UpdateCore {
 
  private:
   explicit UpdateCore(const CoreConfig& config) : config_(config) {}
+  Status StepQ(const DecodedBatch& batch, int q_count, Result* result);
+  Status StepP(const DecodedBatch& batch, int p_begin, int p_count,
+               Result* result);
 
   CoreConfig config_;
+  nn::ThreadPool* qp_pool_ = nullptr;  // set: Q and P steps run concurrently
   std::unique_ptr<nn::Network> q_, q_target_, p_, p_target_;
   std::unique_ptr<nn::Trainer> q_trainer_, p_trainer_;
   std::vector<int32_t> greedy_;

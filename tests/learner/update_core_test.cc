@@ -36,10 +36,10 @@ DecodedBatch SyntheticBatch(const UpdateCore& core, int n) {
   return b;
 }
 
-std::unique_ptr<UpdateCore> MakeCore() {
+std::unique_ptr<UpdateCore> MakeCore(nn::ThreadPool* pool = nullptr) {
   auto config = CoreConfigFromRunConfig(testing::TestConfig());
   EXPECT_TRUE(config.ok()) << config.status();
-  auto core = UpdateCore::Create(*config, nullptr);
+  auto core = UpdateCore::Create(*config, pool);
   EXPECT_TRUE(core.ok()) << core.status();
   return std::move(core).value();
 }
@@ -69,6 +69,32 @@ TEST(UpdateCoreTest, StepsTrainBothNetworksAndReportTd) {
   EXPECT_EQ(Params(core->p_target()), Params(core->p()));
   EXPECT_EQ(core->Step(batch, 32, 40, 32, &td).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// With a pool, Q and P update concurrently; the result is bitwise that of
+// the single-threaded core, for any pool width.
+TEST(UpdateCoreTest, ConcurrentQAndPStepsEqualTheSequentialOnes) {
+  for (int threads : {2, 3}) {
+    nn::ThreadPool pool(threads);
+    auto sequential = MakeCore();
+    auto concurrent = MakeCore(&pool);
+    const DecodedBatch batch = SyntheticBatch(*sequential, 64);
+    for (int i = 0; i < 3; ++i) {
+      std::vector<float> td_a, td_b;
+      auto a = sequential->Step(batch, 32, 32, 32, &td_a);
+      auto b = concurrent->Step(batch, 32, 32, 32, &td_b);
+      ASSERT_TRUE(a.ok()) << a.status();
+      ASSERT_TRUE(b.ok()) << b.status();
+      EXPECT_EQ(a->q_loss, b->q_loss);
+      EXPECT_EQ(a->p_loss, b->p_loss);
+      EXPECT_EQ(a->mean_abs_td, b->mean_abs_td);
+      EXPECT_EQ(td_a, td_b);
+    }
+    EXPECT_EQ(Params(sequential->q()), Params(concurrent->q()));
+    EXPECT_EQ(Params(sequential->p()), Params(concurrent->p()));
+    EXPECT_EQ(concurrent->Step(batch, 32, 40, 32, nullptr).status().code(),
+              StatusCode::kInvalidArgument);
+  }
 }
 
 TEST(UpdateCoreTest, CheckpointRoundTripContinuesBitwise) {
