@@ -164,6 +164,15 @@ stop_all() {
   [ -n "${PID[replay]:-}" ] && stop_one replay 60
 }
 
+# A finished run is left as it is: starting the processes would add updates.
+if [ -n "$EPISODES" ] && [ -f "$RUN_DIR/episodes.csv" ]; then
+  done_before=$(( $(wc -l < "$RUN_DIR/episodes.csv") - 1 ))
+  if [ "$done_before" -ge "$EPISODES" ]; then
+    echo "run_local_cluster.sh: $RUN_DIR already has $done_before >= $EPISODES episodes; nothing to do (use another --run-dir or a larger --episodes)"
+    exit 0
+  fi
+fi
+
 on_signal() { echo; echo "run_local_cluster.sh: stopping (signal)"; STOP_REASON="interrupted"; }
 trap on_signal INT TERM
 STOP_REASON=""
@@ -280,10 +289,6 @@ xgdrl local cluster: $ACTORS actors, config $CONFIG
   logs       $LOGS/{replay,learner,actor-N}.log
   budget     $( [ -n "$EPISODES" ] && echo "$EPISODES episodes" || echo "$DURATION s")   (Ctrl-C stops and keeps a resumable run)
 EOF
-if [ -n "$EPISODES" ] && [ "$EPISODES_AT_START" -ge "$EPISODES" ]; then
-  echo "the run already has $EPISODES_AT_START >= $EPISODES episodes; nothing to do (use another --run-dir)"
-  STOP_REASON="already complete"
-fi
 
 # --- supervision ----------------------------------------------------------
 last_progress=$SECONDS

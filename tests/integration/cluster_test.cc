@@ -471,6 +471,17 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
             std::string::npos)
       << learner_log.substr(last_start);
   EXPECT_EQ(Pgrep(run_dir), "");
+
+  // A run that already has its episodes is left untouched (no process
+  // starts, so no update is added).
+  const auto duration = std::find(args.begin(), args.end(), "--duration");
+  *duration = "--episodes";
+  *(duration + 1) = "1";
+  script = std::make_unique<Process>(args, dir + "/script-2.log");
+  EXPECT_EQ(script->Wait(60), 0) << script->Log();
+  EXPECT_NE(script->Log().find("nothing to do"), std::string::npos)
+      << script->Log();
+  EXPECT_EQ(ReadFile(run_dir + "/logs/learner.log"), learner_log);
 }
 
 }  // namespace
