@@ -8,8 +8,7 @@
 #include <string>
 
 #include "gtest/gtest.h"
-#include "learner/checkpoint.h"
-#include "learner/update_core.h"
+#include "tests/eval/test_checkpoint.h"
 #include "tests/learner/subprocess.h"
 #include "transport/config_loader.h"
 
@@ -23,18 +22,7 @@ std::string WriteCheckpoint(const std::string& name, bool record_config) {
   StatusOr<proto::RunConfig> config =
       transport::LoadRunConfigFile("orchestration/configs/paper.textproto");
   EXPECT_TRUE(config.ok()) << config.status();
-  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(*config);
-  EXPECT_TRUE(cc.ok()) << cc.status();
-  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
-      learner::UpdateCore::Create(*cc, nullptr);
-  EXPECT_TRUE(core.ok()) << core.status();
-  const std::string path = ::testing::TempDir() + "/" + name;
-  proto::LearnerCheckpointHeader header;
-  header.set_learner_step(11);
-  if (record_config) *header.mutable_run_config() = *config;
-  Status s = learner::SaveLearnerCheckpoint(path, header, core->get());
-  EXPECT_TRUE(s.ok()) << s;
-  return path;
+  return testing::WriteCheckpoint(*config, name, record_config);
 }
 
 // Runs xgdrl-eval with `args` from the root directory (no repo-relative
@@ -58,7 +46,7 @@ TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {
       "--checkpoint " + ckpt + " --episodes 2 --max-frames 30 --out " + out,
       "learner step");
   EXPECT_EQ(code, 0);
-  EXPECT_NE(line.find("learner step 11"), std::string::npos) << line;
+  EXPECT_NE(line.find("learner step 7"), std::string::npos) << line;
   EXPECT_NE(line.find("2 episodes"), std::string::npos) << line;
   EXPECT_TRUE(std::ifstream(out + "/eval_episodes.csv").good());
 

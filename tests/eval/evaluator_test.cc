@@ -10,6 +10,7 @@
 #include "gtest/gtest.h"
 #include "learner/checkpoint.h"
 #include "learner/update_core.h"
+#include "tests/eval/test_checkpoint.h"
 #include "transport/config_loader.h"
 
 namespace xgdrl::eval {
@@ -22,22 +23,7 @@ proto::RunConfig PaperConfig() {
   return *c;
 }
 
-// A checkpoint of the learner's initial networks for `config`.
-std::string WriteCheckpoint(const proto::RunConfig& config,
-                            const std::string& name) {
-  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(config);
-  EXPECT_TRUE(cc.ok()) << cc.status();
-  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
-      learner::UpdateCore::Create(*cc, nullptr);
-  EXPECT_TRUE(core.ok()) << core.status();
-  const std::string path = ::testing::TempDir() + "/" + name;
-  proto::LearnerCheckpointHeader header;
-  header.set_learner_step(7);
-  header.set_weights_version(3);
-  Status s = learner::SaveLearnerCheckpoint(path, header, core->get());
-  EXPECT_TRUE(s.ok()) << s;
-  return path;
-}
+using testing::WriteCheckpoint;
 
 class EvaluatorTest : public ::testing::Test {
  protected:
@@ -237,15 +223,8 @@ TEST(CheckpointRunConfigTest, ReturnsTheRecordedConfigOrSaysItIsMissing) {
   EXPECT_NE(missing.status().message().find("--config"), std::string::npos)
       << missing.status();
 
-  StatusOr<learner::CoreConfig> cc = learner::CoreConfigFromRunConfig(config);
-  ASSERT_TRUE(cc.ok()) << cc.status();
-  StatusOr<std::unique_ptr<learner::UpdateCore>> core =
-      learner::UpdateCore::Create(*cc, nullptr);
-  ASSERT_TRUE(core.ok()) << core.status();
-  const std::string path = ::testing::TempDir() + "/eval_with_config.ckpt";
-  proto::LearnerCheckpointHeader header;
-  *header.mutable_run_config() = config;
-  ASSERT_TRUE(learner::SaveLearnerCheckpoint(path, header, core->get()).ok());
+  const std::string path =
+      WriteCheckpoint(config, "eval_with_config.ckpt", /*record_config=*/true);
   StatusOr<proto::RunConfig> recorded = CheckpointRunConfig(path);
   ASSERT_TRUE(recorded.ok()) << recorded.status();
   EXPECT_EQ(recorded->learner().batch_size(), 48u);
