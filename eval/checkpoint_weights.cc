@@ -12,7 +12,7 @@ namespace xgdrl::eval {
 StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path) {
   StatusOr<proto::LearnerCheckpointHeader> header =
       learner::ReadLearnerCheckpointHeader(path);
-  if (!header.ok()) return header.status().WithContext("checkpoint " + path);
+  if (!header.ok()) return header.status();  // its message names the path
   if (!header->has_run_config()) {
     return FailedPreconditionError(
         "checkpoint " + path +

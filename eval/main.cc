@@ -96,18 +96,28 @@ int Run(int argc, char** argv) {
   }
 
   xgdrl::StatusOr<xgdrl::proto::RunConfig> config =
-      config_flags.path.empty() ? xgdrl::eval::CheckpointRunConfig(checkpoint)
-                                : xgdrl::transport::LoadConfig(config_flags);
-  if (config.ok() && config_flags.path.empty()) {
-    Status o = xgdrl::transport::ApplyConfigOverrides(config_flags.sets,
-                                                      &config.value());
-    if (!o.ok()) config = o;
+      xgdrl::InvalidArgumentError("no configuration");
+  if (config_flags.path.empty()) {
+    config = xgdrl::eval::CheckpointRunConfig(checkpoint);
+    if (!config.ok() &&
+        config.status().code() != xgdrl::StatusCode::kFailedPrecondition) {
+      // Unreadable or corrupt: exit 1, as LoadCheckpointWeights would.
+      std::cerr << "xgdrl-eval: " << config.status() << "\n";
+      return 1;
+    }
+    if (config.ok()) {
+      Status o = xgdrl::transport::ApplyConfigOverrides(config_flags.sets,
+                                                        &config.value());
+      if (!o.ok()) config = o;
+    }
+  } else {
+    config = xgdrl::transport::LoadConfig(config_flags);
   }
   if (config.ok()) {
     Status v = xgdrl::transport::ValidateEnvConfig(*config);
     if (!v.ok()) config = v;
   }
-  if (!config.ok()) {
+  if (!config.ok()) {  // bad --config / --set, or none recorded: usage
     std::cerr << "xgdrl-eval: " << config.status() << "\n";
     return 2;
   }

@@ -11,7 +11,8 @@
 //   resources.csv unix_time_s,role,role_index,pid,cpu_percent,rss_bytes,
 //                 peak_rss_bytes,vms_bytes,threads
 //     reports sent to the learner's stats endpoint, stamped on receipt with
-//     the Unix time (the explainer's ledger uses the same columns).
+//     the Unix time (the explainer's ledger uses the same columns). Files
+//     begun before 2026-12-14 keep their wall_time_s header on resume.
 //
 // On resume the files are appended to (no second header). Rows are buffered
 // and written out by Flush() (the learner flushes every second and at

@@ -64,7 +64,9 @@ class UpdateCore {
 
   // Trains Q on items [0, q_count) and P on [p_begin, p_begin + p_count).
   // td_errors (if not null) gets Q's q_count TD errors. InvalidArgument on a
-  // bad batch (checked first: the networks are then unchanged).
+  // batch of the wrong size (checked first: the networks are then
+  // unchanged) or, from nn::Trainer, on non-finite targets of a diverged
+  // target network; then one of Q and P may have been updated.
   StatusOr<Result> Step(const DecodedBatch& batch, int q_count, int p_begin,
                         int p_count, std::vector<float>* td_errors);
 
@@ -73,6 +75,8 @@ class UpdateCore {
 
   const CoreConfig& config() const { return config_; }
   bool has_p() const { return config_.train_p; }
+  // Whether Step runs the Q and P updates concurrently (see above).
+  bool concurrent_qp() const { return qp_pool_ != nullptr; }
   nn::Network& q() { return *q_; }
   nn::Network& q_target() { return *q_target_; }
   nn::Trainer& q_trainer() { return *q_trainer_; }

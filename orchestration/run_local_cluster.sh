@@ -98,7 +98,8 @@ wait_for_line() {
   local name="$1" regex="$2" line
   local file="${LOG_OF[$1]}" pid="${PID[$1]}" from=$(( ${LOG_START[$1]} + 1 ))
   for _ in $(seq 1 600); do
-    line="$(tail -c +"$from" "$file" 2>/dev/null | grep -m1 -E "$regex")" && { echo "$line"; return 0; }
+    # Not a pipe: under pipefail, tail's SIGPIPE after grep -m1 would fail it.
+    line="$(grep -m1 -E "$regex" < <(tail -c +"$from" "$file" 2>/dev/null))" && { echo "$line"; return 0; }
     kill -0 "$pid" 2>/dev/null || return 1
     sleep 0.1
   done

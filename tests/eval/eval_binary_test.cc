@@ -2,7 +2,10 @@
 // configuration: no --config needed, from any working directory; --set
 // still applies; a checkpoint without a recorded config is refused with
 // a pointer to --config.
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -41,7 +44,9 @@ std::pair<int, std::string> RunEval(const std::string& args,
 
 TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {
   const std::string ckpt = WriteCheckpoint("binary_with_config.ckpt", true);
-  const std::string out = ::testing::TempDir() + "/binary_eval_out";
+  const std::string out =
+      ::testing::TempDir() + "/binary_eval_out_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
   auto [code, line] = RunEval(
       "--checkpoint " + ckpt + " --episodes 2 --max-frames 30 --out " + out,
       "learner step");
@@ -49,6 +54,7 @@ TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {
   EXPECT_NE(line.find("learner step 7"), std::string::npos) << line;
   EXPECT_NE(line.find("2 episodes"), std::string::npos) << line;
   EXPECT_TRUE(std::ifstream(out + "/eval_episodes.csv").good());
+  std::filesystem::remove_all(out);
 
   // --set applies on top of the recorded config: a checkpoint with a P
   // network cannot be read as one without.
@@ -62,9 +68,14 @@ TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {
 TEST(EvalBinaryTest, AsksForConfigWhenTheCheckpointRecordsNone) {
   const std::string ckpt = WriteCheckpoint("binary_no_config.ckpt", false);
   auto [code, line] = RunEval("--checkpoint " + ckpt, "--config");
-  EXPECT_NE(code, 0);
+  EXPECT_EQ(code, 2);  // usage: pass --config
   EXPECT_NE(line.find("records no run configuration"), std::string::npos)
       << line;
+  // A missing checkpoint is an error, not a usage problem.
+  auto [missing, why] =
+      RunEval("--checkpoint /nonexistent/learner.ckpt", "cannot open");
+  EXPECT_EQ(missing, 1);
+  EXPECT_NE(why.find("/nonexistent/learner.ckpt"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -78,6 +78,8 @@ TEST(UpdateCoreTest, ConcurrentQAndPStepsEqualTheSequentialOnes) {
     nn::ThreadPool pool(threads);
     auto sequential = MakeCore();
     auto concurrent = MakeCore(&pool);
+    ASSERT_TRUE(concurrent->concurrent_qp());
+    ASSERT_FALSE(sequential->concurrent_qp());
     const DecodedBatch batch = SyntheticBatch(*sequential, 64);
     for (int i = 0; i < 3; ++i) {
       std::vector<float> td_a, td_b;
