@@ -25,11 +25,11 @@
 # existing run dir, a finished one is skipped.
 #
 # Wall time on the 2-core development machine (shared): the learner paces
-# training at one update (2 x 64 samples) per agent step, 13-37 updates/s
-# depending on load. Measured: run 1 (seed 1) trained 500 episodes (79k
-# updates) in 1.01 h of learner wall time, its evaluation (100 episodes,
-# 2 workers, 3 calibration episodes, K = 8) took 2.5 min; so 5 runs are
-# ~5-8 h. docs/evaluation.md has the figures.
+# training at one update (2 x 64 samples) per agent step. Measured: run 1
+# (learner on 1 thread, load 3-8) 500 episodes in 1.01 h; run 2 (the
+# preset's 2 threads, quiet machine, ~55 updates/s) in 0.46 h; each
+# evaluation (100 episodes, 2 workers, 3 calibration episodes, K = 8)
+# 1.5-2.5 min. So 5 runs take ~2.5-5 h. docs/evaluation.md has the figures.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
