@@ -108,16 +108,9 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   // The explainer (if configured) gets this actor's resource reports and,
   // about every 0.25 s, its latest state. Both never block the loop.
   if (!ep.explainer().empty()) {
-    monitoring::ResourceReporterOptions ro;
-    ro.endpoint = ep.explainer();
-    ro.role = "actor";
-    ro.role_index = options.actor_id;
-    ro.period_s = config.actor().resource_report_period_s() > 0
-                      ? config.actor().resource_report_period_s()
-                      : 10;
-    XG_ASSIGN_OR_RETURN(actor->reporter_,
-                        monitoring::ResourceReporter::Create(ro));
-    actor->reporter_->Start();
+    XG_ASSIGN_OR_RETURN(
+        actor->reporter_,
+        monitoring::StartClusterReporter(config, "actor", options.actor_id));
     monitoring::ActorStatePublisherOptions po;
     po.endpoint = ep.explainer();
     po.actor_id = options.actor_id;

@@ -82,17 +82,8 @@ Status Main(int argc, char** argv) {
             << config.endpoints().replay() << ", step " << learner->step()
             << std::endl;
   // The cluster's resource ledger (kept by the explainer, if configured).
-  std::unique_ptr<monitoring::ResourceReporter> reporter;
-  if (!config.endpoints().explainer().empty()) {
-    monitoring::ResourceReporterOptions ro;
-    ro.endpoint = config.endpoints().explainer();
-    ro.role = "learner";
-    ro.period_s = config.actor().resource_report_period_s() > 0
-                      ? config.actor().resource_report_period_s()
-                      : 10;
-    XG_ASSIGN_OR_RETURN(reporter, monitoring::ResourceReporter::Create(ro));
-    reporter->Start();
-  }
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
+                      monitoring::StartClusterReporter(config, "learner"));
   const Status run =
       learner->Run([] { return transport::ShutdownRequested(); });
   std::cout << "xgdrl-learner: stopped at step " << learner->step()

@@ -98,4 +98,22 @@ void ResourceReporter::Loop() {
   }
 }
 
+StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
+    const proto::RunConfig& config, const std::string& role,
+    uint32_t role_index) {
+  if (config.endpoints().explainer().empty()) {
+    return std::unique_ptr<ResourceReporter>();
+  }
+  ResourceReporterOptions options;
+  options.endpoint = config.endpoints().explainer();
+  options.role = role;
+  options.role_index = role_index;
+  const double period = config.actor().resource_report_period_s();
+  options.period_s = period > 0 ? period : 10;
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<ResourceReporter> reporter,
+                      ResourceReporter::Create(options));
+  reporter->Start();
+  return reporter;
+}
+
 }  // namespace xgdrl::monitoring

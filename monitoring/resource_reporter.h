@@ -28,6 +28,7 @@
 #include "common/resource_usage.h"
 #include "common/status.h"
 #include "monitoring/report_sender.h"
+#include "proto/config.pb.h"
 #include "proto/wire.pb.h"
 
 namespace xgdrl::monitoring {
@@ -85,6 +86,13 @@ class ResourceReporter {
   bool stop_ = false;          // guarded by mutex_
   std::thread thread_;
 };
+
+// A cluster process's reporter, started: to config.endpoints().explainer()
+// every actor.resource_report_period_s seconds (10 when unset). nullptr (and
+// OK) when the config names no explainer.
+StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
+    const proto::RunConfig& config, const std::string& role,
+    uint32_t role_index = 0);
 
 }  // namespace xgdrl::monitoring
 

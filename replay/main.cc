@@ -62,17 +62,8 @@ Status Main(int argc, char** argv) {
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;
   // The cluster's resource ledger (kept by the explainer, if configured).
-  std::unique_ptr<monitoring::ResourceReporter> reporter;
-  if (!config.endpoints().explainer().empty()) {
-    monitoring::ResourceReporterOptions ro;
-    ro.endpoint = config.endpoints().explainer();
-    ro.role = "replay";
-    ro.period_s = config.actor().resource_report_period_s() > 0
-                      ? config.actor().resource_report_period_s()
-                      : 10;
-    XG_ASSIGN_OR_RETURN(reporter, monitoring::ResourceReporter::Create(ro));
-    reporter->Start();
-  }
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
+                      monitoring::StartClusterReporter(config, "replay"));
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
   const std::string& path = config.replay().checkpoint_path();
