@@ -162,6 +162,12 @@ def no_data(ax, text):
     ax.set_yticks([])
 
 
+def save_figure(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 def plot_per_run(runs, attr, ylabel, title, path):
     fig, ax = plt.subplots(figsize=(7, 4.2))
     drawn = False
@@ -178,9 +184,7 @@ def plot_per_run(runs, attr, ylabel, title, path):
     else:
         no_data(ax, "no %s in episodes.csv" % attr)
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_band(runs, attr, ylabel, title, path):
@@ -197,9 +201,7 @@ def plot_band(runs, attr, ylabel, title, path):
     else:
         no_data(ax, "no %s in episodes.csv" % attr)
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def process_stats(run):
@@ -276,9 +278,7 @@ def plot_resources(runs, table, path):
     else:
         no_data(ax, "no resources.csv")
         no_data(ax_t, "no resources.csv")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_eval(runs, out):
@@ -295,9 +295,7 @@ def plot_eval(runs, out):
     ax.set_ylabel("episodes")
     ax.legend(fontsize=8)
     ax.set_title("evaluation returns", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "eval_returns.png"), dpi=90)
-    plt.close(fig)
+    save_figure(fig, os.path.join(out, "eval_returns.png"))
     made.append("eval_returns.png")
 
     bins = []
@@ -324,9 +322,7 @@ def plot_eval(runs, out):
         ax.legend(fontsize=7)
         ax.set_title("reliability diagram (all state-action pairs)",
                      fontsize=10)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "reliability.png"), dpi=90)
-        plt.close(fig)
+        save_figure(fig, os.path.join(out, "reliability.png"))
         made.append("reliability.png")
     return made
 
