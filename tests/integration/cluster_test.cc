@@ -394,20 +394,8 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   const std::string build_dir =
       std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
   setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
-  std::vector<std::string> args = {"/bin/bash",
-                                   "orchestration/run_local_cluster.sh",
-                                   "--no-build",
-                                   "--actors",
-                                   "2",
-                                   "--config",
-                                   "orchestration/configs/smoke.textproto",
-                                   "--run-dir",
-                                   run_dir,
-                                   "--duration",
-                                   "240",
-                                   "--progress-period",
-                                   "2",
-                                   "--set"};
+  std::vector<std::string> args = testing::ClusterScriptArgs(
+      run_dir, 240, {"--progress-period", "2", "--set"});
   args.insert(args.end(), kSets.begin(), kSets.end());
   auto script = std::make_unique<Process>(args, dir + "/script-0.log");
   std::string text;

@@ -39,12 +39,11 @@ TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
       std::filesystem::path(XGDRL_EXPLAIN_BIN).parent_path().parent_path();
   setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
   // Short episodes, no learner update limit (the smoke preset stops at 200).
-  Process script(
-      {"/bin/bash", "orchestration/run_local_cluster.sh", "--no-build",
-       "--actors", "2", "--config", "orchestration/configs/smoke.textproto",
-       "--run-dir", run_dir, "--duration", "240", "--progress-period", "2",
-       "--set", "env.max_frames=60", "learner.max_updates=0"},
-      dir + "/script.log");
+  Process script(testing::ClusterScriptArgs(
+                     run_dir, 240,
+                     {"--progress-period", "2", "--set", "env.max_frames=60",
+                      "learner.max_updates=0"}),
+                 dir + "/script.log");
   std::string text;
   auto banner =
       script.WaitFor("explainer +(tcp://127\\.0\\.0\\.1:[0-9]+)", 120, &text);

@@ -36,19 +36,8 @@ std::vector<double> Returns(const std::string& run_dir) {
 std::vector<double> RunCluster(const std::string& dir, const std::string& name,
                                int seconds, std::vector<std::string> sets) {
   const std::string run_dir = dir + "/" + name;
-  std::vector<std::string> args = {"/bin/bash",
-                                   "orchestration/run_local_cluster.sh",
-                                   "--no-build",
-                                   "--actors",
-                                   "2",
-                                   "--config",
-                                   "orchestration/configs/smoke.textproto",
-                                   "--run-dir",
-                                   run_dir,
-                                   "--duration",
-                                   std::to_string(seconds),
-                                   "--set",
-                                   "learner.max_updates=0"};
+  std::vector<std::string> args = testing::ClusterScriptArgs(
+      run_dir, seconds, {"--set", "learner.max_updates=0"});
   args.insert(args.end(), sets.begin(), sets.end());
   Process script(args, dir + "/" + name + ".log");
   EXPECT_EQ(script.Wait(seconds + 120), 0) << script.Log();

@@ -114,6 +114,27 @@ class Process {
   std::string log_;
 };
 
+// argv of orchestration/run_local_cluster.sh (run from the source tree, as
+// ctest does): 2 actors, the smoke preset, run_dir, --duration seconds, then
+// `extra` (flags; a --set list goes last).
+inline std::vector<std::string> ClusterScriptArgs(
+    const std::string& run_dir, int seconds,
+    const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"/bin/bash",
+                                   "orchestration/run_local_cluster.sh",
+                                   "--no-build",
+                                   "--actors",
+                                   "2",
+                                   "--config",
+                                   "orchestration/configs/smoke.textproto",
+                                   "--run-dir",
+                                   run_dir,
+                                   "--duration",
+                                   std::to_string(seconds)};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
 }  // namespace xgdrl::testing
 
 #endif  // XGDRL_TESTS_INTEGRATION_PROCESS_H_
