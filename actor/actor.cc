@@ -152,7 +152,9 @@ Actor::Actor(const proto::RunConfig& config, const ActorOptions& options,
       policy_(int64_t{config.env().frame_stack()} * config.env().frame_size() *
                   config.env().frame_size(),
               static_cast<int>(config.env().num_actions())),
-      epsilon_(config.actor().epsilon()),
+      epsilon_(config.actor().epsilon(), options.actor_id,
+               std::max(1u, config.actor().num_actors())),
+      n_step_(config.learner().n_step(), config.learner().gamma()),
       rng_(DeriveSeed(config.seed(),
                       {kActionStream, options.actor_id, options.incarnation})) {
 }
@@ -196,7 +198,7 @@ void Actor::PollWeights() {
   if (*installed) {
     ++summary_.weights_installed;
     summary_.weights_version = policy_.version();
-    epsilon_.ObserveLearnerStep(policy_.learner_step());
+    epsilon_.ObserveLearner(policy_.learner_step(), policy_.env_frames());
     Log() << "weights " << policy_.version() << " (learner step "
           << policy_.learner_step() << ")" << std::endl;
   }
@@ -250,6 +252,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   episode_actions_.clear();
   XG_ASSIGN_OR_RETURN(uint64_t first, AddNewestFrame());
   PublishState(track_seed, episode);
+  n_step_.Clear();
   // At the start the stack repeats the first frame (proto/wire.proto).
   std::deque<uint64_t> ids(config_.env().frame_stack(), first);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -307,7 +310,15 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     t.set_lap_finished(step.lap_finished);
     t.set_episode(episode);
     t.set_step(step_index);
-    XG_RETURN_IF_ERROR(stream_->AddTransition(t));
+    ready_.clear();
+    n_step_.Add(t, &ready_);
+    for (size_t i = 0; i < ready_.size(); ++i) {
+      if (i > 0) {  // an episode end emits up to n transitions at once
+        XG_ASSIGN_OR_RETURN(bool more_room, WaitForRoom(should_stop));
+        if (!more_room) return false;
+      }
+      XG_RETURN_IF_ERROR(stream_->AddTransition(ready_[i]));
+    }
     if (step.done()) break;
   }
   // Seal the episode's tail so the replay has it without waiting for the

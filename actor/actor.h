@@ -42,6 +42,7 @@
 #include "actor/agent_env.h"
 #include "actor/epsilon.h"
 #include "actor/experience_stream.h"
+#include "actor/n_step.h"
 #include "actor/policy.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
@@ -118,6 +119,8 @@ class Actor {
   std::unique_ptr<ExperienceStream> stream_;
   LocalPolicy policy_;
   EpsilonSchedule epsilon_;
+  NStepAccumulator n_step_;               // learner.n_step returns
+  std::vector<proto::Transition> ready_;  // emitted by n_step_ this step
   std::mt19937_64 rng_;
   ActorSummary summary_;
   uint64_t next_stats_request_id_ = 1;

@@ -72,12 +72,13 @@ void ExperienceStream::Seal() {
   std::sort(used.begin(), used.end());
   used.erase(std::unique(used.begin(), used.end()), used.end());
   for (uint64_t id : used) *chunk->add_frames() = frames_.at(id);
-  // Later transitions start from the last next state (or newer frames), so
-  // older frames will never be referenced again.
-  const auto& last_next = pending_.back().next_obs_frame_ids();
-  if (!last_next.empty()) {
+  // Later transitions start from the state after the last one's s (one
+  // step later: with multi-step returns that is older than its s'), so
+  // frames older than the last s will never be referenced again.
+  const auto& last_obs = pending_.back().obs_frame_ids();
+  if (!last_obs.empty()) {
     const uint64_t keep_from =
-        *std::min_element(last_next.begin(), last_next.end());
+        *std::min_element(last_obs.begin(), last_obs.end());
     frames_.erase(frames_.begin(), frames_.lower_bound(keep_from));
   }
   for (proto::Transition& t : pending_) {

@@ -44,10 +44,29 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
         p, ParseNetwork(update.p_network(), "WeightsUpdate.p_network",
                         input_size_, num_actions_));
   }
+  if (q->config().extra_inputs > 0 ||
+      (p != nullptr && p->config().extra_inputs > 0)) {
+    return InvalidArgumentError(
+        "WeightsUpdate: the Q- and P-networks take no side inputs");
+  }
+  std::unique_ptr<nn::Network> success;
+  if (!update.p_success_network().empty()) {
+    XG_ASSIGN_OR_RETURN(success, ParseNetwork(update.p_success_network(),
+                                              "WeightsUpdate.p_success_network",
+                                              input_size_, num_actions_));
+    if (success->config().extra_inputs > 1) {
+      return InvalidArgumentError(
+          "WeightsUpdate.p_success_network takes " +
+          std::to_string(success->config().extra_inputs) +
+          " side inputs; at most 1 (the time left) is known");
+    }
+  }
   q_ = std::move(q);
   p_ = std::move(p);
+  s_ = std::move(success);
   version_ = update.version();
   learner_step_ = update.learner_step();
+  env_frames_ = update.env_frames();
   return true;
 }
 
@@ -61,6 +80,13 @@ const std::vector<float>& LocalPolicy::Q(const float* state) {
 const std::vector<float>& LocalPolicy::P(const float* state) {
   XG_CHECK(p_ != nullptr) << "no P-network yet";
   auto out = p_->Forward(state, 1);
+  out_.assign(out.data(), out.data() + num_actions_);
+  return out_;
+}
+
+const std::vector<float>& LocalPolicy::S(const float* state, float time_left) {
+  XG_CHECK(s_ != nullptr) << "no success network yet";
+  auto out = s_->Forward(state, 1, s_time_aware() ? &time_left : nullptr);
   out_.assign(out.data(), out.data() + num_actions_);
   return out_;
 }

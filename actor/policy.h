@@ -1,7 +1,7 @@
 // LocalPolicy: the actor's copies of the learner's online Q-network and
-// (optionally) P-network, switched atomically when a new WeightsUpdate
-// arrives (proto/wire.proto: `network` and `p_network` are serialized
-// NnWeights).
+// (optionally) the paper-mode P-network and the success network S,
+// switched atomically when a new WeightsUpdate arrives (proto/wire.proto:
+// `network`, `p_network` and `p_success_network` are serialized NnWeights).
 //
 // Before the first weights there is no network (version() == 0) and the
 // actor acts uniformly at random: with epsilon starting at 1 that is what a
@@ -37,21 +37,32 @@ class LocalPolicy {
 
   bool has_q() const { return q_ != nullptr; }
   bool has_p() const { return p_ != nullptr; }
+  bool has_s() const { return s_ != nullptr; }
+  // Whether S takes the fraction of time left (nn extra_inputs 1).
+  bool s_time_aware() const {
+    return s_ != nullptr && s_->config().extra_inputs > 0;
+  }
   uint64_t version() const { return version_; }
   uint64_t learner_step() const { return learner_step_; }
+  uint64_t env_frames() const { return env_frames_; }
 
   // Q (or P) values of one state (input_size floats). REQUIRES: has_q()
   // (has_p()). The result is valid until the next call.
   const std::vector<float>& Q(const float* state);
   const std::vector<float>& P(const float* state);
+  // S values of one state with time_left in [0, 1] (ignored by a network
+  // that is not time-aware). REQUIRES: has_s().
+  const std::vector<float>& S(const float* state, float time_left);
 
  private:
   int64_t input_size_;
   int num_actions_;
   std::unique_ptr<nn::Network> q_;
   std::unique_ptr<nn::Network> p_;
+  std::unique_ptr<nn::Network> s_;
   uint64_t version_ = 0;
   uint64_t learner_step_ = 0;
+  uint64_t env_frames_ = 0;
   std::vector<float> out_;
 };
 

@@ -51,6 +51,11 @@ StatusOr<CheckpointWeights> LoadCheckpointWeights(
         nn::WeightsToProto(core->p(), nn::TensorEncoding::kRawBytes, version)
             .SerializeAsString());
   }
+  if (core->has_s()) {
+    out.weights.set_p_success_network(
+        nn::WeightsToProto(core->s(), nn::TensorEncoding::kRawBytes, version)
+            .SerializeAsString());
+  }
   return out;
 }
 

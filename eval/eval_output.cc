@@ -50,7 +50,7 @@ std::string SamplesCsv(const EvalResult& r) {
   os << "episode,step,action,greedy,q,goal_reward,p_learning,"
         "p_introspection_raw,p_introspection_rectified,"
         "p_introspection_normalized,introspection_defined,rollouts,"
-        "rollouts_finished,p_monte_carlo,wilson_low,wilson_high\n";
+        "rollouts_finished,p_monte_carlo,wilson_low,wilson_high,p_success\n";
   for (const CalibrationSample& s : r.calibration) {
     os << s.episode << ',' << s.step << ',' << s.action << ',' << int{s.greedy}
        << ',' << Num(s.q) << ',' << Num(s.running_return) << ','
@@ -59,7 +59,8 @@ std::string SamplesCsv(const EvalResult& r) {
        << Num(s.p_introspection_normalized) << ','
        << int{s.introspection_defined} << ',' << s.rollouts << ','
        << s.rollouts_finished << ',' << Num(s.p_monte_carlo()) << ','
-       << Num(s.wilson_low) << ',' << Num(s.wilson_high) << '\n';
+       << Num(s.wilson_low) << ',' << Num(s.wilson_high) << ','
+       << Opt(s.p_success) << '\n';
   }
   return os.str();
 }
@@ -200,7 +201,7 @@ std::string FormatEvalSummary(const EvalReport& report) {
        << " (state, action) pairs, K = " << report.options.rollouts_per_action
        << " rollouts each at epsilon " << report.options.calibration_epsilon
        << ", " << r.rollout_agent_steps << " rollout agent steps\n";
-    os << "  " << std::left << std::setw(26) << "method" << std::setw(8)
+    os << "  " << std::left << std::setw(36) << "method" << std::setw(8)
        << "subset" << std::setw(6) << "n" << std::setw(9) << "Brier"
        << std::setw(9) << "ECE10" << std::setw(9) << "Pearson"
        << "Spearman\n";
@@ -210,7 +211,7 @@ std::string FormatEvalSummary(const EvalReport& report) {
     for (const auto* set : {&report.scores_all, &report.scores_greedy}) {
       const char* subset = set == &report.scores_all ? "all" : "greedy";
       for (const MethodScore& m : *set) {
-        os << "  " << std::left << std::setw(26) << m.method << std::setw(8)
+        os << "  " << std::left << std::setw(36) << m.method << std::setw(8)
            << subset << std::setw(6) << m.n << std::setw(9) << Fixed(m.brier, 4)
            << std::setw(9) << Fixed(m.ece, 4) << std::setw(9) << opt(m.pearson)
            << opt(m.spearman) << "\n";

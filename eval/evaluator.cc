@@ -30,6 +30,7 @@ struct StateRecord {
   double running_return = 0;
   std::vector<float> q;
   std::vector<float> p;  // empty without a P-network
+  std::vector<float> s;  // empty without a success network
   std::vector<explainer::ActionOutcome> outcomes;
 };
 
@@ -152,6 +153,12 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
         explainer::ToNetworkInput(restored.pixels());
     r.q = w->policy->Q(input.data());
     if (w->policy->has_p()) r.p = w->policy->P(input.data());
+    if (w->policy->has_s()) {
+      const double used = static_cast<double>(t) * env_config.frame_skip() /
+                          env_config.max_frames();
+      r.s = w->policy->S(input.data(),
+                         static_cast<float>(std::max(0.0, 1.0 - used)));
+    }
 
     explainer::GroundTruthOptions gt;
     gt.rollouts_per_action = o.rollouts_per_action;
@@ -161,6 +168,7 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     gt.horizon_steps = o.horizon_steps;
     gt.max_agent_steps = o.max_rollout_agent_steps;
     gt.num_actions = static_cast<int>(env_config.num_actions());
+    if (o.calibration_greedy_only) gt.first_actions = {actor::ArgMax(r.q)};
     XG_ASSIGN_OR_RETURN(
         explainer::GroundTruthResult result,
         explainer::RunGroundTruth(&restored, w->policy.get(), gt));
@@ -202,6 +210,7 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         s.q = a.q();
         s.running_return = in.goal.value;
         if (!r.p.empty()) s.p_learning = a.p_learning();
+        if (!r.s.empty()) s.p_success = r.s[o.action];
         s.p_introspection_raw = a.p_introspection_raw();
         s.p_introspection_rectified = a.p_introspection_rectified();
         s.p_introspection_normalized = a.p_introspection_normalized();
@@ -310,9 +319,11 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   return out;
 }
 
-std::vector<MethodScore> ScoreCalibration(
-    const std::vector<CalibrationSample>& samples, bool greedy_only) {
-  std::vector<double> y, learning, learning_y, rectified, normalized;
+std::vector<
+    std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
+MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
+  std::vector<double> y, success, success_y, learning, learning_y, rectified,
+      normalized;
   for (const CalibrationSample& s : samples) {
     if (greedy_only && !s.greedy) continue;
     y.push_back(s.p_monte_carlo());
@@ -322,13 +333,72 @@ std::vector<MethodScore> ScoreCalibration(
       learning.push_back(*s.p_learning);
       learning_y.push_back(s.p_monte_carlo());
     }
+    if (s.p_success.has_value()) {
+      success.push_back(*s.p_success);
+      success_y.push_back(s.p_monte_carlo());
+    }
   }
+  std::vector<std::pair<std::string,
+                        std::pair<std::vector<double>, std::vector<double>>>>
+      out;
+  if (!success.empty()) {
+    out.push_back({explainer::kMethodSuccess, {success, success_y}});
+  }
+  if (!learning.empty()) {
+    out.push_back({explainer::kMethodLearning, {learning, learning_y}});
+  }
+  out.push_back({explainer::kMethodRectified, {rectified, y}});
+  out.push_back({explainer::kMethodNormalized, {normalized, y}});
+  return out;
+}
+
+std::vector<MethodScore> ScoreCalibration(
+    const std::vector<CalibrationSample>& samples, bool greedy_only,
+    const explainer::CalibrationSet* calibration) {
   std::vector<MethodScore> scores;
-  if (!learning.empty())
-    scores.push_back(Score("learning", learning, learning_y));
-  scores.push_back(Score("introspection_rectified", rectified, y));
-  scores.push_back(Score("introspection_normalized", normalized, y));
+  const auto all = MethodPairs(samples, greedy_only);
+  // The reference: a constant at the observed base rate (its Brier score is
+  // the variance of the targets).
+  const std::vector<double>& y = all.back().second.second;
+  if (!y.empty()) {
+    double mean = 0;
+    for (double v : y) mean += v;
+    mean /= y.size();
+    scores.push_back(
+        Score("base_rate", std::vector<double>(y.size(), mean), y));
+  }
+  for (const auto& [method, pairs] : all) {
+    if (pairs.first.empty()) continue;
+    scores.push_back(Score(method, pairs.first, pairs.second));
+    if (calibration != nullptr && calibration->has(method)) {
+      std::vector<double> mapped;
+      for (double x : pairs.first) {
+        mapped.push_back(calibration->Apply(method, x).value());
+      }
+      scores.push_back(Score(method + "_calibrated", mapped, pairs.second));
+    }
+  }
   return scores;
+}
+
+Status FitCalibration(const std::vector<CalibrationSample>& samples,
+                      bool greedy_only, int platt_below,
+                      proto::CalibrationFile* file) {
+  file->set_format_version(explainer::kCalibrationFormatVersion);
+  file->clear_methods();
+  for (const auto& [method, pairs] : MethodPairs(samples, greedy_only)) {
+    if (pairs.first.empty()) continue;
+    const bool platt = static_cast<int>(pairs.first.size()) < platt_below;
+    XG_ASSIGN_OR_RETURN(
+        proto::MethodCalibration map,
+        platt ? explainer::FitPlatt(method, pairs.first, pairs.second)
+              : explainer::FitIsotonic(method, pairs.first, pairs.second));
+    *file->add_methods() = std::move(map);
+  }
+  if (file->methods_size() == 0) {
+    return FailedPreconditionError("no calibration pairs to fit");
+  }
+  return Status::Ok();
 }
 
 }  // namespace xgdrl::eval

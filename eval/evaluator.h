@@ -43,6 +43,7 @@
 
 #include "common/status.h"
 #include "eval/metrics.h"
+#include "explainer/calibration.h"
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
 
@@ -64,6 +65,9 @@ struct EvalOptions {
   double calibration_epsilon = 0.1;
   int horizon_steps = 0;  // 0: rollouts run until the episode ends
   uint64_t max_rollout_agent_steps = 1000000;  // per state (RunGroundTruth)
+  // Score only the greedy action of each state (the agent's action), not
+  // every action: a twelfth of the rollouts.
+  bool calibration_greedy_only = false;
 };
 
 struct EpisodeResult {
@@ -90,6 +94,8 @@ struct CalibrationSample {
   double q = 0;
   double running_return = 0;         // R_T used
   std::optional<double> p_learning;  // absent without a P-network
+  // The success network at this state's time left; absent without one.
+  std::optional<double> p_success;
   double p_introspection_raw = 0;
   double p_introspection_rectified = 0;
   double p_introspection_normalized = 0;
@@ -134,10 +140,25 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
                                    const ProgressFn& progress = nullptr);
 
 // Scores over all calibration pairs (or greedy ones only) for the methods
-// "learning" (when P is present), "introspection_rectified" and
-// "introspection_normalized", against p_monte_carlo().
+// "success" and "learning" (when those networks are present),
+// "introspection_rectified" and "introspection_normalized", against
+// p_monte_carlo(). With calibration maps (not null), each method that has
+// one is also scored after the map, as "<method>_calibrated".
 std::vector<MethodScore> ScoreCalibration(
-    const std::vector<CalibrationSample>& samples, bool greedy_only);
+    const std::vector<CalibrationSample>& samples, bool greedy_only,
+    const explainer::CalibrationSet* calibration = nullptr);
+
+// The raw estimates of each method over the samples (greedy ones only if
+// asked), with their Monte-Carlo targets: method -> (x, y).
+std::vector<
+    std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
+MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only);
+
+// Fits a map per method on the samples (isotonic; Platt scaling below
+// platt_below pairs) and fills the file's methods and pair counts.
+Status FitCalibration(const std::vector<CalibrationSample>& samples,
+                      bool greedy_only, int platt_below,
+                      proto::CalibrationFile* file);
 
 }  // namespace xgdrl::eval
 

@@ -43,7 +43,9 @@ int Run(int argc, char** argv) {
   // No default --config: the checkpoint records its run's configuration.
   xgdrl::transport::ConfigFlags config_flags;
   xgdrl::transport::RegisterConfigFlags(&flags, &config_flags);
-  std::string checkpoint, out_dir;
+  std::string checkpoint, out_dir, fit_calibration, calibration_file;
+  bool greedy_only = false;
+  int64_t platt_below = 50;
   int64_t episodes = 100, seed_base = 1000000, workers = 1, max_frames = 1000;
   int64_t calib_episodes = 0, calib_interval = 50, rollouts = 8, horizon = 0;
   int64_t max_rollout_steps = 1000000;
@@ -70,6 +72,21 @@ int Run(int argc, char** argv) {
                   "an action identical)");
   flags.AddInt("horizon", &horizon,
                "rollout cut in agent steps, counted as not finished (0: none)");
+  flags.AddBool("calibration-greedy-only", &greedy_only,
+                "score only the greedy action of each state (the agent's own "
+                "choice): a twelfth of the rollouts");
+  flags.AddString("fit-calibration", &fit_calibration,
+                  "fit a monotone map per method (isotonic; Platt below "
+                  "--platt-below pairs) from the raw estimate to the "
+                  "Monte-Carlo frequency of these episodes' states and write "
+                  "it to FILE (protobuf JSON, for xgdrl-explainer "
+                  "--calibration); use seeds apart from the test seeds");
+  flags.AddInt("platt-below", &platt_below,
+               "fit Platt scaling instead of isotonic regression for methods "
+               "with fewer pairs");
+  flags.AddString("calibration", &calibration_file,
+                  "score each method also after the maps in FILE (from "
+                  "--fit-calibration on other seeds), as <method>_calibrated");
   flags.AddInt("max-rollout-steps", &max_rollout_steps,
                "worst-case rollout agent steps per state; larger requests "
                "are refused");
@@ -141,6 +158,23 @@ int Run(int argc, char** argv) {
   o.calibration_epsilon = calib_epsilon;
   o.horizon_steps = static_cast<int>(horizon);
   o.max_rollout_agent_steps = static_cast<uint64_t>(max_rollout_steps);
+  o.calibration_greedy_only = greedy_only;
+  xgdrl::explainer::CalibrationSet maps;
+  if (!calibration_file.empty()) {
+    xgdrl::StatusOr<xgdrl::explainer::CalibrationSet> loaded =
+        xgdrl::explainer::CalibrationSet::Load(calibration_file);
+    if (!loaded.ok()) {
+      std::cerr << "xgdrl-eval: " << loaded.status() << "\n";
+      return 1;
+    }
+    maps = std::move(loaded).value();
+  }
+  if ((!fit_calibration.empty() || !calibration_file.empty()) &&
+      calib_episodes == 0) {
+    std::cerr << "xgdrl-eval: --fit-calibration and --calibration need "
+                 "--calibration-episodes\n";
+    return 2;
+  }
   report.checkpoint = checkpoint;
   report.learner_step = weights->header.learner_step();
 
@@ -153,10 +187,33 @@ int Run(int argc, char** argv) {
     return 1;
   }
   report.result = std::move(result).value();
+  const xgdrl::explainer::CalibrationSet* applied =
+      maps.empty() ? nullptr : &maps;
   report.scores_all =
-      xgdrl::eval::ScoreCalibration(report.result.calibration, false);
+      xgdrl::eval::ScoreCalibration(report.result.calibration, false, applied);
   report.scores_greedy =
-      xgdrl::eval::ScoreCalibration(report.result.calibration, true);
+      xgdrl::eval::ScoreCalibration(report.result.calibration, true, applied);
+  if (!fit_calibration.empty()) {
+    xgdrl::proto::CalibrationFile file;
+    file.set_checkpoint(checkpoint);
+    file.set_learner_step(report.learner_step);
+    file.set_seed_base(static_cast<uint64_t>(seed_base));
+    file.set_episodes(static_cast<uint32_t>(calib_episodes));
+    file.set_rollouts_per_action(static_cast<uint32_t>(rollouts));
+    file.set_policy_epsilon(calib_epsilon);
+    xgdrl::Status fitted =
+        xgdrl::eval::FitCalibration(report.result.calibration, greedy_only,
+                                    static_cast<int>(platt_below), &file);
+    if (fitted.ok()) {
+      fitted = xgdrl::explainer::SaveCalibrationFile(fit_calibration, file);
+    }
+    if (!fitted.ok()) {
+      std::cerr << "xgdrl-eval: " << fitted << "\n";
+      return 1;
+    }
+    std::cout << "calibration maps (" << file.methods_size()
+              << " methods) written to " << fit_calibration << "\n";
+  }
   if (report.result.calibration.empty()) {
     report.scores_all.clear();
     report.scores_greedy.clear();

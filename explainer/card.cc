@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "explainer/explanation.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::explainer {
@@ -80,10 +81,24 @@ Status RenderCard(const proto::Explanation& e, int frame_size,
   const int x_name = kMargin;
   const int x_bar1 = kMargin + 230;
   const int x_bar2 = x_bar1 + kBar + 70;
+  // The first bar is the success network when there is one (calibrated when
+  // the explainer has a calibration map), else the paper's P network.
+  const bool success = e.actions_size() > 0 && e.actions(0).has_p_success();
+  auto calibrated_success = [](const proto::ActionExplanation& a)
+      -> const proto::CalibratedEstimate* {
+    for (const proto::CalibratedEstimate& c : a.calibrated()) {
+      if (c.method() == kMethodSuccess) return &c;
+    }
+    return nullptr;
+  };
+  const bool success_calibrated =
+      success && calibrated_success(e.actions(0)) != nullptr;
   cv::rectangle(img, cv::Rect(x_bar1, y + 8, 14, 10), kLearning, cv::FILLED);
   Text(&img,
-       e.p_learning_available() ? "P learning-based (P network)"
-                                : "P learning-based: no P network",
+       success ? (success_calibrated ? "P success, calibrated"
+                                     : "P success network (raw)")
+       : e.p_learning_available() ? "P learning-based (P network)"
+                                  : "P learning-based: no P network",
        x_bar1 + 20, y + 18, 0.45);
   cv::rectangle(img, cv::Rect(x_bar2, y + 8, 14, 10), kIntrospection,
                 cv::FILLED);
@@ -100,16 +115,22 @@ Status RenderCard(const proto::Explanation& e, int frame_size,
     }
     Text(&img, std::to_string(a.action()) + " " + a.name(), x_name, y + 19,
          0.45, a.action() == e.greedy_action() ? 2 : 1);
-    const double pl = std::clamp<double>(a.p_learning(), 0, 1);
+    double first = a.p_learning();
+    if (success) {
+      const proto::CalibratedEstimate* c = calibrated_success(a);
+      first = c != nullptr ? c->value() : a.p_success();
+    }
+    const double pl = std::clamp<double>(first, 0, 1);
+    const bool first_available = success || e.p_learning_available();
     const double pi = std::clamp(a.p_introspection_rectified(), 0.0, 1.0);
     cv::rectangle(img, cv::Rect(x_bar1, y + 6, kBar, 14), {225, 225, 225},
                   cv::FILLED);
-    if (e.p_learning_available() && pl > 0) {
+    if (first_available && pl > 0) {
       cv::rectangle(img, cv::Rect(x_bar1, y + 6, int(pl * kBar), 14), kLearning,
                     cv::FILLED);
     }
-    Text(&img, e.p_learning_available() ? Two(pl) : "n/a", x_bar1 + kBar + 6,
-         y + 19, 0.45);
+    Text(&img, first_available ? Two(pl) : "n/a", x_bar1 + kBar + 6, y + 19,
+         0.45);
     cv::rectangle(img, cv::Rect(x_bar2, y + 6, kBar, 14), {225, 225, 225},
                   cv::FILLED);
     if (pi > 0) {

@@ -35,7 +35,7 @@ Status Main(int argc, char** argv) {
                 "ledger (proto/explain.proto).");
   transport::ConfigFlags config_flags;
   transport::RegisterConfigFlags(&flags, &config_flags);
-  std::string endpoint, weights, run_dir, q_file, p_file;
+  std::string endpoint, weights, run_dir, q_file, p_file, calibration;
   double report_period_s = 0;
   flags.AddString("endpoint", &endpoint,
                   "address to bind (default: endpoints.explainer); "
@@ -51,6 +51,10 @@ Status Main(int argc, char** argv) {
   flags.AddString("p-weights", &p_file,
                   "P-network weights file (with "
                   "--q-weights)");
+  flags.AddString("calibration", &calibration,
+                  "calibration maps (xgdrl-eval --fit-calibration): serve "
+                  "calibrated values with their 95% interval beside the raw "
+                  "ones");
   flags.AddDouble("report-period", &report_period_s,
                   "seconds between the explainer's own resource reports "
                   "(default: explainer.resource_report_period_s or 10)");
@@ -71,6 +75,7 @@ Status Main(int argc, char** argv) {
       weights.empty() ? config.endpoints().weights() : weights;
   if (options.weights_endpoint == "none") options.weights_endpoint.clear();
   options.run_dir = run_dir.empty() ? config.explainer().run_dir() : run_dir;
+  options.calibration_path = calibration;
   options.log = &std::cerr;
   if (report_period_s <= 0) {
     report_period_s = config.explainer().resource_report_period_s() > 0

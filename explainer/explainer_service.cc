@@ -65,6 +65,8 @@ StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config) {
   if (env.frame_size() > 0) s.frame_size = static_cast<int>(env.frame_size());
   if (env.num_actions() > 0)
     s.num_actions = static_cast<int>(env.num_actions());
+  if (env.frame_skip() > 0) s.frame_skip = env.frame_skip();
+  if (env.max_frames() > 0) s.max_frames = env.max_frames();
   if (s.frame_stack > 16 || s.frame_size > 512 || s.num_actions > 64) {
     return InvalidArgumentError(
         "env frame_stack/frame_size/num_actions "
@@ -82,6 +84,10 @@ StatusOr<std::unique_ptr<ExplainerService>> ExplainerService::Create(
   std::unique_ptr<ExplainerService> service(
       new ExplainerService(options, settings));
   service->context_ = context;
+  if (!options.calibration_path.empty()) {
+    XG_ASSIGN_OR_RETURN(service->calibration_,
+                        CalibrationSet::Load(options.calibration_path));
+  }
 
   transport::SocketOptions router;
   router.max_message_bytes = int64_t(settings.max_request_bytes) * 16;
@@ -308,12 +314,14 @@ StatusOr<GoalReward> ExplainerService::Goal(bool running_known,
 StatusOr<proto::Explanation> ExplainerService::Explain(
     proto::Question question, const std::optional<uint32_t>& action,
     const std::vector<float>& q, const std::vector<float>& p,
-    const GoalReward& goal, uint64_t version) {
+    const std::vector<float>& s, const GoalReward& goal, uint64_t version) {
   ExplainInputs inputs;
   inputs.question = question;
   if (action.has_value()) inputs.action = static_cast<int>(*action);
   inputs.q = q;
   inputs.p = p;
+  inputs.s = s;
+  inputs.calibration = &calibration_;
   inputs.goal = goal;
   inputs.sigma = settings_.sigma;
   inputs.weights_version = version;
@@ -362,11 +370,17 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   }
   const std::vector<float> input = ToNetworkInput(pixels);
   const std::vector<float> q = policy_.Q(input.data());
-  std::vector<float> p;
+  std::vector<float> p, success;
   if (policy_.has_p()) p = policy_.P(input.data());
-  XG_ASSIGN_OR_RETURN(
-      proto::Explanation e,
-      Explain(r.question(), OptionalAction(r), q, p, goal, policy_.version()));
+  // The success network needs the time left, known for live actors only.
+  if (policy_.has_s() && (actor_state != nullptr || !policy_.s_time_aware())) {
+    success =
+        policy_.S(input.data(),
+                  TimeLeft(actor_state != nullptr ? actor_state->step() : 0));
+  }
+  XG_ASSIGN_OR_RETURN(proto::Explanation e,
+                      Explain(r.question(), OptionalAction(r), q, p, success,
+                              goal, policy_.version()));
   *e.mutable_state() = info;
   if (r.include_frames()) {
     if (actor_state != nullptr) {
@@ -535,6 +549,18 @@ void ExplainerService::WorkerLoop() {
   }
 }
 
+env::EnvOptions ExplainerService::EnvOptions() const {
+  env::EnvOptions o;
+  o.frame_stack_depth = settings_.frame_stack;
+  return o;
+}
+
+float ExplainerService::TimeLeft(uint32_t agent_step) const {
+  const double used = static_cast<double>(agent_step) * settings_.frame_skip /
+                      settings_.max_frames;
+  return static_cast<float>(std::max(0.0, 1.0 - used));
+}
+
 proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   // Thread-local state of the worker: its env (GL context) and networks.
   static thread_local std::unique_ptr<env::CarRacingEnv> env;
@@ -551,7 +577,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   };
   if (env == nullptr) {
     StatusOr<std::unique_ptr<env::CarRacingEnv>> created =
-        env::CarRacingEnv::Create(env::EnvOptions{});
+        env::CarRacingEnv::Create(EnvOptions());
     if (!created.ok()) return fail(created.status());
     env = std::move(created).value();
   }
@@ -588,8 +614,12 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   if (!goal.ok()) return fail(goal.status());
   const std::vector<float> input = ToNetworkInput(restored->pixels());
   const std::vector<float> q = policy->Q(input.data());
-  std::vector<float> p;
+  std::vector<float> p, success;
   if (policy->has_p()) p = policy->P(input.data());
+  if (policy->has_s()) {
+    success = policy->S(
+        input.data(), TimeLeft(static_cast<uint32_t>(restored->agent_steps())));
+  }
   proto::StateInfo info;
   info.set_source(job.actor.has_value()
                       ? "actor " + std::to_string(job.actor->actor_id())
@@ -606,8 +636,9 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   reply.set_request_id(id);
   if (!ground_truth) {
     const proto::ExplainRequest& r = job.request.explain_request();
-    StatusOr<proto::Explanation> e = Explain(r.question(), OptionalAction(r), q,
-                                             p, *goal, policy->version());
+    StatusOr<proto::Explanation> e =
+        Explain(r.question(), OptionalAction(r), q, p, success, *goal,
+                policy->version());
     if (!e.ok()) return fail(e.status());
     *e->mutable_state() = info;
     if (r.include_frames()) {
@@ -629,8 +660,8 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   options.horizon_steps = static_cast<int>(r.horizon_steps());
   options.max_agent_steps = settings_.max_rollout_agent_steps;
   options.num_actions = settings_.num_actions;
-  StatusOr<proto::Explanation> e =
-      Explain(proto::WHY, std::nullopt, q, p, *goal, policy->version());
+  StatusOr<proto::Explanation> e = Explain(proto::WHY, std::nullopt, q, p,
+                                           success, *goal, policy->version());
   if (!e.ok()) return fail(e.status());
   *e->mutable_state() = info;
   const auto start = Clock::now();
@@ -655,7 +686,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   for (size_t i = 1; i < width; ++i) {
     if (rollout_envs.size() < i) {
       StatusOr<std::unique_ptr<env::CarRacingEnv>> created =
-          env::CarRacingEnv::Create(env::EnvOptions{});
+          env::CarRacingEnv::Create(EnvOptions());
       if (!created.ok()) return fail(created.status());
       rollout_envs.push_back(std::move(created).value());
     }

@@ -44,6 +44,8 @@
 
 #include "actor/policy.h"
 #include "common/status.h"
+#include "env/car_racing_env.h"
+#include "explainer/calibration.h"
 #include "explainer/explanation.h"
 #include "explainer/introspection.h"
 #include "explainer/resource_ledger.h"
@@ -62,7 +64,9 @@ struct ExplainerOptions {
   std::string endpoint;          // ROUTER to bind, e.g. tcp://127.0.0.1:5553
   std::string weights_endpoint;  // learner PUB to subscribe; empty: none
   std::string run_dir;           // resources.csv goes here; empty: no file
-  std::ostream* log = nullptr;   // one line per rejected message; required
+  // Calibration maps (xgdrl-eval --fit-calibration); empty: raw values only.
+  std::string calibration_path;
+  std::ostream* log = nullptr;  // one line per rejected message; required
 };
 
 // The resolved explainer settings (defaults applied, validated).
@@ -88,6 +92,10 @@ struct ExplainerSettings {
   int frame_stack = 3;
   int frame_size = 96;
   int num_actions = 12;
+  // The time-aware success network's input: env frames per agent step and
+  // per episode.
+  uint32_t frame_skip = 3;
+  uint32_t max_frames = 1000;
 };
 // InvalidArgument for out-of-range values (sigma outside [0, 1), ...).
 StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config);
@@ -145,12 +153,14 @@ class ExplainerService {
   StatusOr<GoalReward> Goal(bool running_known, double running_return,
                             const std::string& what) const;
   // Thread-safe (window mutex): shared by the serving and worker threads.
-  StatusOr<proto::Explanation> Explain(proto::Question question,
-                                       const std::optional<uint32_t>& action,
-                                       const std::vector<float>& q,
-                                       const std::vector<float>& p,
-                                       const GoalReward& goal,
-                                       uint64_t version);
+  // The env of the worker: the configured frame stack.
+  env::EnvOptions EnvOptions() const;
+  // The success network's side input at an agent step of an episode.
+  float TimeLeft(uint32_t agent_step) const;
+  StatusOr<proto::Explanation> Explain(
+      proto::Question question, const std::optional<uint32_t>& action,
+      const std::vector<float>& q, const std::vector<float>& p,
+      const std::vector<float>& s, const GoalReward& goal, uint64_t version);
 
   void WorkerLoop();
   proto::ExplainEnvelope RunJob(const Job& job);
@@ -173,7 +183,8 @@ class ExplainerService {
   uint64_t actor_states_ = 0;
 
   std::mutex window_mutex_;
-  RollingMinMax window_;  // guarded by window_mutex_
+  RollingMinMax window_;        // guarded by window_mutex_
+  CalibrationSet calibration_;  // set in Create, read-only afterwards
 
   std::mutex jobs_mutex_;
   std::condition_variable jobs_cv_;

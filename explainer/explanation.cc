@@ -24,16 +24,41 @@ std::string Describe(const proto::ActionExplanation& a) {
   return "action " + std::to_string(a.action()) + " (" + a.name() + ")";
 }
 
-// "0.73 learning-based, 0.41 introspection (0.55 normalised)".
+const proto::CalibratedEstimate* Calibrated(const proto::ActionExplanation& a,
+                                            const std::string& method) {
+  for (const proto::CalibratedEstimate& c : a.calibrated()) {
+    if (c.method() == method) return &c;
+  }
+  return nullptr;
+}
+
+// " (calibrated 0.78, 95% 0.70-0.85)" or "".
+std::string CalibratedNote(const proto::ActionExplanation& a,
+                           const std::string& method) {
+  const proto::CalibratedEstimate* c = Calibrated(a, method);
+  if (c == nullptr) return "";
+  return " (calibrated " + Fixed(c->value()) + ", 95% " + Fixed(c->low()) +
+         "-" + Fixed(c->high()) + ")";
+}
+
+// "0.81 success network (calibrated 0.78, 95% 0.70-0.85), 0.73
+// learning-based, 0.41 introspection (0.55 normalised)".
 std::string Probabilities(const proto::Explanation& e,
                           const proto::ActionExplanation& a) {
   std::ostringstream out;
-  if (e.p_learning_available()) {
-    out << Fixed(a.p_learning()) << " learning-based (P network), ";
+  if (a.has_p_success()) {
+    out << Fixed(a.p_success()) << " success network"
+        << CalibratedNote(a, kMethodSuccess) << ", ";
   }
-  out << Fixed(a.p_introspection_rectified()) << " introspection-based";
+  if (e.p_learning_available()) {
+    out << Fixed(a.p_learning()) << " learning-based (P network)"
+        << CalibratedNote(a, kMethodLearning) << ", ";
+  }
+  out << Fixed(a.p_introspection_rectified()) << " introspection-based"
+      << CalibratedNote(a, kMethodRectified);
   if (e.normalization().valid()) {
-    out << " (" << Fixed(a.p_introspection_normalized()) << " normalised)";
+    out << " (" << Fixed(a.p_introspection_normalized()) << " normalised"
+        << CalibratedNote(a, kMethodNormalized) << ")";
   }
   return out.str();
 }
@@ -74,6 +99,9 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
   if (n < 1) return InvalidArgumentError("no Q-values");
   if (!inputs.p.empty() && static_cast<int>(inputs.p.size()) != n) {
     return InvalidArgumentError("P-network and Q-network sizes differ");
+  }
+  if (!inputs.s.empty() && static_cast<int>(inputs.s.size()) != n) {
+    return InvalidArgumentError("success network and Q-network sizes differ");
   }
   if (inputs.question != proto::WHY && inputs.question != proto::WHY_NOT) {
     return InvalidArgumentError("question must be WHY or WHY_NOT");
@@ -131,6 +159,17 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
     a->set_p_introspection_normalized(
         RollingMinMax::Normalize(values[i].raw, range));
     a->set_introspection_defined(values[i].defined);
+    if (!inputs.s.empty()) a->set_p_success(inputs.s[i]);
+    const CalibrationSet* cal = inputs.calibration;
+    if (cal != nullptr && !cal->empty()) {
+      auto add = [&](const char* method, double raw) {
+        if (cal->has(method)) *a->add_calibrated() = cal->Apply(method, raw);
+      };
+      if (a->has_p_success()) add(kMethodSuccess, a->p_success());
+      if (!inputs.p.empty()) add(kMethodLearning, a->p_learning());
+      add(kMethodRectified, a->p_introspection_rectified());
+      add(kMethodNormalized, a->p_introspection_normalized());
+    }
   }
   e.set_text(ExplanationText(e));
   return e;
@@ -154,6 +193,19 @@ std::string ExplanationText(const proto::Explanation& e) {
           << " because its Q is higher (" << Fixed(greedy.q(), 3) << " vs "
           << Fixed(asked.q(), 3) << "). Probability of finishing the lap, "
           << greedy.name() << " vs " << asked.name() << ":";
+      if (greedy.has_p_success()) {
+        out << " success network " << Fixed(greedy.p_success()) << " vs "
+            << Fixed(asked.p_success()) << " (difference "
+            << Signed(greedy.p_success() - asked.p_success()) << ")";
+        const proto::CalibratedEstimate* cg =
+            Calibrated(greedy, kMethodSuccess);
+        const proto::CalibratedEstimate* ca = Calibrated(asked, kMethodSuccess);
+        if (cg != nullptr && ca != nullptr) {
+          out << ", calibrated " << Fixed(cg->value()) << " vs "
+              << Fixed(ca->value());
+        }
+        out << ";";
+      }
       if (e.p_learning_available()) {
         out << " learning-based " << Fixed(greedy.p_learning()) << " vs "
             << Fixed(asked.p_learning()) << " (difference "

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "explainer/calibration.h"
 #include "explainer/introspection.h"
 #include "proto/explain.pb.h"
 
@@ -31,10 +32,21 @@ struct ExplainInputs {
   std::optional<int> action;  // WHY: default greedy; WHY_NOT: required
   std::vector<float> q;       // one per action
   std::vector<float> p;       // P-network outputs, or empty (no P-network)
+  std::vector<float> s;       // success-network outputs, or empty
   GoalReward goal;
   double sigma = 0;
   uint64_t weights_version = 0;
+  // Calibration maps (borrowed; null or empty: raw values only). Methods
+  // with a map get a CalibratedEstimate per action, and the text names the
+  // calibrated numbers as such.
+  const CalibrationSet* calibration = nullptr;
 };
+
+// Method names shared by the evaluator's scores and the calibration maps.
+inline constexpr char kMethodLearning[] = "learning";
+inline constexpr char kMethodSuccess[] = "success";
+inline constexpr char kMethodRectified[] = "introspection_rectified";
+inline constexpr char kMethodNormalized[] = "introspection_normalized";
 
 // Adds this state's raw introspection values to `window` (the reference
 // set then holds it and the states before it, never later ones) and fills

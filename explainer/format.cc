@@ -28,24 +28,41 @@ const char* kResourceHeader =
 std::string FormatExplanation(const proto::Explanation& e) {
   std::ostringstream out;
   out << e.text() << "\n\n";
-  out << "  #  action                        Q   P_learn  P_intro_raw  "
-         "P_intro_rect  P_intro_norm\n";
+  const bool success = e.actions_size() > 0 && e.actions(0).has_p_success();
+  const bool calibrated =
+      e.actions_size() > 0 && e.actions(0).calibrated_size();
+  out << "  #  action                        Q   P_learn"
+      << (success ? "  P_success" : "") << "  P_intro_raw  "
+      << "P_intro_rect  P_intro_norm"
+      << (calibrated ? "   calibrated (95% interval)" : "") << "\n";
   for (const proto::ActionExplanation& a : e.actions()) {
     char p_learning[32] = "n/a";
     if (e.p_learning_available()) {
       std::snprintf(p_learning, sizeof(p_learning), "%.3f", a.p_learning());
     }
-    char line[256];
+    char p_success[32] = "";
+    if (success) {
+      std::snprintf(p_success, sizeof(p_success), "  %9.3f", a.p_success());
+    }
+    std::string cal;
+    for (const proto::CalibratedEstimate& c : a.calibrated()) {
+      char part[96];
+      std::snprintf(part, sizeof(part), "   %s %.2f [%.2f, %.2f]",
+                    c.method().c_str(), c.value(), c.low(), c.high());
+      cal += part;
+    }
+    char line[512];
     std::snprintf(
         line, sizeof(line),
-        "%3u  %-24s %8.3f  %8s  %11.3f  %12.3f  %12.3f%s%s%s\n", a.action(),
-        a.name().c_str(), a.q(), p_learning, a.p_introspection_raw(),
+        "%3u  %-24s %8.3f  %8s%s  %11.3f  %12.3f  %12.3f%s%s%s%s\n", a.action(),
+        a.name().c_str(), a.q(), p_learning, p_success, a.p_introspection_raw(),
         a.p_introspection_rectified(), a.p_introspection_normalized(),
         a.introspection_defined() ? "" : "  (Q<=0: P=0)",
         a.action() == e.greedy_action() ? "  <- greedy" : "",
         a.action() == e.asked_action() && a.action() != e.greedy_action()
             ? "  <- asked"
-            : "");
+            : "",
+        cal.c_str());
     out << line;
   }
   if (!e.state().source().empty()) {

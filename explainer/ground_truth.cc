@@ -28,8 +28,11 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
   if (options.horizon_steps > 0) {
     per_rollout = std::min(per_rollout, options.horizon_steps);
   }
-  return uint64_t(std::max(0, options.rollouts_per_action)) *
-         uint64_t(std::max(0, options.num_actions)) *
+  const int actions = options.first_actions.empty()
+                          ? options.num_actions
+                          : static_cast<int>(options.first_actions.size());
+  const int simulated = options.epsilon == 0 ? 1 : options.rollouts_per_action;
+  return uint64_t(std::max(0, simulated)) * uint64_t(std::max(0, actions)) *
          uint64_t(std::max(0, per_rollout));
 }
 
@@ -57,14 +60,20 @@ Status CheckRequest(const RestoredEpisode& start,
   if (options.horizon_steps < 0 || options.num_actions < 1) {
     return InvalidArgumentError("bad horizon or action count");
   }
+  for (int a : options.first_actions) {
+    if (a < 0 || a >= options.num_actions) {
+      return InvalidArgumentError("first action " + std::to_string(a) +
+                                  " out of range");
+    }
+  }
   const uint64_t cost = GroundTruthCost(options, start.remaining_agent_steps());
   if (cost > options.max_agent_steps) {
     return OutOfRangeError(
         std::to_string(options.rollouts_per_action) + " rollouts x " +
-        std::to_string(options.num_actions) + " actions x up to " +
-        std::to_string(cost / (uint64_t(options.rollouts_per_action) *
-                               options.num_actions)) +
-        " agent steps = " + std::to_string(cost) +
+        std::to_string(options.first_actions.empty()
+                           ? options.num_actions
+                           : static_cast<int>(options.first_actions.size())) +
+        " actions: up to " + std::to_string(cost) +
         " agent steps exceeds the budget of " +
         std::to_string(options.max_agent_steps) +
         "; use fewer rollouts or a horizon");
@@ -93,8 +102,14 @@ struct RolloutEnd {
 StatusOr<GroundTruthResult> RunLockstep(
     const std::vector<RestoredEpisode*>& starts, const GreedyFn& greedy,
     const GroundTruthOptions& options) {
-  const int k_per_action = options.rollouts_per_action;
-  const int total = k_per_action * options.num_actions;
+  std::vector<int> first = options.first_actions;
+  if (first.empty()) {
+    for (int a = 0; a < options.num_actions; ++a) first.push_back(a);
+  }
+  // Deterministic rollouts (epsilon 0) are simulated once per action.
+  const int k_per_action =
+      options.epsilon == 0 ? 1 : options.rollouts_per_action;
+  const int total = k_per_action * static_cast<int>(first.size());
   const size_t input = starts[0]->env()->frames().size();
   std::vector<Slot> slots(std::min<size_t>(starts.size(), total));
   for (size_t i = 0; i < slots.size(); ++i) slots[i].start = starts[i];
@@ -110,7 +125,7 @@ StatusOr<GroundTruthResult> RunLockstep(
     XG_RETURN_IF_ERROR(s->start->Rewind());
     s->agent.emplace(s->start->agent_env());
     s->rollout = next++;
-    const int a = s->rollout / k_per_action;
+    const int a = first[s->rollout / k_per_action];
     const int k = s->rollout % k_per_action;
     s->rng.seed(DeriveSeed(options.seed, {uint64_t(a), uint64_t(k)}));
     s->action = a;
@@ -168,17 +183,20 @@ StatusOr<GroundTruthResult> RunLockstep(
 
   // Sums in rollout order, whatever order the rollouts ended in.
   GroundTruthResult result;
-  for (int a = 0; a < options.num_actions; ++a) {
+  const int copies = options.rollouts_per_action / k_per_action;
+  for (size_t i = 0; i < first.size(); ++i) {
     ActionOutcome outcome;
-    outcome.action = a;
+    outcome.action = first[i];
     for (int k = 0; k < k_per_action; ++k) {
-      const RolloutEnd& e = ends[a * k_per_action + k];
-      ++outcome.rollouts;
-      outcome.lap_finished += e.finished ? 1 : 0;
-      outcome.cut_by_horizon += e.cut ? 1 : 0;
-      outcome.sum_return += e.ret;
-      outcome.sum_steps += e.steps;
+      const RolloutEnd& e = ends[i * k_per_action + k];
       result.agent_steps += e.steps;
+      for (int c = 0; c < copies; ++c) {
+        ++outcome.rollouts;
+        outcome.lap_finished += e.finished ? 1 : 0;
+        outcome.cut_by_horizon += e.cut ? 1 : 0;
+        outcome.sum_return += e.ret;
+        outcome.sum_steps += e.steps;
+      }
     }
     result.actions.push_back(outcome);
   }

@@ -27,7 +27,13 @@
 // the snapshot's log, no rendering) and takes the next pending rollout. Memory:
 // W envs (each with its renderer) plus W states of input floats.
 //
-// Cost bound: K * num_actions * min(horizon, remaining agent steps) must
+// Subsets: with first_actions set, only those first actions are scored (in
+// that order; each with the same rollouts as in a full request). With
+// epsilon 0 the policy and the env are deterministic, so the K rollouts of
+// an action are identical: one is simulated and counted K times (the
+// result equals the full run's; a test checks it).
+//
+// Cost bound: K * actions * min(horizon, remaining agent steps) must
 // not exceed max_agent_steps, or the request is refused up front
 // (OutOfRange) before any work.
 //
@@ -49,10 +55,11 @@ namespace xgdrl::explainer {
 struct GroundTruthOptions {
   int rollouts_per_action = 16;  // K >= 1
   uint64_t seed = 0;
-  double epsilon = 0;     // in [0, 1]
-  int horizon_steps = 0;  // 0: until the episode ends
+  double epsilon = 0;                 // in [0, 1]
+  int horizon_steps = 0;              // 0: until the episode ends
   uint64_t max_agent_steps = 300000;  // see ExplainerSettings
   int num_actions = 12;
+  std::vector<int> first_actions;  // empty: every action
 };
 
 struct ActionOutcome {
@@ -65,8 +72,9 @@ struct ActionOutcome {
 };
 
 struct GroundTruthResult {
-  std::vector<ActionOutcome> actions;  // by action index
-  uint64_t agent_steps = 0;            // simulated in total
+  // By action index, or in first_actions order when that is set.
+  std::vector<ActionOutcome> actions;
+  uint64_t agent_steps = 0;  // simulated in total
 };
 
 struct WilsonInterval {

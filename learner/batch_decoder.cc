@@ -69,6 +69,9 @@ Status BatchDecoder::CheckItem(const proto::SampledItem& item,
     return InvalidArgumentError("action " + std::to_string(item.action()) +
                                 " >= " + std::to_string(num_actions_));
   }
+  if (item.bootstrap_steps() > 64) {
+    return InvalidArgumentError("bootstrap_steps above 64");
+  }
   if (!std::isfinite(item.reward())) {
     return InvalidArgumentError("non-finite reward");
   }
@@ -165,6 +168,8 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
     s.truncated[i] = item.truncated();
     s.lap_finished[i] = item.lap_finished();
     s.importance_weights[i] = item.importance_weight();
+    s.steps[i] = item.step();
+    s.bootstrap_steps[i] = std::max<uint32_t>(1, item.bootstrap_steps());
     float* state = out->states.data() + i * state_floats_;
     float* next = out->next_states.data() + i * state_floats_;
     for (uint32_t k = 0; k < stack_; ++k) {

@@ -75,6 +75,7 @@ Status SaveLearnerCheckpoint(const std::string& path,
                              UpdateCore* core) {
   header.set_format_version(kLearnerCheckpointFormat);
   header.set_has_p(core->has_p());
+  header.set_has_p_success(core->has_s());
   std::string payload;
   {
     google::protobuf::io::StringOutputStream out(&payload);
@@ -92,6 +93,15 @@ Status SaveLearnerCheckpoint(const std::string& path,
                      &out);
       ok = ok && SerializeDelimitedToZeroCopyStream(
                      nn::WeightsToProto(core->p_target(),
+                                        nn::TensorEncoding::kRawBytes),
+                     &out);
+    }
+    if (core->has_s()) {
+      ok = ok && SerializeDelimitedToZeroCopyStream(
+                     nn::CheckpointToProto(core->s(), core->s_trainer().adam()),
+                     &out);
+      ok = ok && SerializeDelimitedToZeroCopyStream(
+                     nn::WeightsToProto(core->s_target(),
                                         nn::TensorEncoding::kRawBytes),
                      &out);
     }
@@ -121,19 +131,31 @@ StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
       payload.data(), static_cast<int>(payload.size()));
   proto::LearnerCheckpointHeader header;
   XG_RETURN_IF_ERROR(ParseHeader(path, &stream, &header));
-  proto::NnCheckpoint q, p;
-  proto::NnWeights q_target, p_target;
+  proto::NnCheckpoint q, p, sp;
+  proto::NnWeights q_target, p_target, sp_target;
   if (header.has_p() != core->has_p()) {
     return FailedPreconditionError(
         path + (header.has_p()
                     ? " has a P-network but learner.train_p is off"
                     : " has no P-network but learner.train_p is on"));
   }
+  if (header.has_p_success() != core->has_s()) {
+    return FailedPreconditionError(
+        path + (header.has_p_success()
+                    ? " has a success network but learner.success_p.train "
+                      "is off"
+                    : " has no success network but learner.success_p.train "
+                      "is on"));
+  }
   bool ok = ParseDelimitedFromZeroCopyStream(&q, &stream, nullptr) &&
             ParseDelimitedFromZeroCopyStream(&q_target, &stream, nullptr);
   if (ok && header.has_p()) {
     ok = ParseDelimitedFromZeroCopyStream(&p, &stream, nullptr) &&
          ParseDelimitedFromZeroCopyStream(&p_target, &stream, nullptr);
+  }
+  if (ok && header.has_p_success()) {
+    ok = ParseDelimitedFromZeroCopyStream(&sp, &stream, nullptr) &&
+         ParseDelimitedFromZeroCopyStream(&sp_target, &stream, nullptr);
   }
   if (!ok) return DataLossError(path + ": cannot parse the networks");
   XG_RETURN_IF_ERROR(
@@ -143,6 +165,11 @@ StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
     XG_RETURN_IF_ERROR(
         nn::CheckpointFromProto(p, &core->p(), &core->p_trainer().adam()));
     XG_RETURN_IF_ERROR(nn::WeightsFromProto(p_target, &core->p_target()));
+  }
+  if (header.has_p_success()) {
+    XG_RETURN_IF_ERROR(
+        nn::CheckpointFromProto(sp, &core->s(), &core->s_trainer().adam()));
+    XG_RETURN_IF_ERROR(nn::WeightsFromProto(sp_target, &core->s_target()));
   }
   return header;
 }

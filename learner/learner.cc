@@ -24,11 +24,14 @@ constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
 // Every stored transition adds about one frame; the slack covers episode
 // starts and frames the replay evicted but a batch in flight still holds.
+// Capped at kMaxDecodedFrames (about 150 MB of 96x96 pixels): a larger
+// replay is decoded on demand for the frames that miss the cache.
+constexpr uint64_t kMaxDecodedFrames = 16384;
 int DecoderCacheFrames(const proto::RunConfig& config) {
   const uint64_t frames =
       config.replay().capacity() + config.replay().capacity() / 8 +
       4 * config.env().frame_stack() * config.learner().batch_size();
-  return static_cast<int>(std::min<uint64_t>(frames, 1 << 20));
+  return static_cast<int>(std::min<uint64_t>(frames, kMaxDecodedFrames));
 }
 
 double Seconds(std::chrono::steady_clock::duration d) {
@@ -67,7 +70,8 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
   l->prioritized_ =
       config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
   l->request_items_ =
-      lc.batch_size() * (lc.train_p() && lc.p_own_batch() ? 2 : 1);
+      lc.batch_size() *
+      ((lc.train_p() || lc.success_p().train()) && lc.p_own_batch() ? 2 : 1);
   if (l->request_items_ > config.replay().max_batch_size()) {
     return InvalidArgumentError(
         "learner.p_own_batch samples 2 x learner.batch_size items per update, "
@@ -86,6 +90,7 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
     l->target_copies_ = h.target_copies();
     l->wall_offset_s_ = h.wall_time_s();
     l->samples_ = h.samples();
+    l->env_frames_ = h.env_frames();
     *options.log << "xgdrl-learner: resumed from " << options.checkpoint_path
                  << " at step " << l->step_ << ", weights version "
                  << l->weights_version_ << ", " << l->episodes_ << " episodes"
@@ -144,6 +149,14 @@ double Learner::WallTime() const {
   return wall_offset_s_ + Seconds(Clock::now() - start_);
 }
 
+bool Learner::BudgetReached() const {
+  const proto::LearnerConfig& l = config_.learner();
+  if (l.max_env_frames() > 0 && env_frames_ >= l.max_env_frames()) {
+    return true;
+  }
+  return l.max_wall_time_s() > 0 && WallTime() >= l.max_wall_time_s();
+}
+
 bool Learner::Stopping() const {
   return shutdown_message_ || (should_stop_ && should_stop_());
 }
@@ -162,6 +175,7 @@ void Learner::CopyTargets() {
 
 void Learner::OnEpisode(const proto::EpisodeStats& stats) {
   ++episodes_;
+  env_frames_ += stats.frames();
   if (metrics_open_) {
     const Status s = metrics_.WriteEpisode(episodes_, stats, step_, WallTime());
     if (!s.ok()) *options_.log << "xgdrl-learner: " << s << std::endl;
@@ -215,9 +229,9 @@ void Learner::OnIdle() {
     const double dt = Seconds(now - last_progress_);
     *options_.progress << "xgdrl-learner: step " << step_ << ", "
                        << (step_ - progress_step_) / dt << " updates/s, "
-                       << episodes_ << " episodes, weights v"
-                       << weights_version_ << ", replay size "
-                       << batch_.table_size << std::endl;
+                       << episodes_ << " episodes, " << env_frames_
+                       << " env frames, weights v" << weights_version_
+                       << ", replay size " << batch_.table_size << std::endl;
     last_progress_ = now;
     progress_step_ = step_;
   }
@@ -227,7 +241,7 @@ Status Learner::Broadcast() {
   ++weights_version_;
   broadcast_step_ = step_;
   last_republish_ = Clock::now();
-  return publisher_->Publish(weights_version_, step_, core_.get());
+  return publisher_->Publish(weights_version_, step_, env_frames_, core_.get());
 }
 
 Status Learner::Checkpoint() {
@@ -241,6 +255,7 @@ Status Learner::Checkpoint() {
   h.set_target_copies(target_copies_);
   h.set_wall_time_s(WallTime());
   h.set_samples(samples_);
+  h.set_env_frames(env_frames_);
   *h.mutable_run_config() = config_;
   if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
   return SaveLearnerCheckpoint(options_.checkpoint_path, h, core_.get());
@@ -316,8 +331,8 @@ Status Learner::Update(const proto::SampleBatch& batch) {
   }
   const int n = batch_.scalars.n();
   const int q_count = std::min<int>(n, config_.learner().batch_size());
-  const bool own =
-      core_->has_p() && config_.learner().p_own_batch() && n >= 2 * q_count;
+  const bool own = (core_->has_p() || core_->has_s()) &&
+                   config_.learner().p_own_batch() && n >= 2 * q_count;
   const int p_begin = own ? q_count : 0;
   StatusOr<UpdateCore::Result> r =
       core_->Step(batch_, q_count, p_begin, q_count, &td_);
@@ -347,12 +362,15 @@ Status Learner::Update(const proto::SampleBatch& batch) {
     XG_RETURN_IF_ERROR(metrics_.WriteLosses(
         step_, r->q_loss,
         core_->has_p() ? std::optional<float>(r->p_loss) : std::nullopt,
+        core_->has_s() ? std::optional<float>(r->s_loss) : std::nullopt,
         r->mean_abs_td, batch_.table_size, WallTime()));
   }
   const proto::TargetUpdate& t = config_.learner().target_update();
   if (t.period_case() == proto::TargetUpdate::kEverySteps &&
       step_ - step_at_target_copy_ >= t.every_steps()) {
     CopyTargets();
+  } else if (t.period_case() == proto::TargetUpdate::kPolyakTau) {
+    core_->SoftUpdateTargets(static_cast<float>(t.polyak_tau()));
   }
   if (step_ % config_.learner().weights_broadcast_period() == 0) {
     XG_RETURN_IF_ERROR(Broadcast());
@@ -368,7 +386,8 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
   XG_RETURN_IF_ERROR(Broadcast());  // actors get weights before any update
   const uint64_t max_updates = config_.learner().max_updates();
   auto done = [&] {
-    return Stopping() || (max_updates > 0 && step_ >= max_updates);
+    return Stopping() || (max_updates > 0 && step_ >= max_updates) ||
+           BudgetReached();
   };
   uint64_t request_id = 0;
   Status loop_status = Status::Ok();

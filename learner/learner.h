@@ -74,7 +74,8 @@ class Learner {
       const proto::RunConfig& config, const LearnerOptions& options,
       transport::Context* context);
 
-  // Trains until should_stop(), a SHUTDOWN message or learner.max_updates;
+  // Trains until should_stop(), a SHUTDOWN message, learner.max_updates or
+  // the budget (learner.max_env_frames, learner.max_wall_time_s);
   // then checkpoints and flushes. Errors: only local ones (files, sockets
   // that cannot be bound); the replay being away is not an error.
   Status Run(const std::function<bool()>& should_stop);
@@ -82,6 +83,7 @@ class Learner {
   uint64_t step() const { return step_; }
   uint64_t weights_version() const { return weights_version_; }
   uint64_t episodes() const { return episodes_; }
+  uint64_t env_frames() const { return env_frames_; }
   uint64_t target_copies() const { return target_copies_; }
   const std::string& weights_endpoint() const { return publisher_->endpoint(); }
   const std::string& stats_endpoint() const { return stats_->endpoint(); }
@@ -108,6 +110,8 @@ class Learner {
   void CopyTargets();
   double WallTime() const;
   bool Stopping() const;
+  // learner.max_env_frames or learner.max_wall_time_s reached.
+  bool BudgetReached() const;
 
   proto::RunConfig config_;
   LearnerOptions options_;
@@ -132,6 +136,7 @@ class Learner {
   uint64_t step_at_target_copy_ = 0;
   uint64_t target_copies_ = 0;
   uint64_t samples_ = 0;
+  uint64_t env_frames_ = 0;  // frames of the episodes counted
   double wall_offset_s_ = 0;
   uint64_t run_start_step_ = 0;
   uint64_t broadcast_step_ = 0;  // step_ at the last broadcast

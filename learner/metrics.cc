@@ -63,7 +63,7 @@ Status MetricsWriter::Open(const std::string& dir, bool append) {
       append));
   XG_RETURN_IF_ERROR(losses_.Open(
       dir + "/losses.csv",
-      "step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s", append));
+      "step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s,s_loss", append));
   return resources_.Open(dir + "/resources.csv",
                          "unix_time_s,role,role_index,pid,cpu_percent,"
                          "rss_bytes,peak_rss_bytes,vms_bytes,threads",
@@ -87,12 +87,13 @@ Status MetricsWriter::WriteEpisode(uint64_t episode,
 
 Status MetricsWriter::WriteLosses(uint64_t step, float q_loss,
                                   std::optional<float> p_loss,
+                                  std::optional<float> s_loss,
                                   float mean_abs_td, uint64_t replay_size,
                                   double wall_time_s) {
   std::ostringstream row;
   row << step << ',' << Num(q_loss) << ',' << (p_loss ? Num(*p_loss) : "")
       << ',' << Num(mean_abs_td) << ',' << replay_size << ','
-      << Num(wall_time_s);
+      << Num(wall_time_s) << ',' << (s_loss ? Num(*s_loss) : "");
   return losses_.WriteRow(row.str());
 }
 

@@ -57,8 +57,8 @@ class MetricsWriter {
   Status WriteEpisode(uint64_t episode, const proto::EpisodeStats& stats,
                       uint64_t learner_step, double wall_time_s);
   Status WriteLosses(uint64_t step, float q_loss, std::optional<float> p_loss,
-                     float mean_abs_td, uint64_t replay_size,
-                     double wall_time_s);
+                     std::optional<float> s_loss, float mean_abs_td,
+                     uint64_t replay_size, double wall_time_s);
   Status WriteResources(const proto::ResourceReport& report,
                         double unix_time_s);
   Status Flush();

@@ -1,5 +1,8 @@
 #include "learner/targets.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/check.h"
 
 namespace xgdrl::learner {
@@ -12,6 +15,8 @@ void BatchScalars::Resize(int n) {
   truncated.resize(n);
   lap_finished.resize(n);
   importance_weights.resize(n);
+  steps.resize(n);
+  bootstrap_steps.resize(n, 1);
 }
 
 ScalarsView MakeView(const BatchScalars& s, int begin, int n) {
@@ -24,8 +29,28 @@ ScalarsView MakeView(const BatchScalars& s, int begin, int n) {
   v.truncated = s.truncated.data() + begin;
   v.lap_finished = s.lap_finished.data() + begin;
   v.importance_weights = s.importance_weights.data() + begin;
+  v.steps = s.steps.data() + begin;
+  v.bootstrap_steps = s.bootstrap_steps.data() + begin;
   v.n = n;
   return v;
+}
+
+namespace {
+
+// gamma^k for a transition spanning k agent steps.
+float Discount(float gamma, const ScalarsView& batch, int i) {
+  const uint32_t k =
+      batch.bootstrap_steps != nullptr ? batch.bootstrap_steps[i] : 1;
+  return k <= 1 ? gamma : std::pow(gamma, static_cast<float>(k));
+}
+
+}  // namespace
+
+float TimeLeftFraction(uint32_t step, uint32_t frame_skip,
+                       uint32_t max_frames) {
+  if (max_frames == 0) return 1.0f;
+  const double used = static_cast<double>(step) * frame_skip / max_frames;
+  return static_cast<float>(std::max(0.0, 1.0 - used));
 }
 
 void ArgmaxPerColumn(const nn::ConstMatrixMapT<float>& values,
@@ -52,7 +77,7 @@ void ComputeQTargets(const ScalarsView& batch, float gamma,
     if (!batch.terminal[i]) {
       const float next = greedy != nullptr ? next_q_target((*greedy)[i], i)
                                            : next_q_target.col(i).maxCoeff();
-      y += gamma * next;
+      y += Discount(gamma, batch, i) * next;
     }
     (*targets)[i] = y;
   }
@@ -60,20 +85,32 @@ void ComputeQTargets(const ScalarsView& batch, float gamma,
 
 void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
                      const nn::ConstMatrixMapT<float>& next_p_target,
+                     const ExplainedPolicy& policy,
                      std::vector<float>* targets) {
   const int n = batch.n;
   XG_CHECK(next_p_target.cols() == n)
       << "next_p_target has " << next_p_target.cols() << " columns";
+  XG_CHECK(mode == PTargetMode::kPaper ||
+           (policy.greedy != nullptr &&
+            static_cast<int>(policy.greedy->size()) == n))
+      << "success targets need the explained policy's greedy actions";
+  const float eps = policy.epsilon;
   targets->resize(n);
   for (int i = 0; i < n; ++i) {
-    const float next = gamma_p * next_p_target.col(i).maxCoeff();
+    const float discount = Discount(gamma_p, batch, i);
     float y = 0.0f;
     if (mode == PTargetMode::kPaper) {
-      y = batch.rewards[i] + (batch.terminal[i] ? 0.0f : next);
+      y = batch.rewards[i] + (batch.terminal[i]
+                                  ? 0.0f
+                                  : discount * next_p_target.col(i).maxCoeff());
     } else if (batch.lap_finished[i]) {
       y = 1.0f;
     } else if (!batch.terminal[i] && !batch.truncated[i]) {
-      y = next;
+      float expected = next_p_target((*policy.greedy)[i], i);
+      if (eps > 0) {
+        expected = (1.0f - eps) * expected + eps * next_p_target.col(i).mean();
+      }
+      y = discount * expected;
     }
     (*targets)[i] = y;
   }

@@ -1,23 +1,29 @@
 // Regression targets of the Q- and P-networks for one sampled batch.
 //
-// Bootstrapping rules (SampledItem flags, proto/wire.proto):
-// * Q, both P modes' Q:  y = r                                if terminal
-//                        y = r + gamma * Q_target(s', a*)     otherwise
+// Bootstrapping rules (SampledItem flags, proto/wire.proto). A transition
+// spans k = bootstrap_steps agent steps (multi-step returns, computed by the
+// actors: r is already sum_{i<k} gamma^i r_i, and the flags describe the
+// last of the k steps), so every bootstrap is discounted by gamma^k:
+// * Q:                   y = r                                if terminal
+//                        y = r + gamma^k * Q_target(s', a*)   otherwise
 //   with a* = argmax_a Q_target(s', a) (DQN) or argmax_a Q_online(s', a)
 //   (Double DQN). A truncated transition (time limit or the paper's early-end
 //   rules) bootstraps: the authors' code stored early ends with done=False,
 //   and a time limit is not a property of the state.
 // * P, kPaper:           y = r                                if terminal
-//                        y = r + gamma_p * max_a P_target(s', a) otherwise
+//                        y = r + gamma_p^k * max_a P_target(s', a) otherwise
 //   (the authors' learning-based P: phi is the step reward; truncated
 //   bootstraps as for Q).
 // * P, kSuccess:         y = 1                                if lap_finished
 //                        y = 0                   if terminal or truncated
-//                        y = gamma_p * max_a P_target(s', a)  otherwise
-//   so P(s, a) is the (gamma_p-discounted) probability of finishing the lap
-//   before the episode ends. A lap finish ends the episode (no bootstrap),
-//   and every other end of an episode, including a truncation by the time
-//   limit or an early-end rule, is a failure: the episode did not succeed.
+//                        y = gamma_p^k * E_{a'~pi} P_target(s', a') otherwise
+//   with pi the explained policy, epsilon-greedy on Q at policy_epsilon:
+//   E = (1 - eps) P_target(s', greedy) + eps * mean_a P_target(s', a). So
+//   P(s, a) is the (gamma_p-discounted) probability that the agent finishes
+//   the lap before the episode ends after taking a in s (not the chance
+//   under the policy greedy in P, which a max would give). A lap finish ends
+//   the episode (no bootstrap), and every other end of an episode, including
+//   a truncation by the time limit or an early-end rule, is a failure.
 //
 // Network outputs are num_actions x n column-major (nn::Network::Forward).
 // Pure functions; thread-compatible.
@@ -43,6 +49,8 @@ struct BatchScalars {
   std::vector<uint8_t> truncated;
   std::vector<uint8_t> lap_finished;
   std::vector<float> importance_weights;
+  std::vector<uint32_t> steps;            // agent step of s in its episode
+  std::vector<uint32_t> bootstrap_steps;  // k >= 1
   int n() const { return static_cast<int>(actions.size()); }
   void Resize(int n);
 };
@@ -55,6 +63,8 @@ struct ScalarsView {
   const uint8_t* truncated = nullptr;
   const uint8_t* lap_finished = nullptr;
   const float* importance_weights = nullptr;
+  const uint32_t* steps = nullptr;
+  const uint32_t* bootstrap_steps = nullptr;  // null: all 1
   int n = 0;
 };
 // REQUIRES: 0 <= begin, begin + n <= scalars.n().
@@ -71,10 +81,22 @@ void ComputeQTargets(const ScalarsView& batch, float gamma,
                      const std::vector<int32_t>* greedy,
                      std::vector<float>* targets);
 
-// y_i for P. next_p_target: P_target(s'_i, .).
+// The explained policy at s' for kSuccess targets.
+struct ExplainedPolicy {
+  const std::vector<int32_t>* greedy = nullptr;  // argmax_a Q(s'_i, a)
+  float epsilon = 0;
+};
+
+// y_i for P. next_p_target: P_target(s'_i, .). policy is used (and must
+// have greedy of size n) only in kSuccess mode.
 void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
                      const nn::ConstMatrixMapT<float>& next_p_target,
+                     const ExplainedPolicy& policy,
                      std::vector<float>* targets);
+
+// The time-aware P's side input: the fraction of the episode's env frames
+// left at agent step `step`, max(0, 1 - step * frame_skip / max_frames).
+float TimeLeftFraction(uint32_t step, uint32_t frame_skip, uint32_t max_frames);
 
 }  // namespace xgdrl::learner
 

@@ -12,6 +12,7 @@ namespace {
 constexpr uint64_t kLearnerStream = 0x4c52;  // "LR"
 constexpr uint64_t kQNetwork = 0;
 constexpr uint64_t kPNetwork = 1;
+constexpr uint64_t kSNetwork = 2;
 
 StatusOr<nn::LossKind> LossOrDefault(const std::string& name,
                                      const char* field) {
@@ -23,36 +24,68 @@ StatusOr<nn::LossKind> LossOrDefault(const std::string& name,
 
 }  // namespace
 
+nn::NetConfig NetConfigFor(proto::NetworkChoice choice,
+                           const proto::RunConfig& run) {
+  nn::NetConfig c = nn::PaperQConfig();
+  if (choice == proto::NATURE_NET) {
+    c = nn::NatureQConfig();
+  } else if (choice == proto::NIPS_NET) {
+    c.convs = {{16, 8, 4, false}, {32, 4, 2, false}};
+    c.hidden = 256;
+  }
+  c.in_channels = static_cast<int>(run.env().frame_stack());
+  c.in_size = static_cast<int>(run.env().frame_size());
+  c.num_actions = static_cast<int>(run.env().num_actions());
+  return c;
+}
+
 StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& run) {
   const proto::LearnerConfig& l = run.learner();
+  const proto::SuccessPConfig& sp = l.success_p();
   CoreConfig c;
-  c.q_net = nn::PaperQConfig();
-  c.q_net.in_channels = static_cast<int>(run.env().frame_stack());
-  c.q_net.in_size = static_cast<int>(run.env().frame_size());
-  c.q_net.num_actions = static_cast<int>(run.env().num_actions());
-  c.p_net = c.q_net;
+  c.q_net = NetConfigFor(l.q_network(), run);
+  c.q_net.dueling = l.dueling();
+  c.p_net = NetConfigFor(l.p_network(), run);
   c.p_net.head = nn::HeadKind::kSigmoid;
+  c.s_net = NetConfigFor(sp.network() != proto::NETWORK_CHOICE_UNSPECIFIED
+                             ? sp.network()
+                             : l.p_network(),
+                         run);
+  c.s_net.head = nn::HeadKind::kSigmoid;
+  c.s_net.extra_inputs = sp.time_input() ? 1 : 0;
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.q_net));
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.p_net));
+  XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.s_net));
   XG_ASSIGN_OR_RETURN(c.q_trainer.loss.kind,
                       LossOrDefault(l.q_loss(), "learner.q_loss"));
   XG_ASSIGN_OR_RETURN(c.p_trainer.loss.kind,
                       LossOrDefault(l.p_loss(), "learner.p_loss"));
+  if (sp.loss().empty()) {
+    c.s_trainer.loss.kind = nn::LossKind::kBinaryCrossEntropy;
+  } else {
+    XG_ASSIGN_OR_RETURN(c.s_trainer.loss.kind,
+                        LossOrDefault(sp.loss(), "learner.success_p.loss"));
+  }
   if (c.q_trainer.loss.kind == nn::LossKind::kBinaryCrossEntropy) {
     return InvalidArgumentError("learner.q_loss: bce needs a sigmoid head");
   }
-  for (nn::TrainerConfig* t : {&c.q_trainer, &c.p_trainer}) {
+  for (nn::TrainerConfig* t : {&c.q_trainer, &c.p_trainer, &c.s_trainer}) {
     t->adam.learning_rate = l.learning_rate();
     if (l.adam_epsilon() > 0) t->adam.epsilon = l.adam_epsilon();
     t->minibatch_size = static_cast<int>(l.minibatch_size());
   }
   c.gamma = static_cast<float>(l.gamma());
   c.gamma_p = static_cast<float>(l.gamma_p());
+  c.gamma_s = sp.gamma() > 0 ? static_cast<float>(sp.gamma()) : 1.0f;
+  c.s_policy_epsilon = static_cast<float>(sp.policy_epsilon());
   c.double_dqn = l.double_dqn();
   c.p_mode = l.p_target_mode() == proto::LearnerConfig::P_SUCCESS
                  ? PTargetMode::kSuccess
                  : PTargetMode::kPaper;
   c.train_p = l.train_p();
+  c.train_s = sp.train();
+  c.frame_skip = run.env().frame_skip();
+  c.max_frames = run.env().max_frames();
   c.seed = run.seed();
   return c;
 }
@@ -75,11 +108,22 @@ StatusOr<std::unique_ptr<UpdateCore>> UpdateCore::Create(
     core->p_trainer_ =
         std::make_unique<nn::Trainer>(core->p_.get(), config.p_trainer);
   }
-  if (config.train_p && pool != nullptr && pool->num_threads() >= 2) {
+  if (config.train_s) {
+    const uint64_t s_seed =
+        DeriveSeed(config.seed, {kLearnerStream, kSNetwork});
+    XG_ASSIGN_OR_RETURN(core->s_, nn::Network::Create(config.s_net, s_seed));
+    XG_ASSIGN_OR_RETURN(core->s_target_,
+                        nn::Network::Create(config.s_net, s_seed));
+    core->s_trainer_ =
+        std::make_unique<nn::Trainer>(core->s_.get(), config.s_trainer);
+  }
+  if ((config.train_p || config.train_s) && pool != nullptr &&
+      pool->num_threads() >= 2) {
     core->qp_pool_ = pool;  // the networks stay single-threaded
   } else {
-    for (nn::Network* net : {core->q_.get(), core->q_target_.get(),
-                             core->p_.get(), core->p_target_.get()}) {
+    for (nn::Network* net :
+         {core->q_.get(), core->q_target_.get(), core->p_.get(),
+          core->p_target_.get(), core->s_.get(), core->s_target_.get()}) {
       if (net != nullptr) net->set_thread_pool(pool);
     }
   }
@@ -89,6 +133,26 @@ StatusOr<std::unique_ptr<UpdateCore>> UpdateCore::Create(
 void UpdateCore::CopyTargets() {
   q_target_->CopyParamsFrom(*q_);
   if (has_p()) p_target_->CopyParamsFrom(*p_);
+  if (has_s()) s_target_->CopyParamsFrom(*s_);
+}
+
+void UpdateCore::SoftUpdateTargets(float tau) {
+  q_target_->SoftUpdateFrom(*q_, tau);
+  if (has_p()) p_target_->SoftUpdateFrom(*p_, tau);
+  if (has_s()) s_target_->SoftUpdateFrom(*s_, tau);
+}
+
+void UpdateCore::TimeInputs(const DecodedBatch& batch, int begin, int count) {
+  const BatchScalars& b = batch.scalars;
+  time_now_.resize(count);
+  time_next_.resize(count);
+  for (int i = 0; i < count; ++i) {
+    const uint32_t step = b.steps[begin + i];
+    time_now_[i] =
+        TimeLeftFraction(step, config_.frame_skip, config_.max_frames);
+    time_next_[i] = TimeLeftFraction(step + b.bootstrap_steps[begin + i],
+                                     config_.frame_skip, config_.max_frames);
+  }
 }
 
 StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
@@ -96,8 +160,9 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
                                               int p_count,
                                               std::vector<float>* td_errors) {
   const int n = batch.scalars.n();
+  const bool has_ps = has_p() || has_s();
   if (q_count < 1 || q_count > n ||
-      (has_p() && (p_count < 1 || p_begin < 0 || p_begin + p_count > n))) {
+      (has_ps && (p_count < 1 || p_begin < 0 || p_begin + p_count > n))) {
     return InvalidArgumentError("batch of " + std::to_string(n) +
                                 " items is too small for the update");
   }
@@ -106,10 +171,25 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
       static_cast<int64_t>(batch.next_states.size()) < int64_t{n} * in) {
     return InvalidArgumentError("batch states do not match the network input");
   }
+  // The explained policy's greedy action at s' (online Q before this
+  // update), for success targets; computed here so that the concurrent Q
+  // update cannot change it.
+  policy_greedy_is_q_ = false;
+  if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
+    const float* next = batch.next_states.data() + int64_t{p_begin} * in;
+    ArgmaxPerColumn(q_->Forward(next, p_count), &policy_greedy_);
+    policy_greedy_is_q_ = p_begin == 0 && p_count == q_count;
+  }
+  if (has_s()) TimeInputs(batch, p_begin, p_count);
+  auto step_ps = [&](Result* r) -> Status {
+    if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, r));
+    if (has_s()) XG_RETURN_IF_ERROR(StepS(batch, p_begin, p_count, r));
+    return Status::Ok();
+  };
   Result result;
   if (qp_pool_ == nullptr) {
     XG_RETURN_IF_ERROR(StepQ(batch, q_count, &result));
-    if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, &result));
+    if (has_ps) XG_RETURN_IF_ERROR(step_ps(&result));
   } else {
     Status q_status, p_status;
     qp_pool_->ParallelRange(2, [&](int begin, int end, int /*thread*/) {
@@ -117,7 +197,7 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
         if (part == 0) {
           q_status = StepQ(batch, q_count, &result);
         } else {
-          p_status = StepP(batch, p_begin, p_count, &result);
+          p_status = step_ps(&result);
         }
       }
     });
@@ -136,8 +216,12 @@ Status UpdateCore::StepQ(const DecodedBatch& batch, int q_count,
   const float* q_next = batch.next_states.data();
   const std::vector<int32_t>* greedy = nullptr;
   if (config_.double_dqn) {
-    ArgmaxPerColumn(q_->Forward(q_next, q_count), &greedy_);
-    greedy = &greedy_;
+    if (policy_greedy_is_q_) {
+      greedy = &policy_greedy_;  // the same online argmax, computed before
+    } else {
+      ArgmaxPerColumn(q_->Forward(q_next, q_count), &greedy_);
+      greedy = &greedy_;
+    }
   }
   ComputeQTargets(qv, config_.gamma, q_target_->Forward(q_next, q_count),
                   greedy, &q_targets_);
@@ -161,8 +245,12 @@ Status UpdateCore::StepP(const DecodedBatch& batch, int p_begin, int p_count,
   const ScalarsView pv = MakeView(batch.scalars, p_begin, p_count);
   const float* p_states = batch.states.data() + int64_t{p_begin} * in;
   const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
+  ExplainedPolicy policy;
+  if (config_.p_mode == PTargetMode::kSuccess) {
+    policy = {&policy_greedy_, config_.s_policy_epsilon};
+  }
   ComputePTargets(pv, config_.p_mode, config_.gamma_p,
-                  p_target_->Forward(p_next, p_count), &p_targets_);
+                  p_target_->Forward(p_next, p_count), policy, &p_targets_);
   nn::TrainBatch pb;
   pb.states = p_states;
   pb.actions = pv.actions;
@@ -170,6 +258,28 @@ Status UpdateCore::StepP(const DecodedBatch& batch, int p_begin, int p_count,
   pb.weights = pv.importance_weights;
   pb.n = p_count;
   XG_ASSIGN_OR_RETURN(result->p_loss, p_trainer_->Step(pb, nullptr));
+  return Status::Ok();
+}
+
+Status UpdateCore::StepS(const DecodedBatch& batch, int p_begin, int p_count,
+                         Result* result) {
+  const int64_t in = s_->input_size();
+  const ScalarsView sv = MakeView(batch.scalars, p_begin, p_count);
+  const float* s_states = batch.states.data() + int64_t{p_begin} * in;
+  const float* s_next = batch.next_states.data() + int64_t{p_begin} * in;
+  const bool timed = config_.s_net.extra_inputs > 0;
+  ComputePTargets(
+      sv, PTargetMode::kSuccess, config_.gamma_s,
+      s_target_->Forward(s_next, p_count, timed ? time_next_.data() : nullptr),
+      {&policy_greedy_, config_.s_policy_epsilon}, &s_targets_);
+  nn::TrainBatch sb;
+  sb.states = s_states;
+  sb.actions = sv.actions;
+  sb.targets = s_targets_.data();
+  sb.weights = sv.importance_weights;
+  sb.extras = timed ? time_now_.data() : nullptr;
+  sb.n = p_count;
+  XG_ASSIGN_OR_RETURN(result->s_loss, s_trainer_->Step(sb, nullptr));
   return Status::Ok();
 }
 

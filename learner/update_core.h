@@ -4,18 +4,22 @@
 // One Step = for Q: targets from the target network (learner/targets.h),
 // then nn::Trainer::Step with the items' importance weights (the TD errors
 // are returned for priorities); for P (if trained): targets from P's target
-// network, then P's Trainer::Step. Q and P may use different items of the
-// same decoded batch (the paper's P had its own minibatch).
+// network, then P's Trainer::Step; for the success network S (if trained):
+// policy-consistent success targets (the explained policy's greedy action
+// at s' from the online Q, computed before the updates), optionally with
+// the fraction of time left as a side input, then S's Trainer::Step. Q and
+// P/S may use different items of the same decoded batch (the paper's P had
+// its own minibatch).
 //
 // Networks are created from seeds derived from the run seed, so two cores
 // built from the same config start bit-identical.
 //
-// Not thread-safe. The optional ThreadPool is borrowed. With P trained and
-// a pool of >= 2 threads, the Q and P updates run concurrently, one pool
-// thread each, with single-threaded networks: the two are independent (own
-// networks, items and buffers), so the result is bitwise that of a core
-// without a pool, at about half the wall time. Otherwise the pool (if any)
-// is shared by all four networks, which run one after another.
+// Not thread-safe. The optional ThreadPool is borrowed. With P or S trained
+// and a pool of >= 2 threads, the Q update and the P (then S) updates run
+// concurrently, one pool thread each, with single-threaded networks: they
+// are independent (own networks, items and buffers), so the result is
+// bitwise that of a core without a pool. Otherwise the pool (if any) is
+// shared by all networks, which run one after another.
 #ifndef XGDRL_LEARNER_UPDATE_CORE_H_
 #define XGDRL_LEARNER_UPDATE_CORE_H_
 
@@ -36,19 +40,31 @@ namespace xgdrl::learner {
 struct CoreConfig {
   nn::NetConfig q_net;
   nn::NetConfig p_net;
+  nn::NetConfig s_net;  // extra_inputs 1 when time-aware
   nn::TrainerConfig q_trainer;
   nn::TrainerConfig p_trainer;
+  nn::TrainerConfig s_trainer;
   float gamma = 0.95f;
   float gamma_p = 0.95f;
+  float gamma_s = 1.0f;
+  float s_policy_epsilon = 0.0f;  // the explained policy's epsilon
   bool double_dqn = false;
   PTargetMode p_mode = PTargetMode::kPaper;
   bool train_p = true;
+  bool train_s = false;
+  uint32_t frame_skip = 3;  // for the time-left input
+  uint32_t max_frames = 1000;
   uint64_t seed = 0;  // run seed
 };
 
-// Paper architecture sized by env (frame_stack channels, frame_size pixels,
-// num_actions); losses, Adam and the minibatch split from the learner
-// section. InvalidArgument on an unknown loss name or a bad architecture.
+// The body a NetworkChoice names, sized by env (frame_stack channels,
+// frame_size pixels, num_actions), linear head.
+nn::NetConfig NetConfigFor(proto::NetworkChoice choice,
+                           const proto::RunConfig& config);
+
+// Architectures from learner.{q,p}_network and success_p (sized by env),
+// losses, Adam and the minibatch split from the learner section.
+// InvalidArgument on an unknown loss name or a bad architecture.
 StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& config);
 
 class UpdateCore {
@@ -56,6 +72,7 @@ class UpdateCore {
   struct Result {
     float q_loss = 0;
     float p_loss = 0;       // 0 when P is not trained
+    float s_loss = 0;       // 0 when S is not trained
     float mean_abs_td = 0;  // Q's |target - prediction| over its items
   };
 
@@ -70,11 +87,14 @@ class UpdateCore {
   StatusOr<Result> Step(const DecodedBatch& batch, int q_count, int p_begin,
                         int p_count, std::vector<float>* td_errors);
 
-  // Hard copy online -> target for Q and P.
+  // Hard copy online -> target for every network.
   void CopyTargets();
+  // Polyak step online -> target for every network. REQUIRES: 0 < tau <= 1.
+  void SoftUpdateTargets(float tau);
 
   const CoreConfig& config() const { return config_; }
   bool has_p() const { return config_.train_p; }
+  bool has_s() const { return config_.train_s; }
   // Whether Step runs the Q and P updates concurrently (see above).
   bool concurrent_qp() const { return qp_pool_ != nullptr; }
   nn::Network& q() { return *q_; }
@@ -84,20 +104,33 @@ class UpdateCore {
   nn::Network& p() { return *p_; }
   nn::Network& p_target() { return *p_target_; }
   nn::Trainer& p_trainer() { return *p_trainer_; }
+  // REQUIRES: has_s().
+  nn::Network& s() { return *s_; }
+  nn::Network& s_target() { return *s_target_; }
+  nn::Trainer& s_trainer() { return *s_trainer_; }
 
  private:
   explicit UpdateCore(const CoreConfig& config) : config_(config) {}
   Status StepQ(const DecodedBatch& batch, int q_count, Result* result);
   Status StepP(const DecodedBatch& batch, int p_begin, int p_count,
                Result* result);
+  Status StepS(const DecodedBatch& batch, int p_begin, int p_count,
+               Result* result);
+  // Time-left side inputs of items [begin, begin + count) at s and s'.
+  void TimeInputs(const DecodedBatch& batch, int begin, int count);
 
   CoreConfig config_;
   nn::ThreadPool* qp_pool_ = nullptr;  // set: Q and P steps run concurrently
-  std::unique_ptr<nn::Network> q_, q_target_, p_, p_target_;
-  std::unique_ptr<nn::Trainer> q_trainer_, p_trainer_;
+  std::unique_ptr<nn::Network> q_, q_target_, p_, p_target_, s_, s_target_;
+  std::unique_ptr<nn::Trainer> q_trainer_, p_trainer_, s_trainer_;
   std::vector<int32_t> greedy_;
+  // argmax_a Q_online(s', a) of the P/S items (the explained policy).
+  std::vector<int32_t> policy_greedy_;
+  bool policy_greedy_is_q_ = false;  // same items as Q's: reused by Double DQN
   std::vector<float> q_targets_;
   std::vector<float> p_targets_;
+  std::vector<float> s_targets_;
+  std::vector<float> time_now_, time_next_;
   std::vector<float> td_;
 };
 

@@ -20,17 +20,23 @@ StatusOr<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(
 }
 
 Status WeightsPublisher::Publish(uint64_t version, uint64_t learner_step,
-                                 UpdateCore* core) {
+                                 uint64_t env_frames, UpdateCore* core) {
   proto::Envelope envelope;
   proto::WeightsUpdate* update = envelope.mutable_weights();
   update->set_version(version);
   update->set_learner_step(learner_step);
+  update->set_env_frames(env_frames);
   update->set_network(
       nn::WeightsToProto(core->q(), nn::TensorEncoding::kRawBytes, version)
           .SerializeAsString());
   if (core->has_p()) {
     update->set_p_network(
         nn::WeightsToProto(core->p(), nn::TensorEncoding::kRawBytes, version)
+            .SerializeAsString());
+  }
+  if (core->has_s()) {
+    update->set_p_success_network(
+        nn::WeightsToProto(core->s(), nn::TensorEncoding::kRawBytes, version)
             .SerializeAsString());
   }
   last_payload_ = transport::EncodeEnvelope(std::move(envelope));

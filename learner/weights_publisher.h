@@ -33,7 +33,9 @@ class WeightsPublisher {
   const std::string& endpoint() const { return endpoint_; }
 
   // Serializes the online networks of `core` and publishes them.
-  Status Publish(uint64_t version, uint64_t learner_step, UpdateCore* core);
+  // env_frames: the frames of every episode counted (WeightsUpdate.env_frames).
+  Status Publish(uint64_t version, uint64_t learner_step, uint64_t env_frames,
+                 UpdateCore* core);
   // Resends the last broadcast (no-op before the first).
   Status Republish();
 

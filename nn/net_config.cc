@@ -1,22 +1,28 @@
 #include "nn/net_config.h"
 
 namespace xgdrl::nn {
+namespace {
+
+constexpr int kMaxConvs = 8;
+
+}  // namespace
 
 bool NetConfig::operator==(const NetConfig& o) const {
   return in_channels == o.in_channels && in_size == o.in_size &&
-         conv1_filters == o.conv1_filters && conv1_kernel == o.conv1_kernel &&
-         conv1_stride == o.conv1_stride && conv2_filters == o.conv2_filters &&
-         conv2_kernel == o.conv2_kernel && conv2_stride == o.conv2_stride &&
-         hidden == o.hidden && num_actions == o.num_actions && head == o.head &&
-         dueling == o.dueling;
+         convs == o.convs && hidden == o.hidden &&
+         extra_inputs == o.extra_inputs && num_actions == o.num_actions &&
+         head == o.head && dueling == o.dueling;
 }
 
 std::string NetConfig::ToString() const {
   auto s = [](int v) { return std::to_string(v); };
-  return s(in_channels) + "x" + s(in_size) + "x" + s(in_size) + " c" +
-         s(conv1_filters) + "k" + s(conv1_kernel) + "s" + s(conv1_stride) +
-         " c" + s(conv2_filters) + "k" + s(conv2_kernel) + "s" +
-         s(conv2_stride) + " h" + s(hidden) + " a" + s(num_actions) +
+  std::string out = s(in_channels) + "x" + s(in_size) + "x" + s(in_size);
+  for (const ConvSpec& c : convs) {
+    out += " c" + s(c.filters) + "k" + s(c.kernel) + "s" + s(c.stride) +
+           (c.pool ? "p" : "");
+  }
+  if (extra_inputs > 0) out += " +" + s(extra_inputs);
+  return out + " h" + s(hidden) + " a" + s(num_actions) +
          (head == HeadKind::kLinear ? " linear" : " sigmoid") +
          (dueling ? " dueling" : "");
 }
@@ -29,28 +35,61 @@ NetConfig PaperPConfig() {
   return c;
 }
 
+NetConfig NatureQConfig() {
+  NetConfig c;
+  c.in_channels = 4;
+  c.convs = {{32, 8, 4, false}, {64, 4, 2, false}, {64, 3, 1, false}};
+  c.hidden = 512;
+  return c;
+}
+
+int ConvOutputSize(const NetConfig& config, size_t i) {
+  int size = config.in_size;
+  for (size_t j = 0; j <= i && j < config.convs.size(); ++j) {
+    const ConvSpec& c = config.convs[j];
+    size = (size - c.kernel) / c.stride + 1;
+    if (c.pool) size /= 2;
+  }
+  return size;
+}
+
 Status ValidateNetConfig(const NetConfig& c) {
-  for (int v : {c.in_channels, c.in_size, c.conv1_filters, c.conv1_kernel,
-                c.conv1_stride, c.conv2_filters, c.conv2_kernel, c.conv2_stride,
-                c.hidden, c.num_actions}) {
+  if (c.convs.empty() || c.convs.size() > kMaxConvs) {
+    return InvalidArgumentError("a network needs 1 to " +
+                                std::to_string(kMaxConvs) +
+                                " convolutions: " + c.ToString());
+  }
+  for (int v : {c.in_channels, c.in_size, c.hidden, c.num_actions}) {
     if (v <= 0) {
       return InvalidArgumentError("network sizes must be positive: " +
                                   c.ToString());
     }
   }
-  if (c.in_size < c.conv1_kernel) {
-    return InvalidArgumentError("input smaller than conv1 kernel: " +
+  if (c.extra_inputs < 0 || c.extra_inputs > 64) {
+    return InvalidArgumentError("extra_inputs must be in [0, 64]: " +
                                 c.ToString());
   }
-  const int c1 = (c.in_size - c.conv1_kernel) / c.conv1_stride + 1;
-  if (c1 < 2) return InvalidArgumentError("conv1 output < 2: " + c.ToString());
-  const int p1 = c1 / 2;
-  if (p1 < c.conv2_kernel) {
-    return InvalidArgumentError("pool1 output smaller than conv2 kernel: " +
-                                c.ToString());
+  int size = c.in_size;
+  for (size_t i = 0; i < c.convs.size(); ++i) {
+    const ConvSpec& conv = c.convs[i];
+    const std::string where = "conv" + std::to_string(i + 1);
+    if (conv.filters <= 0 || conv.kernel <= 0 || conv.stride <= 0) {
+      return InvalidArgumentError(where +
+                                  " sizes must be positive: " + c.ToString());
+    }
+    if (size < conv.kernel) {
+      return InvalidArgumentError(
+          where + " input smaller than its kernel: " + c.ToString());
+    }
+    size = (size - conv.kernel) / conv.stride + 1;
+    if (conv.pool) {
+      if (size < 2) {
+        return InvalidArgumentError(
+            where + " output < 2 before its pool: " + c.ToString());
+      }
+      size /= 2;
+    }
   }
-  const int c2 = (p1 - c.conv2_kernel) / c.conv2_stride + 1;
-  if (c2 < 2) return InvalidArgumentError("conv2 output < 2: " + c.ToString());
   if (c.dueling && c.head != HeadKind::kLinear) {
     return InvalidArgumentError("a dueling head must be linear: " +
                                 c.ToString());

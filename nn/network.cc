@@ -16,17 +16,24 @@ template <typename T>
 NetworkT<T>::NetworkT(const NetConfig& c) : config_(c) {
   auto add = [this](Layer<T>* layer) { layers_.emplace_back(layer); };
   Shape s{c.in_channels, c.in_size, c.in_size};
-  add(new Conv2D<T>("conv1", s, c.conv1_filters, c.conv1_kernel,
-                    c.conv1_stride));
-  add(new ReLU<T>("relu1", layers_.back()->output_shape()));
-  add(new MaxPool2D<T>("pool1", layers_.back()->output_shape()));
-  add(new Conv2D<T>("conv2", layers_.back()->output_shape(), c.conv2_filters,
-                    c.conv2_kernel, c.conv2_stride));
-  add(new ReLU<T>("relu2", layers_.back()->output_shape()));
-  add(new MaxPool2D<T>("pool2", layers_.back()->output_shape()));
+  for (size_t i = 0; i < c.convs.size(); ++i) {
+    const ConvSpec& conv = c.convs[i];
+    const std::string id = std::to_string(i + 1);
+    add(new Conv2D<T>("conv" + id, s, conv.filters, conv.kernel, conv.stride));
+    add(new ReLU<T>("relu" + id, layers_.back()->output_shape()));
+    if (conv.pool) {
+      add(new MaxPool2D<T>("pool" + id, layers_.back()->output_shape()));
+    }
+    s = layers_.back()->output_shape();
+  }
   add(new Flatten<T>("flatten", layers_.back()->output_shape()));
+  if (c.extra_inputs > 0) {
+    append_ = new AppendInputs<T>("extras", layers_.back()->output_shape(),
+                                  c.extra_inputs);
+    add(append_);
+  }
   add(new Dense<T>("fc1", layers_.back()->output_shape(), c.hidden));
-  add(new ReLU<T>("relu3", layers_.back()->output_shape()));
+  add(new ReLU<T>("relu_fc1", layers_.back()->output_shape()));
   if (c.dueling) {
     add(new Dense<T>("head", layers_.back()->output_shape(),
                      c.num_actions + 1));
@@ -93,8 +100,15 @@ void NetworkT<T>::Reserve(int n) {
 }
 
 template <typename T>
-ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n) {
+ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
+                                        const T* extras) {
   XG_CHECK(n >= 1) << "Forward on an empty batch";
+  if (append_ != nullptr) {
+    XG_CHECK(extras != nullptr)
+        << config_.ToString() << " needs " << config_.extra_inputs
+        << " extra inputs per sample";
+    append_->set_extras(extras);
+  }
   Reserve(n);
   const T* in = states;
   for (size_t i = 0; i < layers_.size(); ++i) {
@@ -123,7 +137,7 @@ StatusOr<T> NetworkT<T>::ComputeGradients(const TrainBatchT<T>& b,
                                   std::to_string(i));
     }
   }
-  ConstMatrixMapT<T> y = Forward(b.states, n);
+  ConstMatrixMapT<T> y = Forward(b.states, n, b.extras);
 
   // A sigmoid head with BCE is differentiated from the logit (the head
   // Dense's output), skipping the sigmoid layer: gradient p - t, no
@@ -165,6 +179,14 @@ void NetworkT<T>::CopyParamsFrom(const NetworkT& other) {
   XG_CHECK(config_ == other.config_)
       << config_.ToString() << " vs " << other.config_.ToString();
   std::copy(other.values_.begin(), other.values_.end(), values_.begin());
+}
+
+template <typename T>
+void NetworkT<T>::SoftUpdateFrom(const NetworkT& other, T tau) {
+  XG_CHECK(config_ == other.config_)
+      << config_.ToString() << " vs " << other.config_.ToString();
+  XG_CHECK(tau > T(0) && tau <= T(1)) << "tau " << tau;
+  flat_params() = (T(1) - tau) * flat_params() + tau * other.flat_params();
 }
 
 template class NetworkT<float>;

@@ -23,6 +23,7 @@
 
 #include "common/status.h"
 #include "nn/layer.h"
+#include "nn/layers/activations.h"
 #include "nn/loss.h"
 #include "nn/net_config.h"
 #include "nn/thread_pool.h"
@@ -38,6 +39,7 @@ struct TrainBatchT {
   const T* targets = nullptr;        // n, regression target for that action
   const T* weights = nullptr;        // n importance weights, or null (= 1)
   int n = 0;
+  const T* extras = nullptr;  // n x extra_inputs side values (if configured)
 };
 
 template <typename T>
@@ -58,9 +60,10 @@ class NetworkT {
   // Borrowed; null = single-threaded on the caller.
   void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
 
-  // REQUIRES: n >= 1. Returns a view of the outputs, valid until the next
-  // Forward or ComputeGradients on this network.
-  ConstMatrixMapT<T> Forward(const T* states, int n);
+  // REQUIRES: n >= 1; extras (n x extra_inputs, sample-major) not null iff
+  // config().extra_inputs > 0. Returns a view of the outputs, valid until
+  // the next Forward or ComputeGradients on this network.
+  ConstMatrixMapT<T> Forward(const T* states, int n, const T* extras = nullptr);
 
   // Forward on batch.states, then the gradient of
   //   L = (1/n) sum_i w_i loss(y_i[a_i], target_i)
@@ -89,6 +92,9 @@ class NetworkT {
 
   // Target networks: copy every parameter. REQUIRES: same config.
   void CopyParamsFrom(const NetworkT& other);
+  // Polyak averaging: theta <- (1 - tau) theta + tau theta_other.
+  // REQUIRES: same config, 0 < tau <= 1.
+  void SoftUpdateFrom(const NetworkT& other, T tau);
 
   // The layers in order (for tests and tools).
   const std::vector<std::unique_ptr<Layer<T>>>& layers() const {
@@ -103,7 +109,8 @@ class NetworkT {
   NetConfig config_;
   ThreadPool* pool_ = nullptr;
   std::vector<std::unique_ptr<Layer<T>>> layers_;
-  std::vector<ParamSpec> specs_;  // parallel to params_
+  AppendInputs<T>* append_ = nullptr;  // in layers_ when extra_inputs > 0
+  std::vector<ParamSpec> specs_;       // parallel to params_
   std::vector<ParamView<T>> params_;
   AlignedVector<T> values_;
   AlignedVector<T> grads_;

@@ -18,6 +18,8 @@ StatusOr<float> Trainer::Step(const TrainBatch& batch, float* td_errors) {
     part.actions = batch.actions + begin;
     part.targets = batch.targets + begin;
     part.weights = batch.weights != nullptr ? batch.weights + begin : nullptr;
+    const int64_t e = net_->config().extra_inputs;
+    part.extras = batch.extras != nullptr ? batch.extras + begin * e : nullptr;
     part.n = count;
     XG_ASSIGN_OR_RETURN(
         float loss, net_->ComputeGradients(

@@ -11,7 +11,8 @@
 #   --actors N         actor processes (default 2)
 #   --episodes M       stop after M finished episodes in total, counted by the
 #                      learner across resumes (default: 500, the paper's run,
-#                      unless --duration is given)
+#                      unless --duration is given or the preset has a budget,
+#                      learner.max_env_frames or learner.max_wall_time_s)
 #   --duration S       stop after S seconds of this invocation
 #   --config FILE      RunConfig preset (default orchestration/configs/paper.textproto)
 #   --run-dir DIR      logs, metrics, checkpoints (default runs/<config name>);
@@ -22,6 +23,12 @@
 #                      default: free ports chosen by the servers, so several
 #                      clusters can run side by side
 #   --no-build         do not run orchestration/build.sh
+#
+# With validation.every_s > 0 in the preset (or --set), the newest
+# learner.ckpt is scored every every_s seconds by xgdrl-eval on
+# validation.episodes seeds from validation.seed_base (greedy, unshaped);
+# the best is kept as RUN_DIR/best.ckpt, scores in RUN_DIR/validation.csv,
+# and the progress line shows the latest and best score.
 #
 # Ctrl-C (or SIGTERM) stops actors first (they drain their unacknowledged
 # chunks), then the learner (checkpoint), then the replay (checkpoint), and
@@ -46,7 +53,7 @@ BUILD=1
 PROGRESS_PERIOD=10
 SETS=()
 
-usage() { sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,41p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -71,9 +78,27 @@ done
 [ -z "$DURATION" ] || [[ "$DURATION" =~ ^[1-9][0-9]*$ ]] || die "--duration needs a positive integer (seconds)"
 [ -z "$EPISODES" ] || [ -z "$DURATION" ] || die "give --episodes or --duration, not both"
 [ -z "$BASE_PORT" ] || [[ "$BASE_PORT" =~ ^[1-9][0-9]*$ ]] || die "--base-port needs a port number"
-if [ -z "$EPISODES" ] && [ -z "$DURATION" ]; then EPISODES=500; fi
 [ -f "$CONFIG" ] || die "no config file $CONFIG"
 CONFIG="$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")"
+# config_number FIELD PATH: the value of a numeric field, from the last
+# --set PATH=V or else the preset's first 'FIELD: V' (the preset fields the
+# script reads have names unique in the file).
+config_number() {
+  local field="$1" path="$2" v="" a
+  for a in "${SETS[@]}"; do [[ "$a" == "$path="* ]] && v="${a#*=}"; done
+  if [ -z "$v" ]; then
+    v="$(grep -v '^[[:space:]]*#' "$CONFIG" | grep -oE "(^|[^a-z_])$field:[[:space:]]*[0-9]+" | head -1 | grep -oE '[0-9]+$')"
+  fi
+  echo "${v:-0}"
+}
+HAS_BUDGET=0
+if [ "$(config_number max_env_frames learner.max_env_frames)" != 0 ] ||
+   [ "$(config_number max_wall_time_s learner.max_wall_time_s)" != 0 ]; then HAS_BUDGET=1; fi
+if [ -z "$EPISODES" ] && [ -z "$DURATION" ] && [ "$HAS_BUDGET" = 0 ]; then EPISODES=500; fi
+VALIDATE_EVERY="$(config_number every_s validation.every_s)"
+VALIDATE_EPISODES="$(config_number episodes validation.episodes)"
+VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
+[ "$VALIDATE_EPISODES" -ge 1 ] 2>/dev/null || VALIDATE_EPISODES=10
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
 mkdir -p "$RUN_DIR/logs" || die "cannot create $RUN_DIR"
 RUN_DIR="$(cd "$RUN_DIR" && pwd)"
@@ -189,7 +214,7 @@ free_port() {  # a TCP port free on 127.0.0.1 right now
 }
 WEIGHTS_BIND="$(endpoint 1)"
 EXPLAINER_EP="(not built)"
-ROLE_SETS=("${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
+ROLE_SETS=("actor.num_actors=$ACTORS" "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
 if [ -x "$BIN/xgdrl-explainer" ]; then
   if [ -z "$BASE_PORT" ]; then
     port="$(free_port)" || die "cannot choose a weights port (python3 needed)"
@@ -201,7 +226,7 @@ if [ -x "$BIN/xgdrl-explainer" ]; then
     --run-dir "$RUN_DIR/explainer"
   if line="$(wait_for_line explainer 'listening on ')"; then
     EXPLAINER_EP="${line##*listening on }"
-    ROLE_SETS=("${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
+    ROLE_SETS=("actor.num_actors=$ACTORS" "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
   else
     EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
     wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"
@@ -288,8 +313,47 @@ xgdrl local cluster: $ACTORS actors, config $CONFIG
   stats      $STATS_EP
   explainer  $EXPLAINER_EP
   logs       $LOGS/{replay,learner,actor-N}.log
-  budget     $( [ -n "$EPISODES" ] && echo "$EPISODES episodes" || echo "$DURATION s")   (Ctrl-C stops and keeps a resumable run)
+  budget     $( if [ -n "$EPISODES" ]; then echo "$EPISODES episodes"; elif [ -n "$DURATION" ]; then echo "$DURATION s"; else echo "the preset's (learner.max_env_frames / max_wall_time_s)"; fi)   (Ctrl-C stops and keeps a resumable run)
+  validation $( [ "$VALIDATE_EVERY" -gt 0 ] && echo "every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE -> $RUN_DIR/best.ckpt" || echo off)
 EOF
+
+# --- validation -------------------------------------------------------------
+# One xgdrl-eval at a time in the background on a copy of the newest
+# learner.ckpt (written atomically by the learner); the copy becomes
+# best.ckpt when its mean return beats every earlier one (validation.csv).
+VALIDATION_PID=""
+LAST_VALIDATION=$SECONDS
+best_score() {
+  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) printf "%.1f", b }' \
+    "$RUN_DIR/validation.csv" 2>/dev/null
+}
+start_validation() {
+  [ -f "$RUN_DIR/learner.ckpt" ] || return 0
+  mkdir -p "$RUN_DIR/validation"
+  cp "$RUN_DIR/learner.ckpt" "$RUN_DIR/validation/candidate.ckpt" || return 0
+  ( out="$RUN_DIR/validation/latest"
+    "$BIN/xgdrl-eval" --checkpoint "$RUN_DIR/validation/candidate.ckpt" \
+      --episodes "$VALIDATE_EPISODES" --seed-base "$VALIDATE_SEED_BASE" \
+      --workers 1 --out "$out" > "$RUN_DIR/validation/eval.log" 2>&1 || exit 1
+    mean="$(grep -oE '"return_mean": [-0-9.e+]+' "$out/eval_summary.json" | awk '{print $2}')"
+    laps="$(grep -oE '"lap_finish_rate": [-0-9.e+]+' "$out/eval_summary.json" | awk '{print $2}')"
+    step="$(grep -oE '"learner_step": [0-9]+' "$out/eval_summary.json" | awk '{print $2}')"
+    [ -n "$mean" ] || exit 1
+    best="$(best_score)"
+    [ -f "$RUN_DIR/validation.csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$RUN_DIR/validation.csv"
+    is_best=0
+    if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; then
+      mv "$RUN_DIR/validation/candidate.ckpt" "$RUN_DIR/best.ckpt"; is_best=1
+    fi
+    echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$RUN_DIR/validation.csv"
+  ) &
+  VALIDATION_PID=$!
+}
+validation_text() {
+  [ -f "$RUN_DIR/validation.csv" ] || return 0
+  tail -1 "$RUN_DIR/validation.csv" | awk -F, -v b="$(best_score)" '$2 != "learner_step" {
+    printf ", validation %.1f (laps %.0f%%, step %s), best %s", $3, 100 * $4, $2, b }'
+}
 
 # --- supervision ----------------------------------------------------------
 last_progress=$SECONDS
@@ -303,7 +367,7 @@ while [ -z "$STOP_REASON" ]; do
       wait "${PID[$name]}"; rc=$?
       unset "PID[$name]"
       if [ "$name" = learner ] && [ "$rc" = 0 ]; then
-        STOP_REASON="the learner reached learner.max_updates"
+        STOP_REASON="the learner reached its budget (learner.max_updates, max_env_frames or max_wall_time_s)"
       else
         echo "run_local_cluster.sh: the $name exited (status $rc); stopping; see $LOGS/$name.log" >&2
         tail -3 "$LOGS/$name.log" >&2
@@ -312,6 +376,14 @@ while [ -z "$STOP_REASON" ]; do
     fi
   done
   [ -n "$STOP_REASON" ] && break
+  if [ "$VALIDATE_EVERY" -gt 0 ]; then
+    if [ -n "$VALIDATION_PID" ] && ! kill -0 "$VALIDATION_PID" 2>/dev/null; then
+      wait "$VALIDATION_PID" 2>/dev/null; VALIDATION_PID=""
+    fi
+    if [ -z "$VALIDATION_PID" ] && [ $((SECONDS - LAST_VALIDATION)) -ge "$VALIDATE_EVERY" ]; then
+      LAST_VALIDATION=$SECONDS; start_validation
+    fi
+  fi
   for ((i = 0; i < ACTORS; i++)); do
     pid="${PID[actor-$i]}"
     if ! kill -0 "$pid" 2>/dev/null; then
@@ -328,13 +400,20 @@ while [ -z "$STOP_REASON" ]; do
     last_progress=$SECONDS
     elapsed=$((SECONDS - START_TIME))
     frames=$(frames_done)
-    echo "[$(printf '%5d' "$elapsed")s] episodes $done_episodes${EPISODES:+/$EPISODES}, frames $frames ($(awk -v f="$frames" -v t="$elapsed" 'BEGIN { printf "%.0f", (t > 0 ? f / t : 0) }')/s), $(learner_progress)"
+    echo "[$(printf '%5d' "$elapsed")s] episodes $done_episodes${EPISODES:+/$EPISODES}, frames $frames ($(awk -v f="$frames" -v t="$elapsed" 'BEGIN { printf "%.0f", (t > 0 ? f / t : 0) }')/s), $(learner_progress)$(validation_text)"
   fi
 done
 
 echo "run_local_cluster.sh: stopping ($STOP_REASON)"
 ELAPSED=$((SECONDS - START_TIME))
 stop_all
+# A validation in flight finishes (bounded by its episodes); a run that
+# reached its budget validates its final checkpoint too.
+if [ "$VALIDATE_EVERY" -gt 0 ]; then
+  [ -n "$VALIDATION_PID" ] && wait "$VALIDATION_PID" 2>/dev/null
+  if [[ "$STOP_REASON" == "the learner reached"* ]]; then start_validation; wait "$VALIDATION_PID" 2>/dev/null; fi
+  VALIDATION_PID=""
+fi
 trap - INT TERM
 
 # --- summary --------------------------------------------------------------
@@ -348,6 +427,7 @@ echo "  episodes         $(episodes_done) total, $(( $(episodes_done) - EPISODES
 echo "  env frames       $FRAMES stepped in this run, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
 echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
 echo "  mean return      $MEAN100, last 100 episodes"
+[ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
 echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTARTS[$i]}"; done)"
 echo "  peak memory (VmHWM):"
 for name in $(printf '%s\n' "${!PEAK_KB[@]}" | sort -V); do

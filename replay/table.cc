@@ -36,6 +36,10 @@ TableOptions TableOptions::FromConfig(const proto::RunConfig& config) {
   o.prioritized = r.sampler() == proto::ReplayConfig::PRIORITIZED;
   o.priority_exponent = r.priority_exponent();
   o.importance_exponent = r.importance_exponent();
+  o.importance_anneal_samples = r.importance_anneal_samples();
+  o.importance_exponent_final = o.importance_anneal_samples > 0
+                                    ? r.importance_exponent_final()
+                                    : r.importance_exponent();
   o.min_size_to_sample = r.min_size_to_sample();
   o.samples_per_insert = r.samples_per_insert();
   o.samples_per_insert_tolerance = r.samples_per_insert_tolerance();
@@ -126,6 +130,11 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
         t.priority() < 0) {
       return InvalidArgumentError(where + ": non-finite reward or priority");
     }
+    if (t.bootstrap_steps() > kMaxBootstrapSteps) {
+      return InvalidArgumentError(where + ": bootstrap_steps " +
+                                  std::to_string(t.bootstrap_steps()) + " > " +
+                                  std::to_string(kMaxBootstrapSteps));
+    }
   }
   return Status::Ok();
 }
@@ -196,6 +205,7 @@ StatusOr<proto::ChunkAck> Table::InsertChunk(
       item.actor_id = chunk.actor_id();
       item.episode = t.episode();
       item.step = t.step();
+      item.bootstrap_steps = std::max<uint32_t>(1, t.bootstrap_steps());
       item.priority = t.priority() > 0 ? t.priority() : max_priority_;
       max_priority_ = std::max(max_priority_, item.priority);
       Append(std::move(item));
@@ -231,6 +241,16 @@ void Table::Append(Item item) {
   items_[slot] = std::move(item);
 }
 
+double Table::importance_exponent() const {
+  const uint64_t horizon = options_.importance_anneal_samples;
+  if (horizon == 0) return options_.importance_exponent;
+  const double f =
+      std::min(1.0, static_cast<double>(rate_limiter_.samples()) / horizon);
+  return options_.importance_exponent +
+         f * (options_.importance_exponent_final -
+              options_.importance_exponent);
+}
+
 bool Table::CanSample(uint32_t n) const {
   return size() > 0 && rate_limiter_.CanSample(size(), n);
 }
@@ -248,6 +268,7 @@ StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
   }
   proto::SampleBatch batch;
   const double min_probability = sampler_->MinProbability();
+  const double beta = importance_exponent();
   std::unordered_map<uint64_t, uint32_t> frame_index;
   auto index_of = [&](uint64_t handle) {
     auto [it, inserted] = frame_index.try_emplace(
@@ -280,10 +301,11 @@ StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
     out->set_actor_id(item.actor_id);
     out->set_episode(item.episode);
     out->set_step(item.step);
+    out->set_bootstrap_steps(item.bootstrap_steps);
     out->set_probability(pick.probability);
     // (N P)^-beta / max_j (N P_j)^-beta = (P / P_min)^-beta.
-    out->set_importance_weight(static_cast<float>(std::pow(
-        pick.probability / min_probability, -options_.importance_exponent)));
+    out->set_importance_weight(static_cast<float>(
+        std::pow(pick.probability / min_probability, -beta)));
     out->set_times_sampled(item.times_sampled);
   }
   rate_limiter_.RecordSample(n);
@@ -421,6 +443,7 @@ Status Table::SaveCheckpoint(const std::string& path) const {
       record.set_actor_id(item.actor_id);
       record.set_episode(item.episode);
       record.set_step(item.step);
+      record.set_bootstrap_steps(item.bootstrap_steps);
       record.set_priority(item.priority);
       record.set_times_sampled(item.times_sampled);
       ok = SerializeDelimitedToZeroCopyStream(record, &out);
@@ -525,6 +548,7 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     item.actor_id = record.actor_id();
     item.episode = record.episode();
     item.step = record.step();
+    item.bootstrap_steps = std::max<uint32_t>(1, record.bootstrap_steps());
     item.priority = record.priority();
     item.times_sampled = record.times_sampled();
     Append(std::move(item));

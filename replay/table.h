@@ -36,7 +36,11 @@ struct TableOptions {
   uint64_t capacity = 5000;  // transitions
   bool prioritized = false;
   double priority_exponent = 0.6;    // alpha
-  double importance_exponent = 0.4;  // beta
+  double importance_exponent = 0.4;  // beta at the start
+  // Beta goes linearly to importance_exponent_final over
+  // importance_anneal_samples sampled items (0: constant).
+  double importance_exponent_final = 0.4;
+  uint64_t importance_anneal_samples = 0;
   uint64_t min_size_to_sample = 1;
   double samples_per_insert = 0;  // 0: no ratio
   double samples_per_insert_tolerance = 1;
@@ -62,6 +66,8 @@ class Table {
   // Distinct streams (actor_id, incarnation) a table tracks; chunks of
   // further streams are refused with Unavailable.
   static constexpr size_t kMaxStreams = 1 << 16;
+  // Largest Transition.bootstrap_steps accepted (learner.n_step limit).
+  static constexpr uint32_t kMaxBootstrapSteps = 64;
 
   // Validates the chunk against the wire invariants and the options
   // (InvalidArgument, nothing stored), then applies the sequence and rate
@@ -86,6 +92,9 @@ class Table {
   uint64_t next_key() const { return next_key_; }
   size_t num_frames() const { return frames_.size(); }
   const TableOptions& options() const { return options_; }
+  // The importance exponent beta for the next sample (annealed by the
+  // number of items sampled so far, checkpoints included).
+  double importance_exponent() const;
   // Bytes held per stored transition: frames (payload + bookkeeping) and
   // items, divided by size(). 0 when empty.
   double BytesPerTransition() const;
@@ -111,6 +120,7 @@ class Table {
     uint32_t actor_id = 0;
     uint32_t episode = 0;
     uint32_t step = 0;
+    uint32_t bootstrap_steps = 1;
     double priority = 0;  // raw
     uint32_t times_sampled = 0;
   };

@@ -171,8 +171,20 @@ Status ValidateActorConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(Require(eps.start() >= 0 && eps.start() <= 1 &&
                                  eps.min() >= 0 && eps.min() <= eps.start(),
                              "actor.epsilon needs 0 <= min <= start <= 1"));
-  XG_RETURN_IF_ERROR(Require(eps.decay() > 0 && eps.decay() <= 1,
-                             "actor.epsilon.decay must be in (0, 1]"));
+  if (eps.clock() == proto::GLOBAL_FRAMES) {
+    XG_RETURN_IF_ERROR(Require(eps.decay_frames() >= 1,
+                               "actor.epsilon.decay_frames must be >= 1 with "
+                               "the GLOBAL_FRAMES clock"));
+  } else {
+    XG_RETURN_IF_ERROR(Require(eps.decay() > 0 && eps.decay() <= 1,
+                               "actor.epsilon.decay must be in (0, 1]"));
+  }
+  XG_RETURN_IF_ERROR(Require(
+      (eps.apex_base() == 0 && eps.apex_alpha() == 0) ||
+          (eps.apex_base() > 0 && eps.apex_base() < 1 &&
+           eps.apex_alpha() >= 0 && eps.apex_alpha() <= 64),
+      "actor.epsilon.apex_base must be in (0, 1) and apex_alpha in [0, 64] "
+      "(both 0: off)"));
   XG_RETURN_IF_ERROR(Require(
       a.chunk_transitions() >= 1 &&
           a.chunk_transitions() <= config.replay().max_chunk_transitions(),
@@ -213,6 +225,12 @@ Status ValidateReplayConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(
       Require(r.importance_exponent() >= 0 && r.importance_exponent() <= 1,
               "replay.importance_exponent must be in [0, 1]"));
+  if (r.importance_anneal_samples() > 0) {
+    XG_RETURN_IF_ERROR(Require(r.importance_exponent_final() >= 0 &&
+                                   r.importance_exponent_final() <= 1,
+                               "replay.importance_exponent_final must be in "
+                               "[0, 1]"));
+  }
   XG_RETURN_IF_ERROR(Require(
       r.min_size_to_sample() >= 1 && r.min_size_to_sample() <= r.capacity(),
       "replay.min_size_to_sample must be in "
@@ -258,8 +276,29 @@ Status ValidateLearnerConfig(const proto::RunConfig& config) {
       (t.period_case() == proto::TargetUpdate::kEveryEpisodes &&
        t.every_episodes() >= 1) ||
           (t.period_case() == proto::TargetUpdate::kEverySteps &&
-           t.every_steps() >= 1),
-      "learner.target_update needs every_episodes >= 1 or every_steps >= 1"));
+           t.every_steps() >= 1) ||
+          (t.period_case() == proto::TargetUpdate::kPolyakTau &&
+           t.polyak_tau() > 0 && t.polyak_tau() <= 1),
+      "learner.target_update needs every_episodes >= 1, every_steps >= 1 or "
+      "polyak_tau in (0, 1]"));
+  XG_RETURN_IF_ERROR(
+      Require(l.n_step() <= 64, "learner.n_step must be in [0, 64]"));
+  // Transitions carry one n-step reward, discounted by learner.gamma; the
+  // paper-mode P sums the same reward, so it must use the same discount.
+  XG_RETURN_IF_ERROR(Require(
+      l.n_step() <= 1 || !l.train_p() ||
+          l.p_target_mode() != proto::LearnerConfig::P_PAPER ||
+          l.gamma_p() == l.gamma(),
+      "learner.gamma_p must equal learner.gamma for a paper-mode P with "
+      "n_step > 1"));
+  const proto::SuccessPConfig& sp = l.success_p();
+  if (sp.train()) {
+    XG_RETURN_IF_ERROR(Require(sp.gamma() > 0 && sp.gamma() <= 1,
+                               "learner.success_p.gamma must be in (0, 1]"));
+    XG_RETURN_IF_ERROR(
+        Require(sp.policy_epsilon() >= 0 && sp.policy_epsilon() <= 1,
+                "learner.success_p.policy_epsilon must be in [0, 1]"));
+  }
   XG_RETURN_IF_ERROR(Require(
       l.p_target_mode() != proto::LearnerConfig::P_TARGET_MODE_UNSPECIFIED,
       "learner.p_target_mode must be P_PAPER or P_SUCCESS"));

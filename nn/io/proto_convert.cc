@@ -107,12 +107,14 @@ proto::NnArchitecture ArchitectureToProto(const NetConfig& c) {
   proto::NnArchitecture a;
   a.set_in_channels(c.in_channels);
   a.set_in_size(c.in_size);
-  a.set_conv1_filters(c.conv1_filters);
-  a.set_conv1_kernel(c.conv1_kernel);
-  a.set_conv1_stride(c.conv1_stride);
-  a.set_conv2_filters(c.conv2_filters);
-  a.set_conv2_kernel(c.conv2_kernel);
-  a.set_conv2_stride(c.conv2_stride);
+  for (const ConvSpec& conv : c.convs) {
+    proto::NnConv* out = a.add_convs();
+    out->set_filters(conv.filters);
+    out->set_kernel(conv.kernel);
+    out->set_stride(conv.stride);
+    out->set_pool(conv.pool);
+  }
+  a.set_extra_inputs(c.extra_inputs);
   a.set_hidden(c.hidden);
   a.set_num_actions(c.num_actions);
   a.set_head(c.head == HeadKind::kLinear ? proto::NN_HEAD_LINEAR
@@ -128,12 +130,22 @@ StatusOr<NetConfig> ArchitectureFromProto(const proto::NnArchitecture& a) {
   };
   c.in_channels = narrow(a.in_channels());
   c.in_size = narrow(a.in_size());
-  c.conv1_filters = narrow(a.conv1_filters());
-  c.conv1_kernel = narrow(a.conv1_kernel());
-  c.conv1_stride = narrow(a.conv1_stride());
-  c.conv2_filters = narrow(a.conv2_filters());
-  c.conv2_kernel = narrow(a.conv2_kernel());
-  c.conv2_stride = narrow(a.conv2_stride());
+  c.convs.clear();
+  if (a.convs_size() == 0) {  // the two-conv form of older files
+    c.convs.push_back({narrow(a.conv1_filters()), narrow(a.conv1_kernel()),
+                       narrow(a.conv1_stride()), true});
+    c.convs.push_back({narrow(a.conv2_filters()), narrow(a.conv2_kernel()),
+                       narrow(a.conv2_stride()), true});
+  } else if (a.convs_size() > 8) {
+    return InvalidArgumentError("architecture has " +
+                                std::to_string(a.convs_size()) +
+                                " convolutions (at most 8)");
+  }
+  for (const proto::NnConv& conv : a.convs()) {
+    c.convs.push_back({narrow(conv.filters()), narrow(conv.kernel()),
+                       narrow(conv.stride()), conv.pool()});
+  }
+  c.extra_inputs = narrow(a.extra_inputs());
   c.hidden = narrow(a.hidden());
   c.num_actions = narrow(a.num_actions());
   switch (a.head()) {

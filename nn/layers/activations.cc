@@ -57,6 +57,29 @@ void Flatten<T>::Backward(const T*, const T*, const T* grad_out, int n,
 }
 
 template <typename T>
+void AppendInputs<T>::Forward(const T* in, int n, T* out, ThreadPool*) {
+  XG_CHECK(values_ != nullptr) << this->name() << ": no side values set";
+  const int64_t d = this->input_shape().size();
+  const int64_t w = d + extras_;
+  for (int i = 0; i < n; ++i) {
+    std::copy(in + i * d, in + (i + 1) * d, out + i * w);
+    std::copy(values_ + int64_t{i} * extras_,
+              values_ + int64_t{i + 1} * extras_, out + i * w + d);
+  }
+}
+
+template <typename T>
+void AppendInputs<T>::Backward(const T*, const T*, const T* grad_out, int n,
+                               T* grad_in, ThreadPool*) {
+  if (grad_in == nullptr) return;
+  const int64_t d = this->input_shape().size();
+  const int64_t w = d + extras_;
+  for (int i = 0; i < n; ++i) {
+    std::copy(grad_out + i * w, grad_out + i * w + d, grad_in + i * d);
+  }
+}
+
+template <typename T>
 Dueling<T>::Dueling(std::string name, Shape in)
     : Layer<T>(std::move(name), in,
                Shape{static_cast<int>(in.size()) - 1, 1, 1}) {
@@ -95,6 +118,7 @@ void Dueling<T>::Backward(const T*, const T*, const T* grad_out, int n,
 XGDRL_NN_INSTANTIATE(ReLU)
 XGDRL_NN_INSTANTIATE(Sigmoid)
 XGDRL_NN_INSTANTIATE(Flatten)
+XGDRL_NN_INSTANTIATE(AppendInputs)
 XGDRL_NN_INSTANTIATE(Dueling)
 #undef XGDRL_NN_INSTANTIATE
 

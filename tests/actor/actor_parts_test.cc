@@ -53,7 +53,7 @@ TEST(EpsilonScheduleTest, ActorStepsClockIgnoresTheLearnerStep) {
   config.set_min(0.1);
   config.set_clock(proto::ACTOR_STEPS);
   EpsilonSchedule eps(config);
-  eps.ObserveLearnerStep(3);
+  eps.ObserveLearner(3, 0);
   EXPECT_DOUBLE_EQ(eps.value(), 1.0);
   eps.Step();
   EXPECT_DOUBLE_EQ(eps.value(), 0.5);
@@ -71,13 +71,13 @@ TEST(EpsilonScheduleTest, GlobalStepsClockFollowsTheLearnerStepOnly) {
   eps.Step();
   EXPECT_DOUBLE_EQ(eps.value(), 0.8);  // own steps do not decay it
   EXPECT_EQ(eps.steps(), 2u);
-  eps.ObserveLearnerStep(2);
+  eps.ObserveLearner(2, 0);
   EXPECT_DOUBLE_EQ(eps.value(), 0.2);  // 0.8 * 0.5^2
-  eps.ObserveLearnerStep(1);           // a restarted learner goes back
+  eps.ObserveLearner(1, 0);            // a restarted learner goes back
   EXPECT_DOUBLE_EQ(eps.value(), 0.4);
-  eps.ObserveLearnerStep(3);  // 0.1 is the floor
+  eps.ObserveLearner(3, 0);  // 0.1 is the floor
   EXPECT_DOUBLE_EQ(eps.value(), 0.1);
-  eps.ObserveLearnerStep(1000000);
+  eps.ObserveLearner(1000000, 0);
   EXPECT_DOUBLE_EQ(eps.value(), 0.1);
 }
 
@@ -90,7 +90,7 @@ TEST(EpsilonScheduleTest, GlobalStepsMatchesOneAgentDecayingPerStep) {
   paper.set_clock(proto::GLOBAL_STEPS);
   EpsilonSchedule global(paper);
   for (int i = 0; i < 12345; ++i) single.Step();
-  global.ObserveLearnerStep(12345);
+  global.ObserveLearner(12345, 0);
   EXPECT_NEAR(global.value(), single.value(), 1e-9);
 }
 

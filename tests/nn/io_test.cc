@@ -19,10 +19,7 @@ namespace {
 NetConfig Small(HeadKind head = HeadKind::kLinear) {
   NetConfig c;
   c.in_size = 32;
-  c.conv1_filters = 4;
-  c.conv1_kernel = 5;
-  c.conv2_filters = 5;
-  c.conv2_kernel = 2;
+  c.convs = {{4, 5, 3, true}, {5, 2, 1, true}};
   c.hidden = 10;
   c.num_actions = 4;
   c.head = head;

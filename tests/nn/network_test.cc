@@ -22,12 +22,7 @@ NetConfig SmallConfig(HeadKind head = HeadKind::kLinear, bool dueling = false) {
   NetConfig c;
   c.in_channels = 3;
   c.in_size = 32;
-  c.conv1_filters = 4;
-  c.conv1_kernel = 5;
-  c.conv1_stride = 3;
-  c.conv2_filters = 5;
-  c.conv2_kernel = 2;
-  c.conv2_stride = 1;
+  c.convs = {{4, 5, 3, true}, {5, 2, 1, true}};
   c.hidden = 10;
   c.num_actions = 4;
   c.head = head;
@@ -39,10 +34,14 @@ template <typename T>
 struct Data {
   std::vector<T> states, targets, weights;
   std::vector<int32_t> actions;
+  std::vector<T> extras;  // extra_inputs per sample, empty if none
   TrainBatchT<T> batch(bool weighted) const {
-    return {states.data(), actions.data(), targets.data(),
+    return {states.data(),
+            actions.data(),
+            targets.data(),
             weighted ? weights.data() : nullptr,
-            static_cast<int>(actions.size())};
+            static_cast<int>(actions.size()),
+            extras.empty() ? nullptr : extras.data()};
   }
 };
 
@@ -59,6 +58,9 @@ Data<T> RandomData(const NetConfig& c, int n, uint64_t seed, double tmin,
     d.targets.push_back(static_cast<T>(tmin + (tmax - tmin) * u(rng)));
     d.weights.push_back(static_cast<T>(0.2 + u(rng)));
   }
+  for (int i = 0; i < n * c.extra_inputs; ++i) {
+    d.extras.push_back(static_cast<T>(u(rng)));
+  }
   return d;
 }
 
@@ -68,13 +70,22 @@ struct GradCase {
   bool dueling;
   LossKind loss;
   double tmin, tmax;
+  int extras = 0;     // side inputs before fc1
+  bool deep = false;  // three unpooled convolutions instead of two pooled
 };
+
+NetConfig GradConfig(const GradCase& gc) {
+  NetConfig c = SmallConfig(gc.head, gc.dueling);
+  if (gc.deep) c.convs = {{3, 4, 2, false}, {4, 3, 2, false}, {4, 3, 1, false}};
+  c.extra_inputs = gc.extras;
+  return c;
+}
 
 class NetworkGradientTest : public ::testing::TestWithParam<GradCase> {};
 
 TEST_P(NetworkGradientTest, MatchesFiniteDifferences) {
   const GradCase& gc = GetParam();
-  auto net_or = NetworkT<double>::Create(SmallConfig(gc.head, gc.dueling), 11);
+  auto net_or = NetworkT<double>::Create(GradConfig(gc), 11);
   ASSERT_TRUE(net_or.ok()) << net_or.status();
   NetworkT<double>& net = **net_or;
   const Data<double> d =
@@ -107,7 +118,11 @@ INSTANTIATE_TEST_SUITE_P(
         GradCase{"QDuelingMse", HeadKind::kLinear, true, LossKind::kMse, -2, 2},
         GradCase{"PMse", HeadKind::kSigmoid, false, LossKind::kMse, 0, 1.5},
         GradCase{"PBce", HeadKind::kSigmoid, false,
-                 LossKind::kBinaryCrossEntropy, 0, 1}),
+                 LossKind::kBinaryCrossEntropy, 0, 1},
+        GradCase{"PBceTimeInput", HeadKind::kSigmoid, false,
+                 LossKind::kBinaryCrossEntropy, 0, 1, /*extras=*/2},
+        GradCase{"QDeepDuelingHuber", HeadKind::kLinear, true, LossKind::kHuber,
+                 -3, 3, 0, /*deep=*/true}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(NetworkTest, PaperArchitectureHasTheKerasParameterCount) {
@@ -344,6 +359,50 @@ TEST(TrainerTest, TargetNetworkCopyGivesIdenticalOutputs) {
   (*target)->CopyParamsFrom(**online);
   MatrixT<float> yo = (*online)->Forward(d.states.data(), 4);
   EXPECT_EQ(MatrixT<float>((*target)->Forward(d.states.data(), 4)), yo);
+}
+
+TEST(NetworkTest, ExtraInputsChangeTheOutputAndAreNotTrained) {
+  NetConfig c = SmallConfig(HeadKind::kSigmoid);
+  c.extra_inputs = 1;
+  auto net = Network::Create(c, 4);
+  ASSERT_TRUE(net.ok()) << net.status();
+  Data<float> d = RandomData<float>(c, 2, 7, 0, 1);
+  d.extras = {0.0f, 1.0f};
+  // Same image twice, different time left: the outputs must differ, and a
+  // batch of the two equals their single-sample forwards.
+  std::copy(d.states.begin(), d.states.begin() + c.input_size(),
+            d.states.begin() + c.input_size());
+  MatrixT<float> both = (*net)->Forward(d.states.data(), 2, d.extras.data());
+  EXPECT_NE(both.col(0), both.col(1));
+  MatrixT<float> second =
+      (*net)->Forward(d.states.data(), 1, d.extras.data() + 1);
+  EXPECT_EQ(both.col(1), second.col(0));
+}
+
+TEST(NetworkTest, NatureBodyHasTheExpectedParameterCount) {
+  NetConfig c = NatureQConfig();
+  auto net = Network::Create(c, 1);
+  ASSERT_TRUE(net.ok()) << net.status();
+  // 4x96x96: 32@8x8/4 -> 23x23, 64@4x4/2 -> 10x10, 64@3x3/1 -> 8x8.
+  const int64_t expected = (32 * 4 * 64 + 32) + (64 * 32 * 16 + 64) +
+                           (64 * 64 * 9 + 64) + (64 * 8 * 8 * 512 + 512) +
+                           (512 * 12 + 12);
+  EXPECT_EQ((*net)->num_params(), expected);
+  EXPECT_EQ(ConvOutputSize(c, 2), 8);
+}
+
+TEST(TrainerTest, PolyakUpdateMovesTauOfTheWay) {
+  auto online = Network::Create(SmallConfig(), 1);
+  auto target = Network::Create(SmallConfig(), 2);
+  ASSERT_TRUE(online.ok() && target.ok());
+  const VectorT<float> before = (*target)->flat_params();
+  (*target)->SoftUpdateFrom(**online, 0.25f);
+  const VectorT<float> expected =
+      0.75f * before + 0.25f * VectorT<float>((*online)->flat_params());
+  EXPECT_LT(((*target)->flat_params() - expected).cwiseAbs().maxCoeff(), 1e-6);
+  (*target)->SoftUpdateFrom(**online, 1.0f);
+  EXPECT_EQ(VectorT<float>((*target)->flat_params()),
+            VectorT<float>((*online)->flat_params()));
 }
 
 }  // namespace
