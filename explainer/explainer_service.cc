@@ -374,9 +374,13 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   if (policy_.has_p()) p = policy_.P(input.data());
   // The success network needs the time left, known for live actors only.
   if (policy_.has_s() && (actor_state != nullptr || !policy_.s_time_aware())) {
-    success =
-        policy_.S(input.data(),
-                  TimeLeft(actor_state != nullptr ? actor_state->step() : 0));
+    const proto::EnvConfig* episode_env =
+        actor_state != nullptr && actor_state->snapshot().has_env()
+            ? &actor_state->snapshot().env()
+            : nullptr;
+    success = policy_.S(
+        input.data(), TimeLeft(actor_state != nullptr ? actor_state->step() : 0,
+                               episode_env));
   }
   XG_ASSIGN_OR_RETURN(proto::Explanation e,
                       Explain(r.question(), OptionalAction(r), q, p, success,
@@ -555,9 +559,15 @@ env::EnvOptions ExplainerService::EnvOptions() const {
   return o;
 }
 
-float ExplainerService::TimeLeft(uint32_t agent_step) const {
-  const double used = static_cast<double>(agent_step) * settings_.frame_skip /
-                      settings_.max_frames;
+float ExplainerService::TimeLeft(uint32_t agent_step,
+                                 const proto::EnvConfig* episode_env) const {
+  uint32_t skip = settings_.frame_skip, frames = settings_.max_frames;
+  if (episode_env != nullptr && episode_env->frame_skip() > 0 &&
+      episode_env->max_frames() > 0) {
+    skip = episode_env->frame_skip();
+    frames = episode_env->max_frames();
+  }
+  const double used = static_cast<double>(agent_step) * skip / frames;
   return static_cast<float>(std::max(0.0, 1.0 - used));
 }
 
@@ -618,7 +628,8 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   if (policy->has_p()) p = policy->P(input.data());
   if (policy->has_s()) {
     success = policy->S(
-        input.data(), TimeLeft(static_cast<uint32_t>(restored->agent_steps())));
+        input.data(), TimeLeft(static_cast<uint32_t>(restored->agent_steps()),
+                               snapshot.has_env() ? &snapshot.env() : nullptr));
   }
   proto::StateInfo info;
   info.set_source(job.actor.has_value()

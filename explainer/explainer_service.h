@@ -155,8 +155,10 @@ class ExplainerService {
   // Thread-safe (window mutex): shared by the serving and worker threads.
   // The env of the worker: the configured frame stack.
   env::EnvOptions EnvOptions() const;
-  // The success network's side input at an agent step of an episode.
-  float TimeLeft(uint32_t agent_step) const;
+  // The success network's side input at an agent step of an episode whose
+  // env section is episode_env (null: the configured env).
+  float TimeLeft(uint32_t agent_step,
+                 const proto::EnvConfig* episode_env) const;
   StatusOr<proto::Explanation> Explain(
       proto::Question question, const std::optional<uint32_t>& action,
       const std::vector<float>& q, const std::vector<float>& p,

@@ -94,6 +94,39 @@ TEST(EpsilonScheduleTest, GlobalStepsMatchesOneAgentDecayingPerStep) {
   EXPECT_NEAR(global.value(), single.value(), 1e-9);
 }
 
+TEST(EpsilonScheduleTest, GlobalFramesClockIsLinearInClusterFrames) {
+  proto::EpsilonSchedule config;
+  config.set_start(1.0);
+  config.set_min(0.1);
+  config.set_clock(proto::GLOBAL_FRAMES);
+  config.set_decay_frames(1000);
+  EpsilonSchedule eps(config);
+  eps.Step();
+  EXPECT_DOUBLE_EQ(eps.value(), 1.0);  // own steps do not count
+  eps.ObserveLearner(123, 500);
+  EXPECT_DOUBLE_EQ(eps.value(), 0.55);
+  eps.ObserveLearner(0, 5000);
+  EXPECT_DOUBLE_EQ(eps.value(), 0.1);
+}
+
+TEST(EpsilonScheduleTest, ApexFloorsSpreadOverActors) {
+  proto::EpsilonSchedule config;
+  config.set_start(1.0);
+  config.set_min(0.0);
+  config.set_clock(proto::GLOBAL_FRAMES);
+  config.set_decay_frames(10);
+  config.set_apex_base(0.4);
+  config.set_apex_alpha(7);
+  EpsilonSchedule first(config, 0, 3), middle(config, 1, 3), last(config, 2, 3);
+  for (EpsilonSchedule* e : {&first, &middle, &last}) e->ObserveLearner(0, 100);
+  EXPECT_DOUBLE_EQ(first.value(), 0.4);
+  EXPECT_NEAR(middle.value(), std::pow(0.4, 4.5), 1e-12);
+  EXPECT_NEAR(last.value(), std::pow(0.4, 8.0), 1e-12);
+  // A floor only: early on the schedule's own value is higher.
+  EpsilonSchedule early(config, 2, 3);
+  EXPECT_DOUBLE_EQ(early.value(), 1.0);
+}
+
 class AgentEnvTest : public ::testing::Test {
  protected:
   void SetUp() override {

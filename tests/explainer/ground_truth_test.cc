@@ -4,9 +4,13 @@
 #include "explainer/ground_truth.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <memory>
 #include <random>
+#include <sstream>
+#include <thread>
 #include <vector>
 
 #include "actor/agent_env.h"
@@ -14,8 +18,11 @@
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
+#include "explainer/calibration.h"
 #include "explainer/client.h"
 #include "explainer/episode_restore.h"
+#include "explainer/explanation.h"
+#include "explainer/state_input.h"
 #include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
 #include "proto/nn.pb.h"
@@ -138,6 +145,97 @@ TEST(GroundTruthTest, ServiceMatchesADirectRolloutCount) {
   }
 }
 
+// Frame stack 4 end to end in the service (the worker's env used to be the
+// default stack 3, so snapshots of any other depth were refused), with the
+// time-aware success network and calibrated values served beside the raw.
+TEST(GroundTruthTest, StackFourSnapshotsWithSuccessNetworkAndCalibration) {
+  proto::RunConfig config = testing::TestConfig();
+  config.mutable_env()->set_frame_stack(4);
+  proto::WeightsUpdate weights;
+  weights.set_version(1);
+  nn::NetConfig qc = nn::PaperQConfig();
+  qc.in_channels = 4;
+  nn::NetConfig sc = nn::PaperPConfig();
+  sc.in_channels = 4;
+  sc.extra_inputs = 1;
+  auto q = nn::Network::Create(qc, 3);
+  auto sn = nn::Network::Create(sc, 4);
+  ASSERT_TRUE(q.ok() && sn.ok());
+  weights.set_network(nn::WeightsToProto(**q).SerializeAsString());
+  weights.set_p_success_network(nn::WeightsToProto(**sn).SerializeAsString());
+
+  proto::CalibrationFile file;
+  file.set_format_version(kCalibrationFormatVersion);
+  *file.add_methods() = *FitIsotonic(kMethodSuccess, {0.0, 1.0}, {0.25, 0.75});
+  const std::string cal_path = ::testing::TempDir() + "/xgdrl_gt_cal_" +
+                               std::to_string(::getpid()) + ".json";
+  ASSERT_TRUE(SaveCalibrationFile(cal_path, file).ok());
+
+  transport::Context context;
+  ExplainerOptions options;
+  options.config = config;
+  options.endpoint = "tcp://127.0.0.1:*";
+  options.calibration_path = cal_path;
+  std::ostringstream log;
+  options.log = &log;
+  auto service = ExplainerService::Create(options, &context);
+  ASSERT_TRUE(service.ok()) << service.status();
+  ASSERT_TRUE((*service)->InstallWeights(weights).ok());
+  std::atomic<bool> stop{false};
+  std::thread serving([&] {
+    const Status s = (*service)->Run([&] { return stop.load(); });
+    EXPECT_TRUE(s.ok()) << s;
+  });
+  auto client = ExplainClient::Connect(&context, (*service)->endpoint());
+  ASSERT_TRUE(client.ok());
+
+  proto::EpisodeSnapshot snapshot = FixedSnapshot();
+  *snapshot.mutable_env() = config.env();
+  snapshot.mutable_env()->set_max_frames(1000);
+  proto::ExplainRequest why;
+  why.set_question(proto::WHY);
+  *why.mutable_state()->mutable_snapshot() = snapshot;
+  auto e = (*client)->Explain(why, milliseconds(60000));
+  ASSERT_TRUE(e.ok()) << e.status() << log.str();
+  ASSERT_EQ(e->actions_size(), 12);
+  for (const proto::ActionExplanation& a : e->actions()) {
+    ASSERT_TRUE(a.has_p_success());
+    ASSERT_EQ(a.calibrated_size(), 1);
+    EXPECT_EQ(a.calibrated(0).method(), kMethodSuccess);
+    EXPECT_DOUBLE_EQ(a.calibrated(0).raw(), a.p_success());
+    EXPECT_DOUBLE_EQ(a.calibrated(0).value(),
+                     a.p_success() >= 1.0 ? 0.75 : 0.25);
+  }
+  EXPECT_NE(e->text().find("calibrated"), std::string::npos) << e->text();
+  // The success network saw 40 agent steps x 3 frames of 1000 gone.
+  std::vector<float> input(4 * 96 * 96);
+  {
+    env::EnvOptions env_options;
+    env_options.frame_stack_depth = 4;
+    auto env = env::CarRacingEnv::Create(env_options);
+    ASSERT_TRUE(env.ok());
+    auto restored = RestoredEpisode::Restore(snapshot, {12, 4, 96}, env->get());
+    ASSERT_TRUE(restored.ok()) << restored.status();
+    const std::vector<float> in = ToNetworkInput(restored->pixels());
+    const float time_left = 1.0f - 40 * 3 / 1000.0f;
+    auto out = (*sn)->Forward(in.data(), 1, &time_left);
+    EXPECT_FLOAT_EQ(e->actions(5).p_success(), out(5, 0));
+  }
+
+  proto::GroundTruthRequest gt;
+  *gt.mutable_state()->mutable_snapshot() = snapshot;
+  gt.set_rollouts_per_action(2);
+  gt.set_epsilon(0.2);
+  gt.set_horizon_steps(5);
+  auto truth = (*client)->GroundTruth(gt, milliseconds(120000));
+  ASSERT_TRUE(truth.ok()) << truth.status() << log.str();
+  EXPECT_EQ(truth->actions_size(), 12);
+  EXPECT_EQ(truth->start_step(), 40u);
+  stop = true;
+  serving.join();
+  ::unlink(cal_path.c_str());
+}
+
 TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
   auto env = env::CarRacingEnv::Create({});
   ASSERT_TRUE(env.ok());
@@ -238,6 +336,55 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   EXPECT_EQ(
       RunGroundTruthLockstep({&restored[0]}, q12->get(), o).status().code(),
       StatusCode::kInvalidArgument);
+}
+
+// A subset of first actions gets exactly the full request's rollouts for
+// those actions; with epsilon 0 the one simulated rollout per action
+// counts K times and equals K independently simulated ones.
+TEST(GroundTruthTest, SubsetsAndDeterministicRolloutsMatchTheFullRun) {
+  auto env = env::CarRacingEnv::Create({});
+  ASSERT_TRUE(env.ok());
+  auto restored = RestoredEpisode::Restore(FixedSnapshot(), {}, env->get());
+  ASSERT_TRUE(restored.ok());
+  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  ASSERT_TRUE(policy.Install(testing::MakeWeights(1, 7)).ok());
+  GroundTruthOptions o;
+  o.rollouts_per_action = 3;
+  o.seed = 5;
+  o.epsilon = 0.3;
+  o.horizon_steps = 12;
+  auto full = RunGroundTruth(&*restored, &policy, o);
+  ASSERT_TRUE(full.ok()) << full.status();
+  o.first_actions = {7, 2};
+  auto subset = RunGroundTruth(&*restored, &policy, o);
+  ASSERT_TRUE(subset.ok()) << subset.status();
+  ASSERT_EQ(subset->actions.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const ActionOutcome& x = subset->actions[i];
+    const ActionOutcome& y = full->actions[o.first_actions[i]];
+    EXPECT_EQ(x.action, o.first_actions[i]);
+    EXPECT_EQ(x.sum_steps, y.sum_steps);
+    EXPECT_EQ(x.sum_return, y.sum_return);
+    EXPECT_EQ(x.lap_finished, y.lap_finished);
+  }
+  // Greedy rollouts: 4 simulated (epsilon tiny but positive: every draw is
+  // above it, so they act greedily) versus 1 simulated and counted 4 times.
+  o.first_actions = {4};
+  o.rollouts_per_action = 4;
+  o.epsilon = 1e-300;
+  auto simulated = RunGroundTruth(&*restored, &policy, o);
+  o.epsilon = 0;
+  auto counted = RunGroundTruth(&*restored, &policy, o);
+  ASSERT_TRUE(simulated.ok() && counted.ok());
+  EXPECT_EQ(counted->actions[0].rollouts, 4);
+  EXPECT_EQ(counted->actions[0].sum_steps, simulated->actions[0].sum_steps);
+  EXPECT_EQ(counted->actions[0].sum_return, simulated->actions[0].sum_return);
+  EXPECT_EQ(counted->actions[0].lap_finished,
+            simulated->actions[0].lap_finished);
+  EXPECT_EQ(counted->agent_steps * 4, simulated->agent_steps);
+  o.first_actions = {12};
+  EXPECT_EQ(RunGroundTruth(&*restored, &policy, o).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(GroundTruthTest, OverBudgetIsRefusedUpFront) {

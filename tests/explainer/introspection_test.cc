@@ -165,10 +165,16 @@ TEST(GroundTruthCostTest, BoundsWorstCase) {
   GroundTruthOptions o;
   o.rollouts_per_action = 64;
   o.num_actions = 12;
+  o.epsilon = 0.1;
   EXPECT_EQ(GroundTruthCost(o, 300), 64u * 12 * 300);
   o.horizon_steps = 20;
   EXPECT_EQ(GroundTruthCost(o, 300), 64u * 12 * 20);
   EXPECT_EQ(GroundTruthCost(o, 5), 64u * 12 * 5);
+  // Greedy rollouts are simulated once per action; subsets count theirs.
+  o.epsilon = 0;
+  EXPECT_EQ(GroundTruthCost(o, 300), 12u * 20);
+  o.first_actions = {3};
+  EXPECT_EQ(GroundTruthCost(o, 300), 20u);
 }
 
 }  // namespace

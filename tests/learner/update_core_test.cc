@@ -99,6 +99,60 @@ TEST(UpdateCoreTest, ConcurrentQAndPStepsEqualTheSequentialOnes) {
   }
 }
 
+std::unique_ptr<UpdateCore> MakeSuccessCore(nn::ThreadPool* pool = nullptr) {
+  proto::RunConfig run = testing::TestConfig();
+  run.mutable_learner()->mutable_success_p()->set_train(true);
+  run.mutable_learner()->mutable_success_p()->set_time_input(true);
+  run.mutable_learner()->mutable_success_p()->set_gamma(1.0);
+  run.mutable_learner()->set_dueling(true);
+  auto config = CoreConfigFromRunConfig(run);
+  EXPECT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->s_net.extra_inputs, 1);
+  auto core = UpdateCore::Create(*config, pool);
+  EXPECT_TRUE(core.ok()) << core.status();
+  return std::move(core).value();
+}
+
+// The success network trains beside Q and P (multi-step items, time-left
+// input), concurrently bitwise as sequentially, and survives a checkpoint.
+TEST(UpdateCoreTest, SuccessNetworkTrainsConcurrentlyAndCheckpoints) {
+  nn::ThreadPool pool(2);
+  auto sequential = MakeSuccessCore();
+  auto concurrent = MakeSuccessCore(&pool);
+  ASSERT_TRUE(sequential->has_s() && concurrent->concurrent_qp());
+  DecodedBatch batch = SyntheticBatch(*sequential, 64);
+  for (int i = 0; i < 64; ++i) {
+    batch.scalars.steps[i] = 10 * i;
+    batch.scalars.bootstrap_steps[i] = 1 + i % 3;
+  }
+  const auto s0 = Params(sequential->s());
+  for (int i = 0; i < 2; ++i) {
+    auto a = sequential->Step(batch, 32, 32, 32, nullptr);
+    auto b = concurrent->Step(batch, 32, 32, 32, nullptr);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.status() << b.status();
+    EXPECT_GT(a->s_loss, 0);
+    EXPECT_EQ(a->s_loss, b->s_loss);
+    EXPECT_EQ(a->q_loss, b->q_loss);
+  }
+  EXPECT_NE(Params(sequential->s()), s0);
+  EXPECT_EQ(Params(sequential->s()), Params(concurrent->s()));
+  sequential->SoftUpdateTargets(0.5f);
+  EXPECT_NE(Params(sequential->s_target()), s0);
+
+  const std::string path = ::testing::TempDir() + "/update_core_s_" +
+                           std::to_string(::getpid()) + ".ckpt";
+  ASSERT_TRUE(SaveLearnerCheckpoint(path, {}, sequential.get()).ok());
+  auto restored = MakeSuccessCore();
+  ASSERT_TRUE(LoadLearnerCheckpoint(path, restored.get()).ok());
+  EXPECT_EQ(Params(restored->s()), Params(sequential->s()));
+  EXPECT_EQ(Params(restored->s_target()), Params(sequential->s_target()));
+  // A learner without the success network refuses the file.
+  auto plain = MakeCore();
+  EXPECT_EQ(LoadLearnerCheckpoint(path, plain.get()).status().code(),
+            StatusCode::kFailedPrecondition);
+  std::remove(path.c_str());
+}
+
 TEST(UpdateCoreTest, CheckpointRoundTripContinuesBitwise) {
   const std::string path = ::testing::TempDir() + "/update_core_test_" +
                            std::to_string(::getpid()) + ".ckpt";

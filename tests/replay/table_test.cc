@@ -222,6 +222,59 @@ TEST(TableTest, PrioritiesSteerSamplingAndEvictedKeysAreIgnored) {
   EXPECT_FALSE(table.UpdatePriorities(nan).ok());
 }
 
+// Multi-step transitions keep their span through sampling and checkpoints,
+// and an absurd span is refused.
+TEST(TableTest, BootstrapStepsSurviveSamplingAndCheckpoints) {
+  const std::string path = ::testing::TempDir() + "/replay_nstep_test.ckpt";
+  Table table(SmallOptions(50));
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  proto::TransitionChunk chunk = actor.MakeChunk(10, 100);
+  for (int i = 0; i < chunk.transitions_size(); ++i) {
+    chunk.mutable_transitions(i)->set_bootstrap_steps(i % 3 + 1);
+  }
+  chunk.mutable_transitions(9)->clear_bootstrap_steps();  // 0 means 1
+  ASSERT_TRUE(table.InsertChunk(chunk).ok());
+  auto check = [&](Table* t) {
+    auto batch = t->Sample(64);
+    ASSERT_TRUE(batch.ok());
+    for (const auto& item : batch->items()) {
+      const uint32_t expected = item.key() == 9 ? 1 : item.key() % 3 + 1;
+      EXPECT_EQ(item.bootstrap_steps(), expected) << item.key();
+    }
+  };
+  check(&table);
+  ASSERT_TRUE(table.SaveCheckpoint(path).ok());
+  Table restored(SmallOptions(50));
+  ASSERT_TRUE(restored.RestoreCheckpoint(path).ok());
+  check(&restored);
+  proto::TransitionChunk bad = actor.MakeChunk(2, 100);
+  bad.mutable_transitions(0)->set_bootstrap_steps(Table::kMaxBootstrapSteps +
+                                                  1);
+  EXPECT_EQ(table.InsertChunk(bad).status().code(),
+            StatusCode::kInvalidArgument);
+  std::remove(path.c_str());
+}
+
+// Beta goes linearly from importance_exponent to its final value over the
+// configured number of sampled items, then stays.
+TEST(TableTest, ImportanceExponentIsAnnealedBySamples) {
+  TableOptions o = SmallOptions(50);
+  o.prioritized = true;
+  o.importance_exponent = 0.4;
+  o.importance_exponent_final = 1.0;
+  o.importance_anneal_samples = 100;
+  Table table(o);
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  ASSERT_TRUE(table.InsertChunk(actor.MakeChunk(10, 100)).ok());
+  EXPECT_DOUBLE_EQ(table.importance_exponent(), 0.4);
+  ASSERT_TRUE(table.Sample(50).ok());
+  EXPECT_DOUBLE_EQ(table.importance_exponent(), 0.7);
+  ASSERT_TRUE(table.Sample(50).ok());
+  EXPECT_DOUBLE_EQ(table.importance_exponent(), 1.0);
+  ASSERT_TRUE(table.Sample(50).ok());
+  EXPECT_DOUBLE_EQ(table.importance_exponent(), 1.0);
+}
+
 TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
   const std::string path =
       ::testing::TempDir() + "/replay_checkpoint_test.ckpt";
