@@ -176,11 +176,15 @@ TEST_F(EvaluatorTest, CalibrationScoresEveryActionOfStatesAtTheInterval) {
   EXPECT_EQ(greedy, 4);  // one per state
   EXPECT_GT(r.rollout_agent_steps, 0u);
 
-  const std::vector<MethodScore> all = ScoreCalibration(r.calibration, false);
-  ASSERT_EQ(all.size(), 3u);
+  std::vector<MethodScore> all = ScoreCalibration(r.calibration, false);
+  ASSERT_EQ(all.size(), 4u);
+  // First the base-rate reference: every target is 0, so it scores 0.
+  EXPECT_EQ(all[0].method, "base_rate");
+  EXPECT_EQ(all[0].brier, 0.0);
+  all.erase(all.begin());
   EXPECT_EQ(all[0].method, "learning");
   EXPECT_EQ(all[0].n, 48);
-  EXPECT_EQ(ScoreCalibration(r.calibration, true)[0].n, 4);
+  EXPECT_EQ(ScoreCalibration(r.calibration, true)[1].n, 4);
   // Every target is 0, so the Brier score is the mean squared prediction.
   double sq = 0;
   for (const CalibrationSample& s : r.calibration) {
@@ -188,6 +192,19 @@ TEST_F(EvaluatorTest, CalibrationScoresEveryActionOfStatesAtTheInterval) {
   }
   EXPECT_NEAR(all[0].brier, sq / 48, 1e-12);
   EXPECT_FALSE(all[0].pearson.has_value());  // constant target
+
+  // Maps fitted on these samples: every calibrated method predicts the
+  // observed 0 and scores 0, and is reported beside its raw score.
+  proto::CalibrationFile file;
+  ASSERT_TRUE(FitCalibration(r.calibration, false, 0, &file).ok());
+  auto maps = explainer::CalibrationSet::FromProto(file);
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  const std::vector<MethodScore> with =
+      ScoreCalibration(r.calibration, false, &*maps);
+  ASSERT_EQ(with.size(), 7u);  // base rate + 3 methods x (raw, calibrated)
+  EXPECT_EQ(with[2].method, "learning_calibrated");
+  EXPECT_EQ(with[2].brier, 0.0);
+  EXPECT_EQ(with[2].ece, 0.0);
 }
 
 TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
