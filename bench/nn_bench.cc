@@ -102,8 +102,11 @@ void LearnerStep(Learner& l, Batch& b, int n) {
 int RunNn(const std::vector<std::string>& args) {
   FlagSet flags("xgdrl-bench nn",
                 "Median latency of forward and learner steps of the Q/P "
-                "networks (paper architecture).");
+                "networks (--net: the paper's, or the solve preset's larger "
+                "bodies).");
   int64_t runs = 60;
+  std::string net = "paper";
+  int64_t channels = 3;
   int64_t batch = 64;
   int64_t seed = 1;
   std::vector<std::string> threads = {"1", "2"};
@@ -111,6 +114,10 @@ int RunNn(const std::vector<std::string>& args) {
   flags.AddInt("batch", &batch, "batch size for the batched figures");
   flags.AddInt("seed", &seed, "seed for weights and data");
   flags.AddList("threads", &threads, "thread counts to measure");
+  flags.AddString("net", &net,
+                  "paper (6@7x7/3 pool, 12@4x4 pool, 216), nips (16@8x8/4, "
+                  "32@4x4/2, 256) or nature (32@8x8/4, 64@4x4/2, 64@3x3, 512)");
+  flags.AddInt("channels", &channels, "stacked input frames");
   Status s = flags.Parse(args);
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -122,8 +129,23 @@ int RunNn(const std::vector<std::string>& args) {
     return 2;
   }
   const int n = static_cast<int>(batch);
-  const nn::NetConfig qc = nn::PaperQConfig();
-  const nn::NetConfig pc = nn::PaperPConfig();
+  nn::NetConfig qc = nn::PaperQConfig();
+  if (net == "nips") {
+    qc.convs = {{16, 8, 4, false}, {32, 4, 2, false}};
+    qc.hidden = 256;
+  } else if (net == "nature") {
+    qc = nn::NatureQConfig();
+  } else if (net != "paper") {
+    std::cerr << "--net must be paper, nips or nature\n";
+    return 2;
+  }
+  qc.in_channels = static_cast<int>(channels);
+  nn::NetConfig pc = qc;
+  pc.head = nn::HeadKind::kSigmoid;
+  if (!nn::ValidateNetConfig(qc).ok()) {
+    std::cerr << nn::ValidateNetConfig(qc) << "\n";
+    return 2;
+  }
   const int64_t in = qc.input_size();
 
   std::mt19937_64 rng(DeriveSeed(seed, {1}));
@@ -145,9 +167,9 @@ int RunNn(const std::vector<std::string>& args) {
   }
 
   std::printf(
-      "xgdrl-bench nn: paper net %s, batch %d, "
+      "xgdrl-bench nn: %s net %s, batch %d, "
       "median of %lld runs\n",
-      qc.ToString().c_str(), n, static_cast<long long>(runs));
+      net.c_str(), qc.ToString().c_str(), n, static_cast<long long>(runs));
   for (const std::string& t : threads) {
     const int num_threads = std::max(1, std::atoi(t.c_str()));
     nn::ThreadPool pool(num_threads);

@@ -8,6 +8,7 @@ targets r + 0.95 * max_a' (0 if done), online forward, MSE on the taken
 action, backward, Adam (lr 1e-3, eps 1e-7).
 
     /usr/bin/python3 bench/torch_step.py [--runs 60] [--batch 64] [--threads 1 2]
+        [--net paper|nips|nature] [--channels 3]
 """
 import argparse
 import statistics
@@ -17,21 +18,35 @@ import torch
 from torch import nn
 
 
-def make_net(sigmoid):
-    layers = [
-        nn.Conv2d(3, 6, 7, stride=3), nn.ReLU(), nn.MaxPool2d(2),
-        nn.Conv2d(6, 12, 4), nn.ReLU(), nn.MaxPool2d(2),
-        nn.Flatten(), nn.Linear(432, 216), nn.ReLU(), nn.Linear(216, 12),
-    ]
+def make_net(sigmoid, net="paper", channels=3):
+    if net == "paper":
+        layers = [
+            nn.Conv2d(channels, 6, 7, stride=3), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(6, 12, 4), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Flatten(), nn.Linear(432, 216), nn.ReLU(), nn.Linear(216, 12),
+        ]
+    elif net == "nips":  # 96 -> 23 -> 10
+        layers = [
+            nn.Conv2d(channels, 16, 8, stride=4), nn.ReLU(),
+            nn.Conv2d(16, 32, 4, stride=2), nn.ReLU(),
+            nn.Flatten(), nn.Linear(3200, 256), nn.ReLU(), nn.Linear(256, 12),
+        ]
+    else:  # nature: 96 -> 23 -> 10 -> 8
+        layers = [
+            nn.Conv2d(channels, 32, 8, stride=4), nn.ReLU(),
+            nn.Conv2d(32, 64, 4, stride=2), nn.ReLU(),
+            nn.Conv2d(64, 64, 3), nn.ReLU(),
+            nn.Flatten(), nn.Linear(4096, 512), nn.ReLU(), nn.Linear(512, 12),
+        ]
     if sigmoid:
         layers.append(nn.Sigmoid())
     return nn.Sequential(*layers)
 
 
 class Learner:
-    def __init__(self, sigmoid):
-        self.online = make_net(sigmoid)
-        self.target = make_net(sigmoid)
+    def __init__(self, sigmoid, net="paper", channels=3):
+        self.online = make_net(sigmoid, net, channels)
+        self.target = make_net(sigmoid, net, channels)
         self.target.load_state_dict(self.online.state_dict())
         self.opt = torch.optim.Adam(self.online.parameters(), lr=1e-3, eps=1e-7)
 
@@ -63,18 +78,23 @@ def main():
     ap.add_argument("--runs", type=int, default=60)
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--net", choices=["paper", "nips", "nature"],
+                    default="paper")
+    ap.add_argument("--channels", type=int, default=3)
     args = ap.parse_args()
     torch.manual_seed(1)
     n = args.batch
-    s = torch.rand(n, 3, 96, 96)
-    s2 = torch.rand(n, 3, 96, 96)
+    s = torch.rand(n, args.channels, 96, 96)
+    s2 = torch.rand(n, args.channels, 96, 96)
     a = torch.randint(0, 12, (n,))
     r = torch.rand(n) * 4 - 1
     done = (torch.rand(n) < 0.05).float()
-    print(f"torch {torch.__version__}, batch {n}, median of {args.runs} runs")
+    print(f"torch {torch.__version__}, {args.net} net, {args.channels} "
+          f"channels, batch {n}, median of {args.runs} runs")
     for threads in args.threads:
         torch.set_num_threads(threads)
-        q, p = Learner(False), Learner(True)
+        q = Learner(False, args.net, args.channels)
+        p = Learner(True, args.net, args.channels)
         with torch.no_grad():
             f1 = median_ms(args.runs * 20, lambda: q.online(s[:1]))
             fn = median_ms(args.runs, lambda: q.online(s))

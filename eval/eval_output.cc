@@ -50,7 +50,8 @@ std::string SamplesCsv(const EvalResult& r) {
   os << "episode,step,action,greedy,q,goal_reward,p_learning,"
         "p_introspection_raw,p_introspection_rectified,"
         "p_introspection_normalized,introspection_defined,rollouts,"
-        "rollouts_finished,p_monte_carlo,wilson_low,wilson_high,p_success\n";
+        "rollouts_finished,p_monte_carlo,wilson_low,wilson_high,p_success,"
+        "p_success_time_fixed\n";
   for (const CalibrationSample& s : r.calibration) {
     os << s.episode << ',' << s.step << ',' << s.action << ',' << int{s.greedy}
        << ',' << Num(s.q) << ',' << Num(s.running_return) << ','
@@ -60,7 +61,7 @@ std::string SamplesCsv(const EvalResult& r) {
        << int{s.introspection_defined} << ',' << s.rollouts << ','
        << s.rollouts_finished << ',' << Num(s.p_monte_carlo()) << ','
        << Num(s.wilson_low) << ',' << Num(s.wilson_high) << ','
-       << Opt(s.p_success) << '\n';
+       << Opt(s.p_success) << ',' << Opt(s.p_success_time_fixed) << '\n';
   }
   return os.str();
 }

@@ -31,6 +31,7 @@ struct StateRecord {
   std::vector<float> q;
   std::vector<float> p;  // empty without a P-network
   std::vector<float> s;  // empty without a success network
+  std::vector<float> s_time_fixed;  // s with the time input at 1
   std::vector<explainer::ActionOutcome> outcomes;
 };
 
@@ -158,6 +159,9 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
                           env_config.max_frames();
       r.s = w->policy->S(input.data(),
                          static_cast<float>(std::max(0.0, 1.0 - used)));
+      if (w->policy->s_time_aware()) {
+        r.s_time_fixed = w->policy->S(input.data(), 1.0f);
+      }
     }
 
     explainer::GroundTruthOptions gt;
@@ -211,6 +215,9 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         s.running_return = in.goal.value;
         if (!r.p.empty()) s.p_learning = a.p_learning();
         if (!r.s.empty()) s.p_success = r.s[o.action];
+        if (!r.s_time_fixed.empty()) {
+          s.p_success_time_fixed = r.s_time_fixed[o.action];
+        }
         s.p_introspection_raw = a.p_introspection_raw();
         s.p_introspection_rectified = a.p_introspection_rectified();
         s.p_introspection_normalized = a.p_introspection_normalized();
@@ -322,8 +329,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
 std::vector<
     std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
 MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
-  std::vector<double> y, success, success_y, learning, learning_y, rectified,
-      normalized;
+  std::vector<double> y, success, success_y, fixed, fixed_y, learning,
+      learning_y, rectified, normalized;
   for (const CalibrationSample& s : samples) {
     if (greedy_only && !s.greedy) continue;
     y.push_back(s.p_monte_carlo());
@@ -337,12 +344,19 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
       success.push_back(*s.p_success);
       success_y.push_back(s.p_monte_carlo());
     }
+    if (s.p_success_time_fixed.has_value()) {
+      fixed.push_back(*s.p_success_time_fixed);
+      fixed_y.push_back(s.p_monte_carlo());
+    }
   }
   std::vector<std::pair<std::string,
                         std::pair<std::vector<double>, std::vector<double>>>>
       out;
   if (!success.empty()) {
     out.push_back({explainer::kMethodSuccess, {success, success_y}});
+  }
+  if (!fixed.empty()) {
+    out.push_back({kMethodSuccessTimeFixed, {fixed, fixed_y}});
   }
   if (!learning.empty()) {
     out.push_back({explainer::kMethodLearning, {learning, learning_y}});
@@ -387,7 +401,7 @@ Status FitCalibration(const std::vector<CalibrationSample>& samples,
   file->set_format_version(explainer::kCalibrationFormatVersion);
   file->clear_methods();
   for (const auto& [method, pairs] : MethodPairs(samples, greedy_only)) {
-    if (pairs.first.empty()) continue;
+    if (pairs.first.empty() || method == kMethodSuccessTimeFixed) continue;
     const bool platt = static_cast<int>(pairs.first.size()) < platt_below;
     XG_ASSIGN_OR_RETURN(
         proto::MethodCalibration map,

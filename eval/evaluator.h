@@ -51,6 +51,7 @@ namespace xgdrl::eval {
 
 inline constexpr uint64_t kEpisodeStream = 0xE7A1;
 inline constexpr uint64_t kGroundTruthStream = 0x6A7D;
+inline constexpr char kMethodSuccessTimeFixed[] = "success_time_fixed";
 
 struct EvalOptions {
   int episodes = 100;
@@ -96,6 +97,10 @@ struct CalibrationSample {
   std::optional<double> p_learning;  // absent without a P-network
   // The success network at this state's time left; absent without one.
   std::optional<double> p_success;
+  // The same network with its time input held at 1 (the episode's start):
+  // what it predicts without knowing the time (method "success_time_fixed",
+  // a diagnostic of the time input, never calibrated or served).
+  std::optional<double> p_success_time_fixed;
   double p_introspection_raw = 0;
   double p_introspection_rectified = 0;
   double p_introspection_normalized = 0;

@@ -24,9 +24,11 @@ constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
 // Every stored transition adds about one frame; the slack covers episode
 // starts and frames the replay evicted but a batch in flight still holds.
-// Capped at kMaxDecodedFrames (about 150 MB of 96x96 pixels): a larger
-// replay is decoded on demand for the frames that miss the cache.
-constexpr uint64_t kMaxDecodedFrames = 16384;
+// Capped at kMaxDecodedFrames (about 40 MB of 96x96 pixels): a replay
+// larger than the cache is sampled almost without repeats (a 16k cache
+// over a 200k replay hits ~8% of frames), so the misses are decoded on
+// demand and the learner's memory does not grow with the replay.
+constexpr uint64_t kMaxDecodedFrames = 4096;
 int DecoderCacheFrames(const proto::RunConfig& config) {
   const uint64_t frames =
       config.replay().capacity() + config.replay().capacity() / 8 +

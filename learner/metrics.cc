@@ -59,7 +59,7 @@ Status MetricsWriter::Open(const std::string& dir, bool append) {
       dir + "/episodes.csv",
       "episode,actor,actor_episode,return,length,lap_finished,epsilon,mean_q,"
       "mean_p_learning,mean_p_introspection,tiles_visited,tiles_total,"
-      "weights_version,learner_step,wall_time_s",
+      "weights_version,learner_step,wall_time_s,frames",
       append));
   XG_RETURN_IF_ERROR(losses_.Open(
       dir + "/losses.csv",
@@ -81,7 +81,8 @@ Status MetricsWriter::WriteEpisode(uint64_t episode,
       << (s.has_mean_p_learning() ? Num(s.mean_p_learning()) : "") << ','
       << (s.has_mean_p_introspection() ? Num(s.mean_p_introspection()) : "")
       << ',' << s.tiles_visited() << ',' << s.tiles_total() << ','
-      << s.weights_version() << ',' << learner_step << ',' << Num(wall_time_s);
+      << s.weights_version() << ',' << learner_step << ',' << Num(wall_time_s)
+      << ',' << s.frames();
   return episodes_.WriteRow(row.str());
 }
 

@@ -3,11 +3,14 @@
 //   episodes.csv  episode,actor,actor_episode,return,length,lap_finished,
 //                 epsilon,mean_q,mean_p_learning,mean_p_introspection,
 //                 tiles_visited,tiles_total,weights_version,learner_step,
-//                 wall_time_s
+//                 wall_time_s,frames
 //     episode = 1-based count of episodes the learner received; wall_time_s
-//     = training wall time (continues across --resume).
-//   losses.csv    step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s
-//     one row per learner update (p_loss empty when P is not trained).
+//     = training wall time (continues across --resume); frames = the
+//     episode's env frames.
+//   losses.csv    step,q_loss,p_loss,mean_abs_td,replay_size,wall_time_s,
+//                 s_loss
+//     one row per learner update (p_loss / s_loss empty when P / the
+//     success network is not trained).
 //   resources.csv unix_time_s,role,role_index,pid,cpu_percent,rss_bytes,
 //                 peak_rss_bytes,vms_bytes,threads
 //     reports sent to the learner's stats endpoint, stamped on receipt with

@@ -6,7 +6,7 @@
 # Usage: orchestration/run_local_cluster.sh [--actors N]
 #          [--episodes M | --duration SECONDS] [--config FILE] [--run-dir DIR]
 #          [--set field=value ...] [--base-port P] [--no-build]
-#          [--progress-period SECONDS]
+#          [--progress-period SECONDS] [--calibration FILE]
 #
 #   --actors N         actor processes (default 2)
 #   --episodes M       stop after M finished episodes in total, counted by the
@@ -23,6 +23,8 @@
 #                      default: free ports chosen by the servers, so several
 #                      clusters can run side by side
 #   --no-build         do not run orchestration/build.sh
+#   --calibration F    the explainer serves calibrated success probabilities
+#                      from F (xgdrl-eval --fit-calibration) beside the raw
 #
 # With validation.every_s > 0 in the preset (or --set), the newest
 # learner.ckpt is scored every every_s seconds by xgdrl-eval on
@@ -51,9 +53,10 @@ RUN_DIR=""
 BASE_PORT=""
 BUILD=1
 PROGRESS_PERIOD=10
+CALIBRATION=""
 SETS=()
 
-usage() { sed -n '2,41p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,42p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -66,6 +69,7 @@ while [ $# -gt 0 ]; do
     --base-port) BASE_PORT="${2:-}"; shift 2 ;;
     --progress-period) PROGRESS_PERIOD="${2:-}"; shift 2 ;;
     --no-build) BUILD=0; shift ;;
+    --calibration) CALIBRATION="${2:-}"; shift 2 ;;
     --set)
       shift
       while [ $# -gt 0 ] && [[ "$1" != --* ]]; do SETS+=("$1"); shift; done ;;
@@ -79,6 +83,9 @@ done
 [ -z "$EPISODES" ] || [ -z "$DURATION" ] || die "give --episodes or --duration, not both"
 [ -z "$BASE_PORT" ] || [[ "$BASE_PORT" =~ ^[1-9][0-9]*$ ]] || die "--base-port needs a port number"
 [ -f "$CONFIG" ] || die "no config file $CONFIG"
+[ -z "$CALIBRATION" ] || [ -f "$CALIBRATION" ] || die "no calibration file $CALIBRATION"
+CALIBRATION_ARGS=()
+if [ -n "$CALIBRATION" ]; then CALIBRATION_ARGS=(--calibration "$(cd "$(dirname "$CALIBRATION")" && pwd)/$(basename "$CALIBRATION")"); fi
 CONFIG="$(cd "$(dirname "$CONFIG")" && pwd)/$(basename "$CONFIG")"
 # config_number FIELD PATH: the value of a numeric field, from the last
 # --set PATH=V or else the preset's first 'FIELD: V' (the preset fields the
@@ -223,7 +230,7 @@ if [ -x "$BIN/xgdrl-explainer" ]; then
   mkdir -p "$RUN_DIR/explainer"
   start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
     "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_BIND" \
-    --run-dir "$RUN_DIR/explainer"
+    --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}"
   if line="$(wait_for_line explainer 'listening on ')"; then
     EXPLAINER_EP="${line##*listening on }"
     ROLE_SETS=("actor.num_actors=$ACTORS" "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
