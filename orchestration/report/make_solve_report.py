@@ -226,12 +226,13 @@ def draw_paper_preset(ax):
     hours = middle / n * PAPER_PRESET_WALL_S / 3600.0
     ax.plot(hours, PAPER_PRESET_BLOCK_RETURNS, "o-", ms=3, lw=1.2,
             color="0.45", label=PAPER_PRESET_LABEL)
-    for j, p in enumerate(PAPER_PRESET_RUNS):
+    for p in PAPER_PRESET_RUNS:
         ax.axhline(p["eval_mean"], color="0.45", ls=":", lw=1.2)
         ax.annotate("paper preset %s eval %.0f" % (p["name"], p["eval_mean"]),
                     xy=(1.0, p["eval_mean"]), xycoords=("axes fraction", "data"),
                     xytext=(-4, 2), textcoords="offset points", ha="right",
-                    va="bottom", fontsize=7, color="0.3")
+                    va="bottom", fontsize=7, color="0.3",
+                    bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
     ax.plot([], [], ":", color="0.45", lw=1.2,
             label="paper preset final eval (raw, %d seeds)"
             % PAPER_PRESET_EVAL_EPISODES)

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <regex>
+#include <sstream>
 
 #include "tests/integration/process.h"
 #include "transport/envelope.h"
@@ -470,6 +471,66 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   EXPECT_NE(script->Log().find("nothing to do"), std::string::npos)
       << script->Log();
   EXPECT_EQ(ReadFile(run_dir + "/logs/learner.log"), learner_log);
+}
+
+// A preset budget (learner.max_wall_time_s) ends the run by itself, with
+// no --episodes or --duration; periodic validation scores the learner's
+// checkpoints and keeps the best as best.ckpt, also after the final one.
+TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
+  const std::string dir = TempDir("budget");
+  const std::string run_dir = dir + "/run";
+  const std::string build_dir =
+      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
+  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
+  std::vector<std::string> args = {"/bin/bash",
+                                   "orchestration/run_local_cluster.sh",
+                                   "--no-build",
+                                   "--actors",
+                                   "1",
+                                   "--config",
+                                   "orchestration/configs/smoke.textproto",
+                                   "--run-dir",
+                                   run_dir,
+                                   "--progress-period",
+                                   "2",
+                                   "--set"};
+  args.insert(args.end(), kSets.begin(), kSets.end());
+  for (const char* set :
+       {"learner.max_wall_time_s=20", "learner.checkpoint_period_s=4",
+        "validation.every_s=5", "validation.episodes=1",
+        "validation.seed_base=2000000"}) {
+    args.push_back(set);
+  }
+  Process script(args, dir + "/script.log");
+  EXPECT_EQ(script.Wait(240), 0) << script.Log();
+  const std::string log = script.Log();
+  EXPECT_NE(log.find("the learner reached its budget"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("validation every 5s, 1 seeds from 2000000"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("validation       best "), std::string::npos) << log;
+  EXPECT_TRUE(std::filesystem::exists(run_dir + "/best.ckpt"));
+  // One row per validation, the final checkpoint's included; exactly the
+  // rows that improved on every earlier one are marked best.
+  std::istringstream rows(ReadFile(run_dir + "/validation.csv"));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "unix_time_s,learner_step,return_mean,lap_finish_rate,best");
+  int n = 0;
+  double best = -1e300;
+  while (std::getline(rows, line)) {
+    std::vector<std::string> cells;
+    std::stringstream cell(line);
+    for (std::string c; std::getline(cell, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 5u) << line;
+    const double mean = std::stod(cells[2]);
+    EXPECT_EQ(cells[4], mean > best ? "1" : "0") << line;
+    best = std::max(best, mean);
+    ++n;
+  }
+  EXPECT_GE(n, 2);
+  EXPECT_EQ(Pgrep(run_dir), "");
 }
 
 }  // namespace
