@@ -200,13 +200,14 @@ def plot_training(runs, x_of, xlabel, path, paper_preset=False):
             hours = r.val_hours()
             if hours is None:
                 continue
-            ax.plot(hours, r.val("return_mean"), "s", ms=5, mfc="none",
-                    color=color(i),
+            ax.plot(hours, r.val("return_mean"), "s", ms=6, mfc="white",
+                    mew=1.5, color=color(i), zorder=5,
                     label="%s, validation (greedy, raw)" % r.name)
-            ax_lap.plot(hours, r.val("lap_finish_rate"), "s", ms=5,
-                        mfc="none", color=color(i))
+            ax_lap.plot(hours, r.val("lap_finish_rate"), "s", ms=6,
+                        mfc="white", mew=1.5, color=color(i), zorder=5)
     ax.axhline(SOLVED_RETURN, color="k", ls="--", lw=1,
                label="solved (%d)" % SOLVED_RETURN)
+    ax.set_ylim(top=max(ax.get_ylim()[1], 1.08 * SOLVED_RETURN))
     ax.set_ylabel("episode return (as logged)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
@@ -255,6 +256,9 @@ def plot_validation(runs, path):
         for i, r in with_val:
             x = x_of(r)
             if x is None:
+                ax.plot([], [], " ", label="%s: no wall time (no episode "
+                        "reached step %d)" % (
+                            r.name, num(r.validation[0]["learner_step"])))
                 continue
             drawn = True
             ax.plot(x, r.val("return_mean"), "o-", ms=4, color=color(i),
