@@ -9,6 +9,7 @@
 #include "env/render/renderer.h"
 #include "transport/config_loader.h"
 #include "transport/envelope.h"
+#include "transport/wire_limits.h"
 
 namespace xgdrl::actor {
 namespace {
@@ -22,7 +23,7 @@ constexpr uint64_t kTrackStream = 0x7EAC4;
 
 // Replies the actor reads are acks and weights; weights of two paper-sized
 // networks are well under this.
-constexpr size_t kMaxWeightsBytes = 64 << 20;
+constexpr size_t kMaxWeightsBytes = transport::kMaxWeightsMessageBytes;
 constexpr size_t kMaxAckBytes = 1 << 20;
 
 }  // namespace

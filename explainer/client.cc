@@ -4,6 +4,7 @@
 
 #include "monitoring/explain_wire.h"
 #include "transport/envelope.h"
+#include "transport/wire_limits.h"
 
 namespace xgdrl::explainer {
 
@@ -13,7 +14,7 @@ StatusOr<std::unique_ptr<ExplainClient>> ExplainClient::Connect(
     transport::Context* context, const std::string& endpoint) {
   transport::SocketOptions options;
   options.send_timeout_ms = 200;
-  options.max_message_bytes = 256ll << 20;
+  options.max_message_bytes = transport::kMaxExplainReplyBytes;
   XG_ASSIGN_OR_RETURN(transport::Socket socket,
                       transport::Socket::Create(
                           context, transport::SocketKind::kDealer, options));

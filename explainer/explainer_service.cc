@@ -13,6 +13,7 @@
 #include "nn/io/proto_convert.h"
 #include "proto/nn.pb.h"
 #include "transport/envelope.h"
+#include "transport/wire_limits.h"
 
 namespace xgdrl::explainer {
 namespace {
@@ -104,7 +105,7 @@ StatusOr<std::unique_ptr<ExplainerService>> ExplainerService::Create(
   if (!options.weights_endpoint.empty()) {
     transport::SocketOptions sub;
     sub.conflate = true;
-    sub.max_message_bytes = 256ll << 20;
+    sub.max_message_bytes = transport::kMaxWeightsMessageBytes;
     XG_ASSIGN_OR_RETURN(
         transport::Socket weights,
         transport::Socket::Create(context, transport::SocketKind::kSub, sub));
@@ -194,7 +195,8 @@ void ExplainerService::PollWeights() {
     if (!frames.ok()) return;
     if (frames->size() != 1) continue;
     StatusOr<proto::Envelope> envelope = transport::DecodeEnvelope(
-        (*frames)[0].data(), (*frames)[0].size(), size_t{256} << 20);
+        (*frames)[0].data(), (*frames)[0].size(),
+        static_cast<size_t>(transport::kMaxWeightsMessageBytes));
     Status s = envelope.status();
     if (s.ok() && envelope->body_case() != proto::Envelope::kWeights) {
       s = InvalidArgumentError("weights socket: not a WeightsUpdate");

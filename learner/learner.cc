@@ -9,6 +9,7 @@
 #include "learner/checkpoint.h"
 #include "transport/config_loader.h"
 #include "transport/envelope.h"
+#include "transport/wire_limits.h"
 
 namespace xgdrl::learner {
 namespace {
@@ -137,7 +138,7 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
           context, ep.replay(),
           static_cast<int64_t>(config.replay().max_message_bytes() > 0
                                    ? config.replay().max_message_bytes()
-                                   : (64ll << 20)),
+                                   : transport::kDefaultReplayMessageBytes),
           options.log));
   StatsServer* stats = l->stats_.get();
   l->replay_->AddSideSocket(stats->socket(),
