@@ -75,14 +75,14 @@ class BatchDecoder {
   uint32_t size_;
   int num_actions_;
   nn::ThreadPool* pool_;
-  int64_t frame_floats_;                       // size * size
-  int64_t state_floats_;                       // stack * size * size
+  int64_t frame_floats_;  // size * size
+  int64_t state_floats_;  // stack * size * size
   std::vector<Slot> slots_;
   std::unordered_map<uint64_t, int> index_;  // handle -> slot
   int next_victim_ = 0;
   uint64_t generation_ = 0;
-  std::vector<int> frame_slot_;   // batch frame index -> slot
-  std::vector<int> misses_list_;  // batch frame indices to inflate
+  std::vector<int> frame_slot_;        // batch frame index -> slot
+  std::vector<int> misses_list_;       // batch frame indices to inflate
   std::vector<Status> thread_status_;  // per decode thread
   uint64_t hits_ = 0;
   uint64_t misses_ = 0;

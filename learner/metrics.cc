@@ -1,5 +1,6 @@
 #include "learner/metrics.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -29,13 +30,44 @@ CsvFile::~CsvFile() {
 Status CsvFile::Open(const std::string& path, const std::string& header,
                      bool append) {
   path_ = path;
+  columns_ = 0;
+  if (append) {
+    // A file begun by an older build may have fewer (leading) columns: its
+    // rows keep that many cells, so the file stays well-formed.
+    std::FILE* in = std::fopen(path.c_str(), "r");
+    if (in != nullptr) {
+      char line[4096];
+      if (std::fgets(line, sizeof(line), in) != nullptr) {
+        std::string existing(line);
+        while (!existing.empty() &&
+               (existing.back() == '\n' || existing.back() == '\r')) {
+          existing.pop_back();
+        }
+        if (existing != header && header.rfind(existing + ",", 0) == 0) {
+          columns_ = 1 + std::count(existing.begin(), existing.end(), ',');
+        }
+      }
+      std::fclose(in);
+    }
+  }
   file_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (file_ == nullptr) return UnavailableError(Errno("cannot open", path));
-  if (std::ftell(file_) == 0) return WriteRow(header);
+  if (std::ftell(file_) == 0) {
+    columns_ = 0;
+    return WriteRow(header);
+  }
   return Status::Ok();
 }
 
-Status CsvFile::WriteRow(const std::string& row) {
+Status CsvFile::WriteRow(const std::string& full_row) {
+  std::string row = full_row;
+  if (columns_ > 0) {
+    size_t cut = 0;
+    for (size_t c = 0; c < columns_ && cut != std::string::npos; ++c) {
+      cut = row.find(',', c == 0 ? 0 : cut + 1);
+    }
+    if (cut != std::string::npos) row.resize(cut);
+  }
   if (std::fputs(row.c_str(), file_) < 0 || std::fputc('\n', file_) < 0) {
     return UnavailableError(Errno("cannot write", path_));
   }

@@ -41,6 +41,9 @@ class CsvFile {
   CsvFile& operator=(const CsvFile&) = delete;
 
   // append: keep existing rows (write the header only if the file is empty).
+  // An existing header that is a leading part of `header` (a file of an
+  // older build, before columns were added at the end) is kept, and rows
+  // are cut to its columns.
   Status Open(const std::string& path, const std::string& header, bool append);
   bool is_open() const { return file_ != nullptr; }
   Status WriteRow(const std::string& row);  // without the newline
@@ -50,6 +53,7 @@ class CsvFile {
  private:
   std::FILE* file_ = nullptr;
   std::string path_;
+  size_t columns_ = 0;  // > 0: cut rows to this many cells
 };
 
 class MetricsWriter {

@@ -104,8 +104,13 @@ void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
                                   ? 0.0f
                                   : discount * next_p_target.col(i).maxCoeff());
     } else if (batch.lap_finished[i]) {
-      y = 1.0f;
-    } else if (!batch.terminal[i] && !batch.truncated[i]) {
+      // The lap is k - 1 steps on from s': gamma_p^(k-1).
+      const uint32_t k =
+          batch.bootstrap_steps != nullptr ? batch.bootstrap_steps[i] : 1;
+      y = k <= 1 ? 1.0f : std::pow(gamma_p, static_cast<float>(k - 1));
+    } else if (!batch.terminal[i] &&
+               (!batch.truncated[i] || (policy.next_time_left != nullptr &&
+                                        policy.next_time_left[i] > 0))) {
       float expected = next_p_target((*policy.greedy)[i], i);
       if (eps > 0) {
         expected = (1.0f - eps) * expected + eps * next_p_target.col(i).mean();

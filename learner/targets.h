@@ -14,17 +14,22 @@
 //                        y = r + gamma_p^k * max_a P_target(s', a) otherwise
 //   (the authors' learning-based P: phi is the step reward; truncated
 //   bootstraps as for Q).
-// * P, kSuccess:         y = 1                                if lap_finished
-//                        y = 0                   if terminal or truncated
+// * P, kSuccess:         y = gamma_p^(k-1)       if lap_finished (in the k
+// steps)
+//                        y = 0        if terminal, or truncated by the time
+//                                     limit (no time left at s')
 //                        y = gamma_p^k * E_{a'~pi} P_target(s', a') otherwise
 //   with pi the explained policy, epsilon-greedy on Q at policy_epsilon:
 //   E = (1 - eps) P_target(s', greedy) + eps * mean_a P_target(s', a). So
 //   P(s, a) is the (gamma_p-discounted) probability that the agent finishes
-//   the lap before the episode ends after taking a in s (not the chance
-//   under the policy greedy in P, which a max would give). A lap finish ends
-//   the episode (no bootstrap), and every other end of an episode, including
-//   a truncation by the time limit or an early-end rule, is a failure.
-//
+//   the lap within the episode's frame limit after taking a in s (not the
+//   chance under the policy greedy in P, which a max would give). Success is
+//   judged by Gymnasium's rules: a truncation by one of the paper's early-end
+//   rules (time left at s') is a training device, not the end of the
+//   attempt, so it bootstraps like any other step; with no time input given
+//   (next_time_left null) every truncation counts as a failure. The k - 1
+//   actions inside a multi-step window are the behaviour policy's (the
+//   actors' epsilon), not pi's: a small bias once epsilon is small.
 // Network outputs are num_actions x n column-major (nn::Network::Forward).
 // Pure functions; thread-compatible.
 #ifndef XGDRL_LEARNER_TARGETS_H_
@@ -85,6 +90,8 @@ void ComputeQTargets(const ScalarsView& batch, float gamma,
 struct ExplainedPolicy {
   const std::vector<int32_t>* greedy = nullptr;  // argmax_a Q(s'_i, a)
   float epsilon = 0;
+  // Fraction of the frames left at s'_i (n values), or null.
+  const float* next_time_left = nullptr;
 };
 
 // y_i for P. next_p_target: P_target(s'_i, .). policy is used (and must

@@ -180,7 +180,9 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
     ArgmaxPerColumn(q_->Forward(next, p_count), &policy_greedy_);
     policy_greedy_is_q_ = p_begin == 0 && p_count == q_count;
   }
-  if (has_s()) TimeInputs(batch, p_begin, p_count);
+  if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
+    TimeInputs(batch, p_begin, p_count);
+  }
   auto step_ps = [&](Result* r) -> Status {
     if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, r));
     if (has_s()) XG_RETURN_IF_ERROR(StepS(batch, p_begin, p_count, r));
@@ -247,7 +249,7 @@ Status UpdateCore::StepP(const DecodedBatch& batch, int p_begin, int p_count,
   const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
   ExplainedPolicy policy;
   if (config_.p_mode == PTargetMode::kSuccess) {
-    policy = {&policy_greedy_, config_.s_policy_epsilon};
+    policy = {&policy_greedy_, config_.s_policy_epsilon, time_next_.data()};
   }
   ComputePTargets(pv, config_.p_mode, config_.gamma_p,
                   p_target_->Forward(p_next, p_count), policy, &p_targets_);
@@ -271,7 +273,8 @@ Status UpdateCore::StepS(const DecodedBatch& batch, int p_begin, int p_count,
   ComputePTargets(
       sv, PTargetMode::kSuccess, config_.gamma_s,
       s_target_->Forward(s_next, p_count, timed ? time_next_.data() : nullptr),
-      {&policy_greedy_, config_.s_policy_epsilon}, &s_targets_);
+      {&policy_greedy_, config_.s_policy_epsilon, time_next_.data()},
+      &s_targets_);
   nn::TrainBatch sb;
   sb.states = s_states;
   sb.actions = sv.actions;

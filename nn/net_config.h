@@ -60,7 +60,7 @@ struct NetConfig {
 NetConfig PaperQConfig();
 NetConfig PaperPConfig();
 // The Nature-DQN body (Mnih et al. 2015) on our input: 32@8x8/4 ->
-// 64@4x4/2 -> 64@3x3/1 -> 512 (linear head; about 1.7M parameters at
+// 64@4x4/2 -> 64@3x3/1 -> 512 (linear head; about 2.2M parameters at
 // 4x96x96).
 NetConfig NatureQConfig();
 

@@ -334,27 +334,21 @@ best_score() {
   awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) printf "%.1f", b }' \
     "$RUN_DIR/validation.csv" 2>/dev/null
 }
+# start_validation: orchestration/validate_checkpoint.sh in its own session
+# (process group = its pid), so a stop can end it and its xgdrl-eval.
 start_validation() {
   [ -f "$RUN_DIR/learner.ckpt" ] || return 0
-  mkdir -p "$RUN_DIR/validation"
-  cp "$RUN_DIR/learner.ckpt" "$RUN_DIR/validation/candidate.ckpt" || return 0
-  ( out="$RUN_DIR/validation/latest"
-    "$BIN/xgdrl-eval" --checkpoint "$RUN_DIR/validation/candidate.ckpt" \
-      --episodes "$VALIDATE_EPISODES" --seed-base "$VALIDATE_SEED_BASE" \
-      --workers 1 --out "$out" > "$RUN_DIR/validation/eval.log" 2>&1 || exit 1
-    mean="$(grep -oE '"return_mean": [-0-9.e+]+' "$out/eval_summary.json" | awk '{print $2}')"
-    laps="$(grep -oE '"lap_finish_rate": [-0-9.e+]+' "$out/eval_summary.json" | awk '{print $2}')"
-    step="$(grep -oE '"learner_step": [0-9]+' "$out/eval_summary.json" | awk '{print $2}')"
-    [ -n "$mean" ] || exit 1
-    best="$(best_score)"
-    [ -f "$RUN_DIR/validation.csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$RUN_DIR/validation.csv"
-    is_best=0
-    if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; then
-      mv "$RUN_DIR/validation/candidate.ckpt" "$RUN_DIR/best.ckpt"; is_best=1
-    fi
-    echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$RUN_DIR/validation.csv"
-  ) &
+  XGDRL_BUILD_DIR="$BUILD_DIR" setsid "$ROOT/orchestration/validate_checkpoint.sh" \
+    "$RUN_DIR" "$VALIDATE_EPISODES" "$VALIDATE_SEED_BASE" \
+    >> "$LOGS/validation.log" 2>&1 < /dev/null &
   VALIDATION_PID=$!
+}
+stop_validation() {  # SIGTERM to the validation's process group, then reap
+  [ -n "$VALIDATION_PID" ] || return 0
+  kill -TERM -- "-$VALIDATION_PID" 2>/dev/null
+  wait "$VALIDATION_PID" 2>/dev/null
+  rm -f "$RUN_DIR/validation/candidate.ckpt"
+  VALIDATION_PID=""
 }
 validation_text() {
   [ -f "$RUN_DIR/validation.csv" ] || return 0
@@ -414,12 +408,26 @@ done
 echo "run_local_cluster.sh: stopping ($STOP_REASON)"
 ELAPSED=$((SECONDS - START_TIME))
 stop_all
-# A validation in flight finishes (bounded by its episodes); a run that
-# reached its budget validates its final checkpoint too.
+# On a signal a validation in flight is abandoned; otherwise it finishes
+# (bounded by its episodes), and a run that reached its budget validates its
+# final checkpoint too, unless that one was scored already.
 if [ "$VALIDATE_EVERY" -gt 0 ]; then
-  [ -n "$VALIDATION_PID" ] && wait "$VALIDATION_PID" 2>/dev/null
-  if [[ "$STOP_REASON" == "the learner reached"* ]]; then start_validation; wait "$VALIDATION_PID" 2>/dev/null; fi
-  VALIDATION_PID=""
+  if [ "$STOP_REASON" = interrupted ]; then
+    stop_validation
+  else
+    if [ -n "$VALIDATION_PID" ]; then
+      echo "run_local_cluster.sh: waiting for the running validation (Ctrl-C abandons it)"
+      wait "$VALIDATION_PID" 2>/dev/null || stop_validation
+      VALIDATION_PID=""
+    fi
+    if [[ "$STOP_REASON" == "the learner reached"* ]] &&
+       { [ ! -f "$RUN_DIR/validation.csv" ] || [ "$RUN_DIR/learner.ckpt" -nt "$RUN_DIR/validation.csv" ]; }; then
+      echo "run_local_cluster.sh: validating the final checkpoint"
+      start_validation
+      wait "$VALIDATION_PID" 2>/dev/null || stop_validation
+      VALIDATION_PID=""
+    fi
+  fi
 fi
 trap - INT TERM
 

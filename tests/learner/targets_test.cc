@@ -145,7 +145,26 @@ TEST(TargetsTest, NStepTargetsDiscountByGammaToTheK) {
   EXPECT_FLOAT_EQ(y[0], 0.125f * 0.25f);
   EXPECT_FLOAT_EQ(y[1], 0.0f);  // failed end inside the window
   EXPECT_FLOAT_EQ(y[2], 0.0f);  // truncation is a failure for success
-  EXPECT_FLOAT_EQ(y[3], 1.0f);  // lap inside the window
+  EXPECT_FLOAT_EQ(y[3], 0.5f);  // lap 1 step after s': gamma^(k-1)
+}
+
+// A truncation with time left at s' is one of the paper's early-end rules,
+// not the end of the attempt under Gymnasium's rules: it bootstraps. With
+// no time left it is the time limit: a failure.
+TEST(TargetsTest, SuccessBootstrapsThroughEarlyEndsButNotTheTimeLimit) {
+  BatchScalars b;
+  b.Resize(2);
+  b.terminal = {0, 0};
+  b.truncated = {1, 1};
+  b.lap_finished = {0, 0};
+  const auto next = Next({{0.6f, 0.2f}, {0.6f, 0.2f}});
+  const std::vector<int32_t> greedy = {0, 0};
+  const std::vector<float> time_left = {0.4f, 0.0f};
+  std::vector<float> y;
+  ComputePTargets(MakeView(b, 0, 2), PTargetMode::kSuccess, 1.0f, Map(next),
+                  {&greedy, 0.0f, time_left.data()}, &y);
+  EXPECT_FLOAT_EQ(y[0], 0.6f);
+  EXPECT_FLOAT_EQ(y[1], 0.0f);
 }
 
 TEST(TargetsTest, TimeLeftFractionCountsFramesAndStopsAtZero) {

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Scores a copy of RUN_DIR/learner.ckpt with xgdrl-eval (greedy, unshaped
+# reward, 1000 frames) on EPISODES seeds from SEED_BASE, appends a row to
+# RUN_DIR/validation.csv (unix_time_s,learner_step,return_mean,
+# lap_finish_rate,best) and makes the copy RUN_DIR/best.ckpt when its mean
+# return beats every earlier row. Nothing is written unless the evaluation
+# finished, so a SIGTERM (run_local_cluster.sh sends one to the whole
+# process group on Ctrl-C) leaves the run as it was.
+#
+# Usage: orchestration/validate_checkpoint.sh RUN_DIR EPISODES SEED_BASE
+# Environment: XGDRL_BUILD_DIR (default build/).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
+[ $# -eq 3 ] || { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3"
+[ -f "$RUN_DIR/learner.ckpt" ] || exit 0
+mkdir -p "$RUN_DIR/validation"
+candidate="$RUN_DIR/validation/candidate.ckpt"
+out="$RUN_DIR/validation/latest"
+cp "$RUN_DIR/learner.ckpt" "$candidate"
+"$BIN/xgdrl-eval" --checkpoint "$candidate" --episodes "$EPISODES" \
+  --seed-base "$SEED_BASE" --workers 1 --out "$out" > "$RUN_DIR/validation/eval.log" 2>&1
+field() { grep -oE "\"$1\": [-0-9.e+]+" "$out/eval_summary.json" | awk '{print $2}'; }
+mean="$(field return_mean)" laps="$(field lap_finish_rate)" step="$(field learner_step)"
+[ -n "$mean" ] || { echo "validate_checkpoint.sh: no return_mean in $out" >&2; exit 1; }
+csv="$RUN_DIR/validation.csv"
+best="$(awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) print b }' "$csv" 2>/dev/null || true)"
+[ -f "$csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$csv"
+is_best=0
+if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; then
+  mv "$candidate" "$RUN_DIR/best.ckpt"
+  is_best=1
+fi
+echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$csv"
+rm -f "$candidate"
