@@ -8,15 +8,15 @@
 #          [--epsilon E] [--interval S] [--fit-episodes N] [--score-episodes N]
 #          CHECKPOINT OUT_DIR
 #
-#   fit    xgdrl-eval on seeds 1000100.. (--fit-episodes, default 45): at
-#          every --interval agent steps (default 25) of each greedy episode
+#   fit    xgdrl-eval on seeds 1000100.. (--fit-episodes, default 50): at
+#          every --interval agent steps (default 20) of each greedy episode
 #          the state is restored and K (--rollouts, default 16) rollouts of
 #          the agent's own action run under epsilon-greedy at --epsilon
 #          (default 0.02, the actors' final exploration); the maps go to
 #          OUT_DIR/calibration.json (isotonic, Platt below 50 pairs)
 #   score  xgdrl-eval on the test seeds 1000000..1000099 (100 episodes,
 #          unshaped, 1000 frames; states of the first --score-episodes,
-#          default 45) with the maps applied: OUT_DIR/score/ holds the
+#          default 50) with the maps applied: OUT_DIR/score/ holds the
 #          table (calibration_scores.csv), the reliability bins and the
 #          per-pair samples; OUT_DIR/score.txt the printed summary;
 #          OUT_DIR/calibration_table.md and reliability_*.png the table
@@ -26,7 +26,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
-WORKERS=2 ROLLOUTS=16 EPSILON=0.02 INTERVAL=25 FIT_EPISODES=45 SCORE_EPISODES=45
+WORKERS=2 ROLLOUTS=16 EPSILON=0.02 INTERVAL=20 FIT_EPISODES=50 SCORE_EPISODES=50
 usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 ARGS=()
 while [ $# -gt 0 ]; do
