@@ -29,8 +29,8 @@ struct StateRecord {
   int step = 0;
   double running_return = 0;
   std::vector<float> q;
-  std::vector<float> p;  // empty without a P-network
-  std::vector<float> s;  // empty without a success network
+  std::vector<float> p;             // empty without a P-network
+  std::vector<float> s;             // empty without a success network
   std::vector<float> s_time_fixed;  // s with the time input at 1
   std::vector<explainer::ActionOutcome> outcomes;
 };
