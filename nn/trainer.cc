@@ -1,6 +1,7 @@
 #include "nn/trainer.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace xgdrl::nn {
 
@@ -25,6 +26,11 @@ StatusOr<float> Trainer::Step(const TrainBatch& batch, float* td_errors) {
         float loss, net_->ComputeGradients(
                         part, config_.loss,
                         td_errors != nullptr ? td_errors + begin : nullptr));
+    // A non-finite loss or gradient never reaches the weights.
+    if (!std::isfinite(loss) || !net_->flat_grads().allFinite()) {
+      return InvalidArgumentError(
+          "non-finite loss or gradient: the update is skipped");
+    }
     adam_.Step(net_->params());
     total += static_cast<double>(loss) * count;
   }

@@ -35,8 +35,10 @@ class Trainer {
   // Returns the loss averaged over the batch (each minibatch's loss weighted
   // by its size, as Keras reports it). Writes td_errors[i] = target_i -
   // prediction_i (n values) if not null; the replay uses |td| as priority.
-  // InvalidArgument on a bad batch (see Network::ComputeGradients); the
-  // network is unchanged if the first minibatch is rejected.
+  // InvalidArgument on a bad batch (see Network::ComputeGradients) or a
+  // non-finite loss or gradient (that minibatch's update is skipped, so
+  // non-finite values never reach the weights); the network is unchanged if
+  // the first minibatch is rejected.
   StatusOr<float> Step(const TrainBatch& batch, float* td_errors);
 
   Network* network() { return net_; }

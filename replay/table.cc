@@ -130,6 +130,11 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
         t.priority() < 0) {
       return InvalidArgumentError(where + ": non-finite reward or priority");
     }
+    if (std::fabs(t.reward()) > kMaxAbsReward) {
+      return InvalidArgumentError(where + ": reward " +
+                                  std::to_string(t.reward()) +
+                                  " outside the plausible range");
+    }
     if (t.bootstrap_steps() > kMaxBootstrapSteps) {
       return InvalidArgumentError(where + ": bootstrap_steps " +
                                   std::to_string(t.bootstrap_steps()) + " > " +

@@ -66,6 +66,12 @@ class Table {
   // Distinct streams (actor_id, incarnation) a table tracks; chunks of
   // further streams are refused with Unavailable.
   static constexpr size_t kMaxStreams = 1 << 16;
+  // Largest |Transition.reward| accepted. A CarRacing agent step earns at
+  // most a few tiles (1000 / tiles each) and loses at most 100 (off the
+  // playfield) plus 0.1 per frame; an n-step sum of up to 64 steps stays far
+  // below this. Larger values can only be corrupt or hostile and would
+  // poison the Q targets (a reward of 3e38 made the losses NaN in seconds).
+  static constexpr double kMaxAbsReward = 1e4;
   // Largest Transition.bootstrap_steps accepted (learner.n_step limit).
   static constexpr uint32_t kMaxBootstrapSteps = 64;
 

@@ -391,6 +391,20 @@ TEST(NetworkTest, NatureBodyHasTheExpectedParameterCount) {
   EXPECT_EQ(ConvOutputSize(c, 2), 8);
 }
 
+// Targets that overflow the loss give a non-finite loss: the update is
+// refused and the weights stay as they were.
+TEST(TrainerTest, NonFiniteLossNeverReachesTheWeights) {
+  auto net = Network::Create(SmallConfig(), 1);
+  ASSERT_TRUE(net.ok());
+  Data<float> d = RandomData<float>(SmallConfig(), 4, 9, -1, 1);
+  d.targets[1] = 3e38f;  // finite, but its square overflows float
+  const VectorT<float> before = (*net)->flat_params();
+  Trainer t(net->get(), TrainerConfig{});
+  EXPECT_EQ(t.Step(d.batch(false), nullptr).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(VectorT<float>((*net)->flat_params()), before);
+}
+
 TEST(TrainerTest, PolyakUpdateMovesTauOfTheWay) {
   auto online = Network::Create(SmallConfig(), 1);
   auto target = Network::Create(SmallConfig(), 2);

@@ -255,6 +255,20 @@ TEST(TableTest, BootstrapStepsSurviveSamplingAndCheckpoints) {
   std::remove(path.c_str());
 }
 
+// A finite but absurd reward (the poisoning probe: 3e38) is refused whole.
+TEST(TableTest, ImplausibleRewardsAreRefused) {
+  Table table(SmallOptions(50));
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  proto::TransitionChunk chunk = actor.MakeChunk(4, 100);
+  chunk.mutable_transitions(2)->set_reward(3e38f);
+  EXPECT_EQ(table.InsertChunk(chunk).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(table.size(), 0u);
+  chunk.mutable_transitions(2)->set_reward(-100.3f);  // off the playfield
+  EXPECT_TRUE(table.InsertChunk(chunk).ok());
+  EXPECT_EQ(table.size(), 4u);
+}
+
 // Beta goes linearly from importance_exponent to its final value over the
 // configured number of sampled items, then stays.
 TEST(TableTest, ImportanceExponentIsAnnealedBySamples) {
