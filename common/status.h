@@ -27,6 +27,7 @@ enum class StatusCode {
   kUnavailable,         // a peer is not reachable; retrying may help
   kCancelled,           // shut down on request (SIGINT/SIGTERM)
   kInternal,            // an invariant broke in a dependency
+  kPermissionDenied,    // the caller may not do this (no or wrong token, path)
 };
 
 const char* StatusCodeName(StatusCode code);
@@ -85,6 +86,9 @@ inline Status CancelledError(std::string m) {
 }
 inline Status InternalError(std::string m) {
   return Status(StatusCode::kInternal, std::move(m));
+}
+inline Status PermissionDeniedError(std::string m) {
+  return Status(StatusCode::kPermissionDenied, std::move(m));
 }
 
 // Holds a T or a non-OK Status.

@@ -6,6 +6,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "common/file_read.h"
+
 namespace xgdrl::env {
 namespace {
 
@@ -119,19 +121,35 @@ Status WriteTrackJson(const Track& track, const std::string& path) {
 }
 
 StatusOr<Track> ReadTrackJson(const std::string& path) {
-  // FileStorage treats a missing file like an empty one; say which it is.
-  if (!std::ifstream(path).good()) {
-    return FileError(StatusCode::kNotFound, path, "cannot open for reading");
+  StatusOr<std::string> json = ReadSmallRegularFile(path, kMaxTrackJsonBytes);
+  if (!json.ok()) {
+    // The message already names the path.
+    return Status(json.status().code(),
+                  "track file " + json.status().message());
+  }
+  return ParseTrackJson(*json, path);
+}
+
+StatusOr<Track> ParseTrackJson(const std::string& json,
+                               const std::string& name) {
+  if (json.size() > kMaxTrackJsonBytes) {
+    return FileError(StatusCode::kOutOfRange, name,
+                     std::to_string(json.size()) + " bytes, more than " +
+                         std::to_string(kMaxTrackJsonBytes));
+  }
+  // FileStorage reads an empty buffer as an empty document; say so.
+  if (json.find_first_not_of(" \t\r\n") == std::string::npos) {
+    return FileError(StatusCode::kDataLoss, name, "empty, not a JSON document");
   }
   try {
-    cv::FileStorage fs(path,
-                       cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+    cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::MEMORY |
+                                 cv::FileStorage::FORMAT_JSON);
     if (!fs.isOpened()) {
-      return FileError(StatusCode::kDataLoss, path, "not a JSON document");
+      return FileError(StatusCode::kDataLoss, name, "not a JSON document");
     }
-    return ParseTrack(fs, path);
+    return ParseTrack(fs, name);
   } catch (const cv::Exception& e) {
-    return FileError(StatusCode::kDataLoss, path,
+    return FileError(StatusCode::kDataLoss, name,
                      std::string("malformed JSON: ") + e.err);
   }
 }

@@ -17,6 +17,7 @@
 #ifndef XGDRL_ENV_TRACK_IO_H_
 #define XGDRL_ENV_TRACK_IO_H_
 
+#include <cstddef>
 #include <string>
 
 #include "common/status.h"
@@ -24,8 +25,16 @@
 
 namespace xgdrl::env {
 
+// Track files are small (a few tens of KiB); larger input is refused.
+inline constexpr size_t kMaxTrackJsonBytes = size_t{1} << 20;
+
 Status WriteTrackJson(const Track& track, const std::string& path);
+// Reads a regular file of at most kMaxTrackJsonBytes (a FIFO or device is
+// refused without blocking: common/file_read.h).
 StatusOr<Track> ReadTrackJson(const std::string& path);
+// The same from the file's contents; `name` labels errors.
+StatusOr<Track> ParseTrackJson(const std::string& json,
+                               const std::string& name);
 
 }  // namespace xgdrl::env
 

@@ -7,6 +7,31 @@
 #include "env/track_io.h"
 
 namespace xgdrl::explainer {
+namespace {
+
+// A peer names the track: read it only by plain name from the configured
+// directory (never a path of the peer's choosing), or parse the bytes sent.
+StatusOr<env::Track> SnapshotTrack(const proto::EpisodeSnapshot& snapshot,
+                                   const SnapshotLimits& limits) {
+  if (snapshot.track_case() == proto::EpisodeSnapshot::kTrackJson) {
+    return env::ParseTrackJson(snapshot.track_json(), "snapshot track_json");
+  }
+  const std::string& name = snapshot.track_file();
+  if (limits.track_dir.empty()) {
+    return PermissionDeniedError(
+        "snapshot track_file is refused: this explainer has no "
+        "explainer.track_dir (send the file's contents as track_json)");
+  }
+  if (name.empty() || name == "." || name == ".." ||
+      name.find('/') != std::string::npos ||
+      name.find('\0') != std::string::npos) {
+    return InvalidArgumentError(
+        "snapshot track_file must be a plain file name in explainer.track_dir");
+  }
+  return env::ReadTrackJson(limits.track_dir + "/" + name);
+}
+
+}  // namespace
 
 StatusOr<RestoredEpisode> RestoredEpisode::Restore(
     const proto::EpisodeSnapshot& snapshot, const SnapshotLimits& limits,
@@ -44,9 +69,9 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
     case proto::EpisodeSnapshot::kTrackSeed:
       XG_RETURN_IF_ERROR(episode.agent_env_.Reset(snapshot.track_seed()));
       break;
-    case proto::EpisodeSnapshot::kTrackFile: {
-      XG_ASSIGN_OR_RETURN(env::Track track,
-                          env::ReadTrackJson(snapshot.track_file()));
+    case proto::EpisodeSnapshot::kTrackFile:
+    case proto::EpisodeSnapshot::kTrackJson: {
+      XG_ASSIGN_OR_RETURN(env::Track track, SnapshotTrack(snapshot, limits));
       // AgentEnv starts episodes from seeds only: reset its counters, then
       // swap the track (a fresh reset of the env on the file's track).
       XG_RETURN_IF_ERROR(episode.agent_env_.Reset(0));

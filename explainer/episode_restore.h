@@ -13,6 +13,7 @@
 #define XGDRL_EXPLAINER_EPISODE_RESTORE_H_
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "actor/agent_env.h"
@@ -26,14 +27,18 @@ struct SnapshotLimits {
   int num_actions = 12;
   int frame_stack = 3;
   int frame_size = 96;
+  // Where EpisodeSnapshot.track_file names may be read (explainer.track_dir);
+  // empty: track_file is refused (PERMISSION_DENIED).
+  std::string track_dir;
 };
 
 class RestoredEpisode {
  public:
   // Validates and replays `snapshot` on `env`. InvalidArgument for an
   // action index out of range, a frame_skip or frame stack the env cannot
-  // honour, or a log that ends the episode before its last action; NotFound
-  // for a missing track file.
+  // honour, or a log that ends the episode before its last action, or a
+  // track_file name with a '/'; NotFound for a missing track file;
+  // PermissionDenied for a track_file without limits.track_dir.
   static StatusOr<RestoredEpisode> Restore(
       const proto::EpisodeSnapshot& snapshot, const SnapshotLimits& limits,
       env::CarRacingEnv* env);

@@ -4,8 +4,10 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/file_read.h"
 #include "common/flags.h"
 #include "env/image/image.h"
+#include "env/track_io.h"
 #include "explainer/card.h"
 #include "explainer/client.h"
 #include "explainer/format.h"
@@ -116,7 +118,7 @@ int RunExplainCli(const std::vector<std::string>& args, std::ostream& out,
                   "the episode's return so far (paper-mode R_T for --frames)");
   flags.AddInt("track-seed", &track_seed, "snapshot state: the track seed");
   flags.AddString("track", &track_file,
-                  "snapshot state: a track JSON file on the explainer's host");
+                  "snapshot state: a track JSON file (read here, sent inline)");
   flags.AddString("actions", &actions_text,
                   "snapshot state: agent actions since reset, e.g. 4,4,1");
   flags.AddInt("action", &action,
@@ -178,7 +180,11 @@ int RunExplainCli(const std::vector<std::string>& args, std::ostream& out,
     } else {
       proto::EpisodeSnapshot* snapshot = state.mutable_snapshot();
       if (!track_file.empty()) {
-        snapshot->set_track_file(track_file);
+        // Read here and sent inline: the explainer opens no client paths.
+        StatusOr<std::string> json =
+            ReadSmallRegularFile(track_file, env::kMaxTrackJsonBytes);
+        if (!json.ok()) return Fail(err, json.status().WithContext("--track"));
+        snapshot->set_track_json(*std::move(json));
       } else {
         snapshot->set_track_seed(static_cast<uint64_t>(track_seed));
       }

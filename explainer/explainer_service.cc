@@ -68,6 +68,7 @@ StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config) {
     s.num_actions = static_cast<int>(env.num_actions());
   if (env.frame_skip() > 0) s.frame_skip = env.frame_skip();
   if (env.max_frames() > 0) s.max_frames = env.max_frames();
+  s.track_dir = config.explainer().track_dir();
   if (s.frame_stack > 16 || s.frame_size > 512 || s.num_actions > 64) {
     return InvalidArgumentError(
         "env frame_stack/frame_size/num_actions "
@@ -444,6 +445,16 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
                               settings_.frame_size, &pixels);
       if (s.ok()) {
         ++actor_states_;
+        if (actors_.size() >= kMaxLiveActors &&
+            actors_.count(state.actor_id()) == 0) {
+          // Forget the actor heard from least recently (5,000 fake ids
+          // used to add 96 MB).
+          auto oldest = actors_.begin();
+          for (auto it = actors_.begin(); it != actors_.end(); ++it) {
+            if (it->second.received < oldest->second.received) oldest = it;
+          }
+          actors_.erase(oldest);
+        }
         actors_[state.actor_id()] = LiveActor{state, Clock::now()};
       } else {
         ++errors_;
@@ -615,7 +626,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
                 std::to_string(job.actor->episode())
           : std::string("the snapshot's episode");
   SnapshotLimits limits{settings_.num_actions, settings_.frame_stack,
-                        settings_.frame_size};
+                        settings_.frame_size, settings_.track_dir};
   StatusOr<RestoredEpisode> restored =
       RestoredEpisode::Restore(snapshot, limits, env.get());
   if (!restored.ok()) return fail(restored.status().WithContext("snapshot"));

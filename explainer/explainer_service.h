@@ -96,6 +96,7 @@ struct ExplainerSettings {
   // per episode.
   uint32_t frame_skip = 3;
   uint32_t max_frames = 1000;
+  std::string track_dir;  // snapshot track files by name (empty: refused)
 };
 // InvalidArgument for out-of-range values (sigma outside [0, 1), ...).
 StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config);
@@ -121,6 +122,8 @@ class ExplainerService {
   uint64_t weights_version() const { return policy_.version(); }
 
   static constexpr size_t kMaxQueuedJobs = 4;
+  // Live actor states kept (the least recently heard from is forgotten).
+  static constexpr size_t kMaxLiveActors = 256;
 
  private:
   using Clock = std::chrono::steady_clock;

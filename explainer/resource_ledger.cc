@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 namespace xgdrl::explainer {
@@ -23,21 +24,36 @@ bool SafeRole(const std::string& role) {
 }  // namespace
 
 StatusOr<std::unique_ptr<ResourceLedger>> ResourceLedger::Open(
-    const std::string& csv_path, size_t max_history) {
+    const std::string& csv_path, size_t max_history, uint64_t max_csv_bytes) {
   std::unique_ptr<ResourceLedger> ledger(
-      new ResourceLedger(csv_path, max_history));
+      new ResourceLedger(csv_path, max_history, max_csv_bytes));
   if (csv_path.empty()) return ledger;
-  bool fresh = true;
-  {
-    std::ifstream existing(csv_path);
-    fresh = !existing || existing.peek() == std::ifstream::traits_type::eof();
-  }
-  ledger->csv_.open(csv_path, std::ios::app);
-  if (!ledger->csv_) {
-    return UnavailableError("cannot open " + csv_path + " for appending");
-  }
-  if (fresh) ledger->csv_ << kCsvHeader << "\n" << std::flush;
+  XG_RETURN_IF_ERROR(ledger->OpenCsv());
   return ledger;
+}
+
+Status ResourceLedger::OpenCsv() {
+  {
+    std::ifstream existing(csv_path_, std::ios::ate | std::ios::binary);
+    csv_bytes_ = existing ? static_cast<uint64_t>(existing.tellg()) : 0;
+  }
+  csv_.open(csv_path_, std::ios::app);
+  if (!csv_)
+    return UnavailableError("cannot open " + csv_path_ + " for appending");
+  if (csv_bytes_ == 0) {
+    csv_ << kCsvHeader << "\n" << std::flush;
+    csv_bytes_ = std::strlen(kCsvHeader) + 1;
+  }
+  return Status::Ok();
+}
+
+Status ResourceLedger::RotateCsv() {
+  csv_.close();
+  const std::string old = csv_path_ + ".1";
+  if (std::rename(csv_path_.c_str(), old.c_str()) != 0) {
+    return UnavailableError("cannot rotate " + csv_path_ + " to " + old);
+  }
+  return OpenCsv();
 }
 
 Status ResourceLedger::Record(const proto::ResourceReport& report,
@@ -49,20 +65,33 @@ Status ResourceLedger::Record(const proto::ResourceReport& report,
   proto::ResourceRow row;
   row.set_unix_time_s(unix_time_s);
   *row.mutable_report() = report;
-  current_[{report.role(), report.role_index(), report.pid()}] = row;
+  ++rows_;
+  const auto key =
+      std::make_tuple(report.role(), report.role_index(), report.pid());
+  if (current_.size() >= kMaxProcesses && current_.count(key) == 0) {
+    auto oldest = current_.begin();
+    for (auto it = current_.begin(); it != current_.end(); ++it) {
+      if (it->second.last_seen < oldest->second.last_seen) oldest = it;
+    }
+    current_.erase(oldest);
+  }
+  current_[key] = Current{row, rows_};
   history_.push_back(row);
   while (history_.size() > max_history_) history_.pop_front();
-  ++rows_;
   if (csv_.is_open()) {
     char line[512];
-    std::snprintf(line, sizeof(line), "%.3f,%s,%u,%u,%.2f,%llu,%llu,%llu,%u\n",
-                  unix_time_s, report.role().c_str(), report.role_index(),
-                  report.pid(), report.cpu_percent(),
-                  static_cast<unsigned long long>(report.rss_bytes()),
-                  static_cast<unsigned long long>(report.peak_rss_bytes()),
-                  static_cast<unsigned long long>(report.vms_bytes()),
-                  report.threads());
+    const int n = std::snprintf(
+        line, sizeof(line), "%.3f,%s,%u,%u,%.2f,%llu,%llu,%llu,%u\n",
+        unix_time_s, report.role().c_str(), report.role_index(), report.pid(),
+        report.cpu_percent(),
+        static_cast<unsigned long long>(report.rss_bytes()),
+        static_cast<unsigned long long>(report.peak_rss_bytes()),
+        static_cast<unsigned long long>(report.vms_bytes()), report.threads());
+    if (csv_bytes_ + static_cast<uint64_t>(n) > max_csv_bytes_) {
+      XG_RETURN_IF_ERROR(RotateCsv());
+    }
     csv_ << line << std::flush;
+    csv_bytes_ += static_cast<uint64_t>(n);
     if (!csv_) return UnavailableError("write to " + csv_path_ + " failed");
   }
   return Status::Ok();
@@ -71,7 +100,8 @@ Status ResourceLedger::Record(const proto::ResourceReport& report,
 proto::ResourcesReply ResourceLedger::Reply(bool history,
                                             size_t max_history_rows) const {
   proto::ResourcesReply reply;
-  for (const auto& [key, row] : current_) *reply.add_current() = row;
+  for (const auto& [key, current] : current_)
+    *reply.add_current() = current.row;
   if (history) {
     const size_t n = std::min(max_history_rows, history_.size());
     for (size_t i = history_.size() - n; i < history_.size(); ++i) {

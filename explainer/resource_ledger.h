@@ -9,6 +9,11 @@
 // cpu_percent: of one core since the process's previous report (100 = one
 // core); memory in bytes; vms is the virtual size (the paper's measure).
 //
+// Bounded whatever peers send: at most kMaxProcesses current rows (a report
+// from a further process forgets the one that reported least recently),
+// max_history rows in memory, and resources.csv rotated to resources.csv.1
+// when it reaches max_csv_bytes (one old file kept).
+//
 // Not thread-safe (the explainer's serving thread owns it).
 #ifndef XGDRL_EXPLAINER_RESOURCE_LEDGER_H_
 #define XGDRL_EXPLAINER_RESOURCE_LEDGER_H_
@@ -29,7 +34,10 @@ class ResourceLedger {
  public:
   // csv_path empty: memory only. Unavailable if the file cannot be opened.
   static StatusOr<std::unique_ptr<ResourceLedger>> Open(
-      const std::string& csv_path, size_t max_history = 10000);
+      const std::string& csv_path, size_t max_history = 10000,
+      uint64_t max_csv_bytes = uint64_t{64} << 20);
+
+  static constexpr size_t kMaxProcesses = 1024;
 
   // InvalidArgument for a report without a role (nothing recorded).
   Status Record(const proto::ResourceReport& report, double unix_time_s);
@@ -46,14 +54,25 @@ class ResourceLedger {
       "vms_bytes,threads";
 
  private:
-  ResourceLedger(std::string csv_path, size_t max_history)
-      : csv_path_(std::move(csv_path)), max_history_(max_history) {}
+  ResourceLedger(std::string csv_path, size_t max_history,
+                 uint64_t max_csv_bytes)
+      : csv_path_(std::move(csv_path)),
+        max_history_(max_history),
+        max_csv_bytes_(max_csv_bytes) {}
+  Status OpenCsv();  // appends; writes the header to a new or empty file
+  Status RotateCsv();
+
+  struct Current {
+    proto::ResourceRow row;
+    uint64_t last_seen = 0;  // rows_ when it last reported
+  };
 
   std::string csv_path_;
   size_t max_history_;
+  uint64_t max_csv_bytes_;
   std::ofstream csv_;
-  std::map<std::tuple<std::string, uint32_t, uint32_t>, proto::ResourceRow>
-      current_;
+  uint64_t csv_bytes_ = 0;
+  std::map<std::tuple<std::string, uint32_t, uint32_t>, Current> current_;
   std::deque<proto::ResourceRow> history_;
   uint64_t rows_ = 0;
 };

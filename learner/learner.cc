@@ -8,6 +8,7 @@
 
 #include "learner/checkpoint.h"
 #include "transport/config_loader.h"
+#include "transport/control_auth.h"
 #include "transport/envelope.h"
 #include "transport/wire_limits.h"
 
@@ -191,6 +192,13 @@ void Learner::OnEpisode(const proto::EpisodeStats& stats) {
 }
 
 StatusOr<std::string> Learner::OnControl(const proto::Control& control) {
+  if (Status auth =
+          transport::AuthorizeControl(control, options_.control_token);
+      !auth.ok()) {
+    *options_.log << "xgdrl-learner: refused control command "
+                  << control.command() << ": " << auth << std::endl;
+    return auth;
+  }
   switch (control.command()) {
     case proto::Control::CHECKPOINT:
       if (options_.checkpoint_path.empty()) {

@@ -64,6 +64,9 @@ struct LearnerOptions {
   std::ostream* log = nullptr;       // errors, retries (required)
   std::ostream* progress = nullptr;  // progress lines (may be null)
   double progress_period_s = 10;
+  // The run's control token (transport::LoadControlToken): CHECKPOINT and
+  // SHUTDOWN on the stats endpoint need it; empty: they are refused.
+  std::string control_token;
 };
 
 class Learner {

@@ -9,6 +9,7 @@
 #include "learner/learner.h"
 #include "monitoring/resource_reporter.h"
 #include "transport/config_loader.h"
+#include "transport/control_auth.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::learner {
@@ -68,6 +69,8 @@ Status Main(int argc, char** argv) {
   options.log = &std::cerr;
   options.progress = &std::cout;
   options.progress_period_s = progress_period_s;
+  XG_ASSIGN_OR_RETURN(options.control_token,
+                      transport::LoadControlToken(config.endpoints()));
   if (options.checkpoint_path.empty()) {
     std::cerr << "xgdrl-learner: no checkpoint path; nothing will be saved"
               << std::endl;

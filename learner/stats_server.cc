@@ -9,6 +9,12 @@ namespace xgdrl::learner {
 namespace {
 
 constexpr int64_t kMaxStatsMessageBytes = 1 << 16;
+// Plausibility bounds: CarRacing returns stay within about +-2,000 (1,000
+// for the tiles, x1.5 shaping, -100 off the playfield, -0.1 per frame), and
+// episodes within a few thousand agent steps; frame_skip is at most 16.
+constexpr double kMaxAbsEpisodeReturn = 1e5;
+constexpr uint32_t kMaxEpisodeLength = 100000;
+constexpr uint32_t kMaxFrameSkip = 16;
 
 bool FiniteOrAbsent(bool has, double value) {
   return !has || std::isfinite(value);
@@ -17,11 +23,19 @@ bool FiniteOrAbsent(bool has, double value) {
 }  // namespace
 
 Status ValidateEpisodeStats(const proto::EpisodeStats& s) {
-  if (!std::isfinite(s.episode_return())) {
-    return InvalidArgumentError("EpisodeStats.episode_return is not finite");
+  if (!std::isfinite(s.episode_return()) ||
+      std::fabs(s.episode_return()) > kMaxAbsEpisodeReturn) {
+    return InvalidArgumentError(
+        "EpisodeStats.episode_return is not finite or outside +-1e5");
   }
-  if (s.length() < 1) {
-    return InvalidArgumentError("EpisodeStats.length must be >= 1");
+  if (s.length() < 1 || s.length() > kMaxEpisodeLength) {
+    return InvalidArgumentError("EpisodeStats.length must be in [1, 1e5]");
+  }
+  // The learner's frame count drives epsilon and the frame budget: a forged
+  // count must not be able to end exploration or training.
+  if (s.frames() > uint64_t{kMaxFrameSkip} * s.length()) {
+    return InvalidArgumentError(
+        "EpisodeStats.frames exceeds 16 frames per agent step");
   }
   if (!(s.epsilon() >= 0 && s.epsilon() <= 1)) {
     return InvalidArgumentError("EpisodeStats.epsilon must be in [0, 1]");
@@ -71,13 +85,36 @@ proto::Envelope StatsServer::Dispatch(const proto::Envelope& request) {
       if (!valid.ok()) {
         return transport::MakeErrorEnvelope(request.request_id(), valid);
       }
-      uint64_t& next = next_episode_[{stats.actor_id(), stats.incarnation()}];
-      if (stats.episode() < next) {
+      const std::pair<uint32_t, uint64_t> key{stats.actor_id(),
+                                              stats.incarnation()};
+      auto it = streams_.find(key);
+      if (it == streams_.end()) {
+        // A stream not seen yet (or forgotten) starts where the actor is.
+        if (streams_.size() >= kMaxStreams) {
+          auto oldest = streams_.begin();
+          for (auto s = streams_.begin(); s != streams_.end(); ++s) {
+            if (s->second.last_seen < oldest->second.last_seen) oldest = s;
+          }
+          streams_.erase(oldest);
+        }
+        it = streams_.emplace(key, StreamEpisodes{stats.episode(), 0}).first;
+      }
+      StreamEpisodes& stream = it->second;
+      stream.last_seen = ++clock_;
+      if (stats.episode() < stream.next) {
         ++duplicates_;
         ack->set_message("duplicate");
         return reply;
       }
-      next = uint64_t{stats.episode()} + 1;
+      if (stats.episode() - stream.next > kMaxEpisodeGap) {
+        return transport::MakeErrorEnvelope(
+            request.request_id(),
+            OutOfRangeError("episode " + std::to_string(stats.episode()) +
+                            " is more than " + std::to_string(kMaxEpisodeGap) +
+                            " ahead of this stream's next episode " +
+                            std::to_string(stream.next)));
+      }
+      stream.next = uint64_t{stats.episode()} + 1;
       if (handlers_.on_episode) handlers_.on_episode(stats);
       ack->set_message("counted");
       return reply;

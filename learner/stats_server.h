@@ -8,6 +8,10 @@
 //
 // An episode is counted once per (actor_id, incarnation, episode): an actor
 // that resends a report after a timeout is acknowledged but not recounted.
+// A report more than kMaxEpisodeGap episodes ahead of its stream's next one
+// is refused (OUT_OF_RANGE), so one forged report cannot block the stream's
+// later episodes. At most kMaxStreams streams are tracked; a new one makes
+// the least recently seen be forgotten.
 //
 // Single-threaded: call HandleReadable() when socket() is readable (it drains
 // every queued message without blocking). The Context is borrowed.
@@ -33,6 +37,9 @@ Status ValidateEpisodeStats(const proto::EpisodeStats& stats);
 
 class StatsServer {
  public:
+  static constexpr uint64_t kMaxEpisodeGap = 1024;
+  static constexpr size_t kMaxStreams = 4096;
+
   struct Handlers {
     std::function<void(const proto::EpisodeStats&)> on_episode;
     std::function<void(const proto::ResourceReport&)> on_resources;
@@ -67,8 +74,13 @@ class StatsServer {
   std::string endpoint_;
   Handlers handlers_;
   std::ostream* log_;
-  // Highest episode counted per (actor_id, incarnation), plus one.
-  std::map<std::pair<uint32_t, uint64_t>, uint64_t> next_episode_;
+  struct StreamEpisodes {
+    uint64_t next = 0;       // highest episode counted, plus one
+    uint64_t last_seen = 0;  // clock_ at its latest report
+  };
+  // Per (actor_id, incarnation).
+  std::map<std::pair<uint32_t, uint64_t>, StreamEpisodes> streams_;
+  uint64_t clock_ = 0;
   uint64_t rejected_ = 0;
   uint64_t duplicates_ = 0;
 };

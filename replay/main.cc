@@ -9,6 +9,7 @@
 #include "replay/replay_service.h"
 #include "replay/table.h"
 #include "transport/config_loader.h"
+#include "transport/control_auth.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::replay {
@@ -53,11 +54,13 @@ Status Main(int argc, char** argv) {
     std::cout << "xgdrl-replay: restored " << table.size()
               << " transitions from " << restore << std::endl;
   }
+  XG_ASSIGN_OR_RETURN(const std::string control_token,
+                      transport::LoadControlToken(config.endpoints()));
   transport::Context context;
   XG_ASSIGN_OR_RETURN(
       auto service,
       ReplayService::Create(config.replay(), config.endpoints().replay(),
-                            &table, &context, &std::cerr));
+                            &table, &context, &std::cerr, control_token));
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;

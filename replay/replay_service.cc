@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "transport/control_auth.h"
 #include "transport/envelope.h"
 
 namespace xgdrl::replay {
@@ -10,7 +11,8 @@ using std::chrono::milliseconds;
 
 StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(
     const proto::ReplayConfig& config, const std::string& endpoint,
-    Table* table, transport::Context* context, std::ostream* log) {
+    Table* table, transport::Context* context, std::ostream* log,
+    const std::string& control_token) {
   transport::SocketOptions options;
   options.send_hwm = static_cast<int>(config.sndhwm());
   options.recv_hwm = static_cast<int>(config.rcvhwm());
@@ -23,15 +25,19 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(
                           context, transport::SocketKind::kRouter, options));
   XG_RETURN_IF_ERROR(socket.Bind(endpoint));
   std::unique_ptr<ReplayService> service(
-      new ReplayService(config, std::move(socket), table, log));
+      new ReplayService(config, std::move(socket), table, log, control_token));
   XG_ASSIGN_OR_RETURN(service->endpoint_, service->socket_.LastEndpoint());
   return service;
 }
 
 ReplayService::ReplayService(const proto::ReplayConfig& config,
                              transport::Socket socket, Table* table,
-                             std::ostream* log)
-    : config_(config), socket_(std::move(socket)), table_(table), log_(log) {}
+                             std::ostream* log, std::string control_token)
+    : config_(config),
+      control_token_(std::move(control_token)),
+      socket_(std::move(socket)),
+      table_(table),
+      log_(log) {}
 
 Status ReplayService::Run(const std::function<bool()>& should_stop) {
   while (!should_stop() && !shutdown_requested_) {
@@ -149,6 +155,13 @@ proto::Envelope ReplayService::Dispatch(const std::string& identity,
     }
     case proto::Envelope::kControl: {
       const proto::Control& c = request.control();
+      if (Status auth = transport::AuthorizeControl(c, control_token_);
+          !auth.ok()) {
+        ++rejected_;
+        *log_ << "xgdrl-replay: refused control command " << c.command()
+              << " from a peer: " << auth << std::endl;
+        return transport::MakeErrorEnvelope(0, auth);
+      }
       switch (c.command()) {
         case proto::Control::STATS: {
           proto::ReplayStats stats = table_->Stats();

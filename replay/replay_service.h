@@ -9,7 +9,9 @@
 // - Malformed, oversized or wrong-version messages are answered with an
 //   ErrorReply and logged; the loop keeps serving.
 // - CHECKPOINT writes the table (the loop waits meanwhile, as Reverb blocks
-//   during checkpoints); SHUTDOWN makes Run return.
+//   during checkpoints); SHUTDOWN makes Run return. Both need the run's
+//   control token (transport/control_auth.h): without one configured they
+//   are refused, as is a wrong one, with PERMISSION_DENIED.
 //
 // Single-threaded: Run/ServeOnce and everything else on one thread. The
 // Table and Context are borrowed and must outlive the service.
@@ -35,9 +37,12 @@ class ReplayService {
  public:
   // Binds `endpoint` ("tcp://127.0.0.1:*" picks a free port). `log` receives
   // one line per rejected message (not owned; must outlive the service).
+  // `control_token`: the run's token (transport::LoadControlToken); empty:
+  // CHECKPOINT and SHUTDOWN messages are refused.
   static StatusOr<std::unique_ptr<ReplayService>> Create(
       const proto::ReplayConfig& config, const std::string& endpoint,
-      Table* table, transport::Context* context, std::ostream* log);
+      Table* table, transport::Context* context, std::ostream* log,
+      const std::string& control_token = "");
 
   // The bound endpoint with its resolved port.
   const std::string& endpoint() const { return endpoint_; }
@@ -63,7 +68,7 @@ class ReplayService {
   };
 
   ReplayService(const proto::ReplayConfig& config, transport::Socket socket,
-                Table* table, std::ostream* log);
+                Table* table, std::ostream* log, std::string control_token);
   void Handle(const transport::RoutedMessage& message);
   proto::Envelope Dispatch(const std::string& identity,
                            const proto::Envelope& request, bool* deferred);
@@ -73,6 +78,7 @@ class ReplayService {
   void ServePendingSamples();
 
   proto::ReplayConfig config_;
+  std::string control_token_;
   transport::Socket socket_;
   Table* table_;
   std::ostream* log_;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <tuple>
 #include <unordered_set>
 
@@ -69,6 +70,12 @@ Table::Table(const TableOptions& options)
 }
 
 Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
+  // The largest sequence would wrap the stream's next sequence to 0 and
+  // make every earlier chunk look new again.
+  if (chunk.sequence() == std::numeric_limits<uint64_t>::max()) {
+    return InvalidArgumentError(Describe(chunk) +
+                                ": sequence would wrap around");
+  }
   const int n = chunk.transitions_size();
   if (n < 1 || static_cast<uint32_t>(n) > options_.max_chunk_transitions) {
     return InvalidArgumentError(Describe(chunk) + ": " + std::to_string(n) +
@@ -88,14 +95,33 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
         " frames for " + std::to_string(n) + " transitions");
   }
   std::unordered_set<uint64_t> ids;
+  std::vector<uint8_t> decoded;
   for (const proto::Frame& f : chunk.frames()) {
     if (!ids.insert(f.frame_id()).second) {
       return InvalidArgumentError(Describe(chunk) + ": frame id " +
                                   std::to_string(f.frame_id()) + " repeated");
     }
-    XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(f, options_.frame_size,
-                                                      options_.frame_size)
-                           .WithContext(Describe(chunk)));
+    // An incompressible frame is at most the raw bytes plus PNG overhead;
+    // more is hostile (a 64 MB frame was stored once).
+    const size_t max_bytes =
+        2 * size_t{options_.frame_size} * options_.frame_size + 1024;
+    if (f.data().size() > max_bytes) {
+      return InvalidArgumentError(Describe(chunk) + ": frame " +
+                                  std::to_string(f.frame_id()) + " has " +
+                                  std::to_string(f.data().size()) + " bytes");
+    }
+    // Decoded whole, not only its header: a PNG whose data is garbage would
+    // otherwise be stored and fail every batch that samples it.
+    if (f.encoding() == proto::FRAME_PNG_GRAY8) {
+      XG_RETURN_IF_ERROR(transport::DecodeGrayFrame(f, options_.frame_size,
+                                                    options_.frame_size,
+                                                    &decoded)
+                             .WithContext(Describe(chunk)));
+    } else {
+      XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(f, options_.frame_size,
+                                                        options_.frame_size)
+                             .WithContext(Describe(chunk)));
+    }
   }
   for (int i = 0; i < n; ++i) {
     const proto::Transition& t = chunk.transitions(i);
@@ -149,11 +175,11 @@ StatusOr<proto::ChunkAck> Table::InsertChunk(
   XG_RETURN_IF_ERROR(ValidateChunk(chunk));
   const StreamKey stream{chunk.actor_id(), chunk.incarnation()};
   if (streams_.size() >= kMaxStreams && streams_.count(stream) == 0) {
-    return UnavailableError("the replay tracks " + std::to_string(kMaxStreams) +
-                            " actor streams already");
+    ForgetOldestStream();
   }
   auto [it, is_new] = streams_.try_emplace(stream);
   StreamState& state = it->second;
+  state.last_seen = ++stream_clock_;
   // A stream we have never seen (fresh actor, or a replay restarted without
   // restore) starts wherever the actor is.
   if (is_new) state.next_sequence = chunk.sequence();
@@ -224,6 +250,17 @@ StatusOr<proto::ChunkAck> Table::InsertChunk(
   ack.set_expected_sequence(state.next_sequence);
   ack.set_table_size(size());
   return ack;
+}
+
+void Table::ForgetOldestStream() {
+  auto oldest = streams_.begin();
+  for (auto it = streams_.begin(); it != streams_.end(); ++it) {
+    if (it->second.last_seen < oldest->second.last_seen) oldest = it;
+  }
+  if (oldest != streams_.end()) {
+    streams_.erase(oldest);
+    ++forgotten_streams_;
+  }
 }
 
 void Table::EvictOldest() {
@@ -565,8 +602,10 @@ Status Table::RestoreCheckpoint(const std::string& path) {
   }
   for (uint64_t h : unreferenced) frames_.DropUnreferenced(h);
   for (const proto::StreamState& s : header.streams()) {
+    if (streams_.size() >= kMaxStreams) ForgetOldestStream();
     streams_[{s.actor_id(), s.incarnation()}] = {
-        s.next_sequence(), s.chunks(), s.transitions(), s.duplicates()};
+        s.next_sequence(), s.chunks(), s.transitions(), s.duplicates(),
+        ++stream_clock_};
   }
   max_priority_ = std::max(1.0, header.max_priority());
   evictions_ = header.evictions();

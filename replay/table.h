@@ -63,9 +63,11 @@ class Table {
   Table(const Table&) = delete;
   Table& operator=(const Table&) = delete;
 
-  // Distinct streams (actor_id, incarnation) a table tracks; chunks of
-  // further streams are refused with Unavailable.
-  static constexpr size_t kMaxStreams = 1 << 16;
+  // Distinct streams (actor_id, incarnation) a table tracks. A chunk of a
+  // further stream makes the least recently seen one be forgotten (its
+  // sequence state only; its items stay), so a flood of new streams cannot
+  // lock real actors out: they are seen every few seconds.
+  static constexpr size_t kMaxStreams = 4096;
   // Largest |Transition.reward| accepted. A CarRacing agent step earns at
   // most a few tiles (1000 / tiles each) and loses at most 100 (off the
   // playfield) plus 0.1 per frame; an n-step sum of up to 64 steps stays far
@@ -135,6 +137,7 @@ class Table {
     uint64_t chunks = 0;
     uint64_t transitions = 0;
     uint64_t duplicates = 0;
+    uint64_t last_seen = 0;  // stream_clock_ at its latest chunk
   };
 
   Status ValidateChunk(const proto::TransitionChunk& chunk) const;
@@ -154,7 +157,13 @@ class Table {
   uint64_t evictions_ = 0;
   uint64_t priority_updates_ = 0;
   uint64_t ignored_priority_keys_ = 0;
+  // Forgets the least recently seen stream (O(kMaxStreams), only when a new
+  // stream arrives at a full map).
+  void ForgetOldestStream();
+
   std::unordered_map<StreamKey, StreamState, StreamKeyHash> streams_;
+  uint64_t stream_clock_ = 0;  // counts chunks, orders streams by recency
+  uint64_t forgotten_streams_ = 0;
   std::mt19937_64 rng_;
 };
 

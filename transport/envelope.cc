@@ -49,8 +49,8 @@ Status StatusFromErrorReply(const proto::ErrorReply& error) {
        {StatusCode::kInvalidArgument, StatusCode::kNotFound,
         StatusCode::kOutOfRange, StatusCode::kFailedPrecondition,
         StatusCode::kDataLoss, StatusCode::kDeadlineExceeded,
-        StatusCode::kUnavailable, StatusCode::kCancelled,
-        StatusCode::kInternal}) {
+        StatusCode::kUnavailable, StatusCode::kCancelled, StatusCode::kInternal,
+        StatusCode::kPermissionDenied}) {
     if (error.code() == StatusCodeName(code)) {
       return Status(code, error.message());
     }

@@ -1,7 +1,9 @@
 #include "env/track_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <cstdio>
 #include <fstream>
 
 namespace xgdrl::env {
@@ -101,6 +103,40 @@ TEST(TrackIoTest, MalformedFilesGiveClearErrors) {
               "at least 8");
   StatusOr<Track> missing = ReadTrackJson(TempPath("does_not_exist.json"));
   EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+}
+
+TEST(TrackIoTest, PipesDevicesAndHugeFilesAreRefusedWithoutBlocking) {
+  const std::string fifo = TempPath("track.fifo");
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // No writer ever opens the FIFO: a blocking open would hang here.
+  StatusOr<Track> t = ReadTrackJson(fifo);
+  EXPECT_EQ(t.status().code(), StatusCode::kInvalidArgument) << t.status();
+  EXPECT_NE(t.status().message().find("not a regular file"), std::string::npos);
+  std::remove(fifo.c_str());
+  EXPECT_EQ(ReadTrackJson("/dev/zero").status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ReadTrackJson(::testing::TempDir()).status().code(),
+            StatusCode::kInvalidArgument);
+  const std::string huge =
+      WriteText("huge.json", std::string(kMaxTrackJsonBytes + 1, ' '));
+  EXPECT_EQ(ReadTrackJson(huge).status().code(), StatusCode::kOutOfRange);
+}
+
+TEST(TrackIoTest, ParsesFromMemoryAsFromTheFile) {
+  StatusOr<Track> t = GenerateTrack(5);
+  ASSERT_TRUE(t.ok());
+  const std::string path = TempPath("memory.json");
+  ASSERT_TRUE(WriteTrackJson(*t, path).ok());
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  StatusOr<Track> back = ParseTrackJson(text, "inline");
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_EQ(back->points.size(), t->points.size());
+  EXPECT_EQ(back->points[7].x, t->points[7].x);
+  StatusOr<Track> bad = ParseTrackJson("{\"tiles\": 3}", "inline");
+  EXPECT_NE(bad.status().message().find("inline"), std::string::npos);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 xgdrl_add_test(explainer_unit_tests
-  SOURCES introspection_test.cc calibration_test.cc
+  SOURCES introspection_test.cc calibration_test.cc resource_ledger_test.cc
   DEPS xgdrl_explainer
   LABELS unit)
 

@@ -4,9 +4,12 @@
 #include "explainer/ground_truth.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
+#include <fstream>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -18,6 +21,8 @@
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
+#include "env/track.h"
+#include "env/track_io.h"
 #include "explainer/calibration.h"
 #include "explainer/client.h"
 #include "explainer/episode_restore.h"
@@ -269,6 +274,54 @@ TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
   bad = snapshot;
   bad.set_track_file("/nonexistent/track.json");
   EXPECT_FALSE(RestoredEpisode::Restore(bad, {}, env->get()).ok());
+}
+
+// A peer names track files only inside explainer.track_dir, by plain name,
+// and never blocks the worker; or it sends the file's bytes.
+TEST(GroundTruthTest, SnapshotTrackFilesComeFromTheTrackDirOrInline) {
+  auto env = env::CarRacingEnv::Create({});
+  ASSERT_TRUE(env.ok());
+  const std::string dir =
+      ::testing::TempDir() + "/gt_track_dir_" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  StatusOr<env::Track> track = env::GenerateTrack(3);
+  ASSERT_TRUE(track.ok());
+  ASSERT_TRUE(env::WriteTrackJson(*track, dir + "/t3.json").ok());
+  ASSERT_EQ(mkfifo((dir + "/pipe.json").c_str(), 0600), 0);
+  SnapshotLimits limits;
+  limits.track_dir = dir;
+
+  proto::EpisodeSnapshot by_name = FixedSnapshot();
+  by_name.set_track_file("t3.json");
+  // No track_dir configured: refused whatever the name.
+  EXPECT_EQ(RestoredEpisode::Restore(by_name, {}, env->get()).status().code(),
+            StatusCode::kPermissionDenied);
+  auto from_file = RestoredEpisode::Restore(by_name, limits, env->get());
+  ASSERT_TRUE(from_file.ok()) << from_file.status();
+  const std::vector<uint8_t> file_pixels = from_file->pixels();
+
+  for (const char* name : {"../t3.json", "/etc/passwd", "sub/t3.json", ".."}) {
+    proto::EpisodeSnapshot bad = by_name;
+    bad.set_track_file(name);
+    EXPECT_EQ(RestoredEpisode::Restore(bad, limits, env->get()).status().code(),
+              StatusCode::kInvalidArgument)
+        << name;
+  }
+  proto::EpisodeSnapshot pipe = by_name;
+  pipe.set_track_file("pipe.json");  // no writer: a blocking open would hang
+  EXPECT_EQ(RestoredEpisode::Restore(pipe, limits, env->get()).status().code(),
+            StatusCode::kInvalidArgument);
+
+  std::ifstream in(dir + "/t3.json");
+  proto::EpisodeSnapshot inline_json = FixedSnapshot();
+  inline_json.set_track_json(std::string(std::istreambuf_iterator<char>(in),
+                                         std::istreambuf_iterator<char>()));
+  auto from_bytes = RestoredEpisode::Restore(inline_json, {}, env->get());
+  ASSERT_TRUE(from_bytes.ok()) << from_bytes.status();
+  EXPECT_EQ(from_bytes->pixels(), file_pixels);
+  inline_json.set_track_json("{\"tiles\": 3}");
+  EXPECT_FALSE(RestoredEpisode::Restore(inline_json, {}, env->get()).ok());
+  ASSERT_EQ(std::system(("rm -rf " + dir).c_str()), 0);
 }
 
 // Lockstep rollouts on any number of envs give bitwise the sequential

@@ -192,6 +192,42 @@ TEST(ExplainerServiceTest, LiveActorStateIsExplained) {
   EXPECT_NE(e->goal_reward_source().find("actor 2"), std::string::npos);
 }
 
+// Finding 7 of the "Reliability" issue: 5,000 fake actor ids added 96 MB.
+// The live-actor table keeps the most recently heard kMaxLiveActors.
+TEST(ExplainerServiceTest, FakeActorIdsCannotGrowTheLiveActorTable) {
+  transport::Context context;
+  RunningService service(TestConfig(), "");
+  auto client = ExplainClient::Connect(&context, service.endpoint());
+  ASSERT_TRUE(client.ok());
+  auto dealer =
+      transport::Socket::Create(&context, transport::SocketKind::kDealer);
+  ASSERT_TRUE(dealer.ok());
+  ASSERT_TRUE(dealer->Connect(service.endpoint()).ok());
+  const uint32_t first = 1000;
+  const uint32_t count = ExplainerService::kMaxLiveActors + 100;
+  const proto::FrameSet frames = MakeFrames(4);
+  for (uint32_t id = first; id < first + count; ++id) {
+    proto::ExplainEnvelope e;
+    proto::ActorState* state = e.mutable_actor_state();
+    state->set_actor_id(id);
+    *state->mutable_frames() = frames.frames();
+    state->mutable_snapshot()->set_track_seed(1);
+    ASSERT_TRUE(dealer->Send(monitoring::EncodeExplainEnvelope(e)).ok());
+  }
+  // One-way messages: wait (bounded) until the last one was taken in.
+  const auto deadline = std::chrono::steady_clock::now() + kTimeout;
+  std::set<uint32_t> ids;
+  while (std::chrono::steady_clock::now() < deadline &&
+         ids.count(first + count - 1) == 0) {
+    auto status = (*client)->GetStatus(kTimeout);
+    ASSERT_TRUE(status.ok()) << status.status();
+    ids = std::set<uint32_t>(status->actors().begin(), status->actors().end());
+  }
+  ASSERT_EQ(ids.count(first + count - 1), 1u) << service.log();
+  EXPECT_EQ(ids.size(), ExplainerService::kMaxLiveActors);
+  EXPECT_EQ(ids.count(first), 0u);  // the least recently heard went first
+}
+
 TEST(ExplainerServiceTest, BadRequestsGetErrorsWhileAGoodClientIsServed) {
   transport::Context context;
   FakeLearner learner(&context);

@@ -247,6 +247,17 @@ TEST(LearnerProcessTest,
     EXPECT_EQ(reply.control_ack().message(), "counted");
     reply = stats.Call(good);
     EXPECT_EQ(reply.control_ack().message(), "duplicate");
+    // A peer without the run's control token cannot stop or checkpoint the
+    // learner (no endpoints.control_token_file here): training goes on below.
+    for (auto command :
+         {proto::Control::SHUTDOWN, proto::Control::CHECKPOINT}) {
+      proto::Envelope control;
+      control.mutable_control()->set_command(command);
+      control.mutable_control()->set_token("anything");
+      reply = stats.Call(control);
+      ASSERT_TRUE(reply.has_error()) << reply.DebugString();
+      EXPECT_EQ(reply.error().code(), "PERMISSION_DENIED");
+    }
   }
 
   std::vector<uint64_t> versions;

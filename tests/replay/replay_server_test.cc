@@ -4,10 +4,12 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <tuple>
 
@@ -89,6 +91,23 @@ class ServerProcess {
   }
 
   std::string Endpoint() { return WaitForLine("listening on "); }
+
+  // Waits (at most 20 s for its stdout to close) for the process to exit by
+  // itself; returns its exit status, or -1 if it had to be killed.
+  int Wait() {
+    char chunk[4096];
+    pollfd p{out_, POLLIN, 0};
+    ssize_t n = 1;
+    while (n > 0 && poll(&p, 1, 20000) > 0)
+      n = read(out_, chunk, sizeof(chunk));
+    const bool closed = n == 0;  // EOF: the process is exiting
+    if (!closed) kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    if (!closed) return -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
 
   // Sends SIGTERM and returns the exit status (or -1 if killed).
   int Terminate() {
@@ -287,6 +306,66 @@ TEST(ReplayServerTest, HeldSampleIsAnsweredAfterInsertOrExpires) {
   EXPECT_EQ(server.Terminate(), 0);
 }
 
+// Writes `token` to a fresh file and returns its path.
+std::string WriteTokenFile(const std::string& name, const std::string& token) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << token << "\n";
+  return path;
+}
+
+TEST(ReplayServerTest, ControlCommandsNeedTheRunsToken) {
+  const std::string requested =
+      ::testing::TempDir() + "/replay_server_test_token.ckpt";
+  std::remove(requested.c_str());
+  {
+    // No token configured: CHECKPOINT and SHUTDOWN are refused, STATS not.
+    ServerProcess server({});
+    transport::Context context;
+    Client peer(&context, server.Endpoint());
+    for (auto command :
+         {proto::Control::CHECKPOINT, proto::Control::SHUTDOWN}) {
+      proto::Envelope e;
+      e.mutable_control()->set_command(command);
+      e.mutable_control()->set_path(requested);
+      e.mutable_control()->set_token("guess");
+      const proto::Envelope reply = peer.Call(e);
+      ASSERT_TRUE(reply.has_error()) << reply.DebugString();
+      EXPECT_EQ(reply.error().code(), "PERMISSION_DENIED");
+    }
+    EXPECT_NE(access(requested.c_str(), F_OK), 0);
+    EXPECT_EQ(peer.Stats().size(), 0u);  // still serving
+  }
+  const std::string token_file = WriteTokenFile("replay_token", "s3cret");
+  ServerProcess server({}, {"endpoints.control_token_file=" + token_file});
+  transport::Context context;
+  Client peer(&context, server.Endpoint());
+  proto::Envelope wrong;
+  wrong.mutable_control()->set_command(proto::Control::SHUTDOWN);
+  wrong.mutable_control()->set_token("s3creT");
+  const proto::Envelope refused = peer.Call(wrong);
+  ASSERT_TRUE(refused.has_error()) << refused.DebugString();
+  EXPECT_EQ(refused.error().code(), "PERMISSION_DENIED");
+  EXPECT_EQ(peer.Stats().size(), 0u);  // the wrong token did not stop it
+  proto::Envelope checkpoint;
+  checkpoint.mutable_control()->set_command(proto::Control::CHECKPOINT);
+  checkpoint.mutable_control()->set_path(requested);
+  checkpoint.mutable_control()->set_token("s3cret");
+  const proto::Envelope ack = peer.Call(checkpoint);
+  ASSERT_TRUE(ack.has_control_ack()) << ack.DebugString();
+  EXPECT_EQ(access(requested.c_str(), R_OK), 0);
+}
+
+TEST(ReplayServerTest, AControlTokenFileThatIsNotARegularFileIsAStartError) {
+  const std::string fifo = ::testing::TempDir() + "/replay_token_fifo";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  ServerProcess server({}, {"endpoints.control_token_file=" + fifo});
+  // It exits at once with the invalid-input status (a FIFO would have
+  // blocked the open) and never binds.
+  EXPECT_EQ(server.Wait(), 2);
+  std::remove(fifo.c_str());
+}
+
 TEST(ReplayServerTest, CheckpointOnRequestAndOnSigtermThenRestore) {
   const std::string path = ::testing::TempDir() + "/replay_server_test.ckpt";
   const std::string requested = path + ".requested";
@@ -294,8 +373,10 @@ TEST(ReplayServerTest, CheckpointOnRequestAndOnSigtermThenRestore) {
   std::remove(requested.c_str());
   ChunkBuilder builder(4, 1, kStack, kSize);
   proto::TransitionChunk last;
+  const std::string token_file = WriteTokenFile("replay_token2", "t0ken");
   {
-    ServerProcess server({"--checkpoint", path});
+    ServerProcess server({"--checkpoint", path},
+                         {"endpoints.control_token_file=" + token_file});
     transport::Context context;
     Client actor(&context, server.Endpoint());
     for (int c = 0; c < 3; ++c) {
@@ -305,6 +386,7 @@ TEST(ReplayServerTest, CheckpointOnRequestAndOnSigtermThenRestore) {
     proto::Envelope checkpoint;
     checkpoint.mutable_control()->set_command(proto::Control::CHECKPOINT);
     checkpoint.mutable_control()->set_path(requested);
+    checkpoint.mutable_control()->set_token("t0ken");
     proto::Envelope ack = actor.Call(checkpoint);
     ASSERT_TRUE(ack.has_control_ack()) << ack.DebugString();
     EXPECT_EQ(access(requested.c_str(), R_OK), 0);

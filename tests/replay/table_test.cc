@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include "tests/replay/chunk_builder.h"
 #include "transport/frame_codec.h"
@@ -131,6 +132,44 @@ TEST(TableTest, DuplicatesOutOfOrderAndNewIncarnations) {
   EXPECT_EQ(stats.actors(0).next_sequence(), 3u);
 }
 
+// A flood of new streams (finding: 65,536 fake streams locked the real
+// actors out) only pushes out the least recently seen streams.
+TEST(TableTest, AFloodOfNewStreamsDoesNotLockOutARecentlySeenActor) {
+  Table table(SmallOptions(50));
+  ChunkBuilder real(7, 0, kStack, kSize);
+  ASSERT_EQ(table.InsertChunk(real.MakeChunk(1, 100))->result(),
+            proto::ChunkAck::STORED);
+  uint32_t fake_id = 1000;
+  auto flood = [&](size_t streams) {
+    for (size_t i = 0; i < streams; ++i) {
+      ChunkBuilder fake(fake_id++, 0, kStack, kSize);
+      ASSERT_TRUE(table.InsertChunk(fake.MakeChunk(1, 100)).ok());
+    }
+  };
+  flood(Table::kMaxStreams - 10);
+  ASSERT_EQ(table.InsertChunk(real.MakeChunk(1, 100))->result(),
+            proto::ChunkAck::STORED);
+  flood(Table::kMaxStreams - 10);  // the oldest fakes are forgotten
+  EXPECT_EQ(table.InsertChunk(real.MakeChunk(1, 100))->result(),
+            proto::ChunkAck::STORED);
+  EXPECT_LE(static_cast<size_t>(table.Stats().actors_size()),
+            Table::kMaxStreams);
+}
+
+TEST(TableTest, TheLargestSequenceIsRefusedSoNothingWrapsAround) {
+  Table table(SmallOptions(50));
+  ChunkBuilder actor(2, 0, kStack, kSize);
+  proto::TransitionChunk last = actor.MakeChunk(2, 100);
+  last.set_sequence(std::numeric_limits<uint64_t>::max());
+  EXPECT_EQ(table.InsertChunk(last).status().code(),
+            StatusCode::kInvalidArgument);
+  proto::TransitionChunk first = actor.MakeChunk(2, 100);
+  first.set_sequence(0);
+  EXPECT_EQ(table.InsertChunk(first)->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.InsertChunk(first)->result(), proto::ChunkAck::DUPLICATE);
+  EXPECT_EQ(table.size(), 2u);
+}
+
 TEST(TableTest, RateLimiterAnswersRetryLaterAndHoldsSamples) {
   TableOptions o = SmallOptions(1000);
   o.min_size_to_sample = 8;
@@ -175,6 +214,34 @@ TEST(TableTest, MalformedChunksAreRejectedAndNothingIsStored) {
   EXPECT_EQ(table.size(), 0u);
   EXPECT_EQ(table.num_frames(), 0u);
   EXPECT_EQ(table.InsertChunk(good)->result(), proto::ChunkAck::STORED);
+}
+
+// Finding 2 of the "Reliability" issue: a PNG with a valid header and
+// garbage data was stored and failed every batch that sampled it.
+TEST(TableTest, FramesAreDecodedWholeBeforeTheyAreStored) {
+  Table table(SmallOptions(100));
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  proto::TransitionChunk chunk = actor.MakeChunk(3, 100);
+  proto::Frame* f = chunk.mutable_frames(0);
+  const std::string raw = f->data();
+  ASSERT_TRUE(
+      transport::EncodeGrayFrame(reinterpret_cast<const uint8_t*>(raw.data()),
+                                 kSize, kSize, proto::FRAME_PNG_GRAY8, 6, f)
+          .ok());
+  proto::TransitionChunk garbage = chunk;
+  std::string png = garbage.frames(0).data();
+  ASSERT_GT(png.size(), 40u);
+  for (size_t i = 33; i < png.size(); ++i) png[i] = 'x';  // after the IHDR
+  garbage.mutable_frames(0)->set_data(png);
+  EXPECT_EQ(table.InsertChunk(garbage).status().code(),
+            StatusCode::kInvalidArgument);
+  proto::TransitionChunk huge = chunk;
+  huge.mutable_frames(0)->mutable_data()->append(8 * kSize * kSize + 2048,
+                                                 '\0');
+  EXPECT_EQ(table.InsertChunk(huge).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(table.size(), 0u);
+  EXPECT_EQ(table.InsertChunk(chunk)->result(), proto::ChunkAck::STORED);
 }
 
 TEST(TableTest, PrioritiesSteerSamplingAndEvictedKeysAreIgnored) {
