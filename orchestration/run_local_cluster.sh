@@ -36,12 +36,27 @@
 # chunks), then the learner (checkpoint), then the replay (checkpoint), and
 # prints the summary; the run directory can be resumed. (A script started in
 # the background by a non-interactive shell ignores SIGINT, as bash does for
-# every such job: stop it with SIGTERM.) A crashed actor is
-# restarted with a new incarnation; a crashed learner or replay stops the
-# cluster (exit 1), as does the learner finishing learner.max_updates (exit 0). Exit 0 when the episode or time budget is reached.
+# every such job: stop it with SIGTERM.) A crashed process is restarted
+# after a backoff (1, 2, 4 ... 32 s): an actor with a new incarnation, the
+# replay from replay.ckpt, the learner from learner.ckpt (--resume), the
+# explainer afresh, each on its old endpoint so the others reconnect. After
+# 5 failures in a row (each within 60 s of its start) the cluster stops
+# (exit 1). The learner finishing learner.max_updates stops it (exit 0). Exit 0 when the episode or time budget is reached.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -uo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# Bash reads a script while it runs it, so an edit of this file under a live
+# cluster would change the running supervisor mid-run: run from a private copy.
+if [ -z "${XGDRL_CLUSTER_SCRIPT_COPY:-}" ]; then
+  XGDRL_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  XGDRL_CLUSTER_SCRIPT_COPY="$(mktemp "${TMPDIR:-/tmp}/xgdrl-cluster.XXXXXX")" ||
+    exit 2
+  cp "${BASH_SOURCE[0]}" "$XGDRL_CLUSTER_SCRIPT_COPY" || exit 2
+  export XGDRL_ROOT XGDRL_CLUSTER_SCRIPT_COPY
+  exec bash "$XGDRL_CLUSTER_SCRIPT_COPY" "$@"
+fi
+rm -f "$XGDRL_CLUSTER_SCRIPT_COPY"  # bash keeps it open; nothing left behind
+ROOT="$XGDRL_ROOT"
+unset XGDRL_CLUSTER_SCRIPT_COPY XGDRL_ROOT  # children start afresh
 BUILD_DIR="${XGDRL_BUILD_DIR:-$ROOT/build}"
 BIN="$BUILD_DIR/bin"
 
@@ -56,7 +71,7 @@ PROGRESS_PERIOD=10
 CALIBRATION=""
 SETS=()
 
-usage() { sed -n '2,42p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,42p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -109,6 +124,12 @@ VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
 mkdir -p "$RUN_DIR/logs" || die "cannot create $RUN_DIR"
 RUN_DIR="$(cd "$RUN_DIR" && pwd)"
+# A fresh control token per invocation (mode 0600): only its holders may send
+# CHECKPOINT or SHUTDOWN to the replay and the learner (endpoints.
+# control_token_file); any other peer gets PERMISSION_DENIED.
+TOKEN_FILE="$RUN_DIR/control.token"
+(umask 077 && head -c 24 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$TOKEN_FILE") ||
+  die "cannot write $TOKEN_FILE"
 
 if [ "$BUILD" = 1 ] || [ ! -x "$BIN/xgdrl-actor" ]; then
   XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
@@ -123,32 +144,58 @@ LOGS="$RUN_DIR/logs"
 endpoint() {  # endpoint INDEX: a fixed port from --base-port, or a free one
   if [ -n "$BASE_PORT" ]; then echo "tcp://127.0.0.1:$((BASE_PORT + $1))"; else echo "tcp://127.0.0.1:*"; fi
 }
+# While INT/TERM are trapped the supervisor uses no $(...): bash 5.2 can
+# lose its trap ("trap: unexpected EOF while looking for matching `)'") when
+# a signal arrives while it parses a command substitution, and the cluster
+# would then not stop. capture VAR CMD... is VAR=$(CMD...) through a file.
+SCRATCH="$RUN_DIR/.supervisor.$$"
+trap 'rm -f "$SCRATCH" "$SCRATCH.line"' EXIT
+capture() {
+  local __var="$1" __out __rc; shift
+  "$@" > "$SCRATCH"; __rc=$?
+  IFS= read -r -d '' __out < "$SCRATCH"
+  printf -v "$__var" '%s' "${__out%$'\n'}"
+  return "$__rc"
+}
+file_size() {  # file_size VAR FILE: bytes, 0 if missing
+  printf -v "$1" '%s' 0
+  [ -f "$2" ] && capture "$1" stat -c %s "$2"
+  return 0
+}
 # wait_for_line NAME REGEX: waits until the process started as NAME wrote a
 # line matching REGEX to its log (only this incarnation's part: the logs
-# are appended to across resumes) or died; prints the line.
+# are appended to across resumes) or died; sets LINE.
 wait_for_line() {
-  local name="$1" regex="$2" line
+  local name="$1" regex="$2" k
   local file="${LOG_OF[$1]}" pid="${PID[$1]}" from=$(( ${LOG_START[$1]} + 1 ))
-  for _ in $(seq 1 600); do
-    # Not a pipe: under pipefail, tail's SIGPIPE after grep -m1 would fail it.
-    line="$(grep -m1 -E "$regex" < <(tail -c +"$from" "$file" 2>/dev/null))" && { echo "$line"; return 0; }
+  LINE=""
+  for ((k = 0; k < 600; k++)); do
+    # The pipeline's status is not used (tail's SIGPIPE after grep -m1).
+    tail -c +"$from" "$file" 2>/dev/null | grep -m1 -E "$regex" > "$SCRATCH.line"
+    if [ -s "$SCRATCH.line" ]; then IFS= read -r LINE < "$SCRATCH.line"; return 0; fi
     kill -0 "$pid" 2>/dev/null || return 1
     sleep 0.1
   done
   return 1
 }
-peak_kb() { awk '/^VmHWM:/ {print $2}' "/proc/$1/status" 2>/dev/null; }
+peak_kb() {  # peak_kb PID: sets KB (VmHWM in kB; empty if gone)
+  local key value rest
+  KB=""
+  while read -r key value rest; do
+    [ "$key" = "VmHWM:" ] && { KB=$value; break; }
+  done 2>/dev/null < "/proc/$1/status"
+}
 
-declare -A PID PEAK_KB NAME_OF LOG_OFFSET LOG_OF LOG_START
+declare -A PID PEAK_KB NAME_OF LOG_OFFSET LOG_OF LOG_START STARTED_AT
 STOPPING=0
 START_TIME=$SECONDS
 
 # Remembers the largest VmHWM seen of each live process (read before exit).
 sample_memory() {
-  local name kb
+  local name
   for name in "${!PID[@]}"; do
-    kb="$(peak_kb "${PID[$name]}")"
-    if [ -n "$kb" ] && [ "$kb" -gt "${PEAK_KB[$name]:-0}" ]; then PEAK_KB[$name]=$kb; fi
+    peak_kb "${PID[$name]}"
+    if [ -n "$KB" ] && [ "$KB" -gt "${PEAK_KB[$name]:-0}" ]; then PEAK_KB[$name]=$KB; fi
   done
 }
 
@@ -156,9 +203,10 @@ sample_memory() {
 # terminal Ctrl-C reaches only this script and the stop order is ours.
 start() {
   local name="$1" log="$2"; shift 2
+  STARTED_AT[$name]=$SECONDS
   echo "=== $(date '+%F %T') starting: $*" >> "$log"
   LOG_OF[$name]="$log"
-  LOG_START[$name]=$(stat -c %s "$log")
+  file_size "LOG_START[$name]" "$log"
   setsid "$@" >> "$log" 2>&1 < /dev/null &
   PID[$name]=$!
   NAME_OF[$!]=$name
@@ -170,7 +218,8 @@ stop_one() {  # stop_one NAME TIMEOUT_S: SIGTERM, wait, SIGKILL if needed
   [ -n "$pid" ] || return 0
   sample_memory
   kill -TERM "$pid" 2>/dev/null
-  for _ in $(seq 1 $((timeout * 10))); do
+  local k
+  for ((k = 0; k < timeout * 10; k++)); do
     kill -0 "$pid" 2>/dev/null || break
     sleep 0.1
   done
@@ -206,6 +255,19 @@ if [ -n "$EPISODES" ] && [ -f "$RUN_DIR/episodes.csv" ]; then
   fi
 fi
 
+free_port() {  # a TCP port free on 127.0.0.1 right now
+  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+# Bind addresses (and the weights port the explainer needs) are chosen
+# before signals are trapped: no $(...) after this point (see capture).
+declare -a BIND
+for k in 0 1 2 3; do BIND[$k]="$(endpoint "$k")"; done
+WEIGHTS_BIND="${BIND[1]}"
+if [ -x "$BIN/xgdrl-explainer" ] && [ -z "$BASE_PORT" ]; then
+  port="$(free_port)" || die "cannot choose a weights port (python3 needed)"
+  WEIGHTS_BIND="tcp://127.0.0.1:$port"
+fi
+
 on_signal() { echo; echo "run_local_cluster.sh: stopping (signal)"; STOP_REASON="interrupted"; }
 trap on_signal INT TERM
 STOP_REASON=""
@@ -216,24 +278,19 @@ STOP_REASON=""
 # endpoints.explainer for all of them. It subscribes to the learner's weights,
 # which do not exist yet: the learner is given a weights port chosen here
 # (ZeroMQ's SUB connects before the PUB binds).
-free_port() {  # a TCP port free on 127.0.0.1 right now
-  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
-}
-WEIGHTS_BIND="$(endpoint 1)"
 EXPLAINER_EP="(not built)"
-ROLE_SETS=("actor.num_actors=$ACTORS" "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
+ROLE_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
+           "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
 if [ -x "$BIN/xgdrl-explainer" ]; then
-  if [ -z "$BASE_PORT" ]; then
-    port="$(free_port)" || die "cannot choose a weights port (python3 needed)"
-    WEIGHTS_BIND="tcp://127.0.0.1:$port"
-  fi
   mkdir -p "$RUN_DIR/explainer"
-  start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" --config "$CONFIG" \
-    "${SET_ARGS[@]}" --endpoint "$(endpoint 3)" --weights "$WEIGHTS_BIND" \
-    --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}"
-  if line="$(wait_for_line explainer 'listening on ')"; then
-    EXPLAINER_EP="${line##*listening on }"
-    ROLE_SETS=("actor.num_actors=$ACTORS" "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
+  EXPLAINER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --weights "$WEIGHTS_BIND"
+                  --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}")
+  start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" \
+    "${EXPLAINER_ARGS[@]}" --endpoint "${BIND[3]}"
+  if wait_for_line explainer 'listening on '; then
+    EXPLAINER_EP="${LINE##*listening on }"
+    ROLE_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
+               "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
   else
     EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
     wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"
@@ -244,63 +301,108 @@ fi
 ROLE_ARGS=(--set "${ROLE_SETS[@]}")
 
 # --- replay ---------------------------------------------------------------
-REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$(endpoint 0)"
+REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "${BIND[0]}"
              --checkpoint "$RUN_DIR/replay.ckpt")
 RESUMED=0
 if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
 start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${REPLAY_ARGS[@]}"
-line="$(wait_for_line replay 'listening on ')" || {
+wait_for_line replay 'listening on ' || {
   echo "run_local_cluster.sh: the replay did not start; see $LOGS/replay.log:" >&2
   tail -5 "$LOGS/replay.log" >&2; stop_all; exit 1; }
-REPLAY_EP="${line##*listening on }"
+REPLAY_EP="${LINE##*listening on }"
 
 # --- learner --------------------------------------------------------------
 LEARNER_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
-              --replay "$REPLAY_EP" --weights "$WEIGHTS_BIND" --stats "$(endpoint 2)"
+              --replay "$REPLAY_EP" --weights "$WEIGHTS_BIND" --stats "${BIND[2]}"
               --progress-period "$PROGRESS_PERIOD")
 if [ -f "$RUN_DIR/learner.ckpt" ]; then LEARNER_ARGS+=(--resume); RESUMED=1; fi
 start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${LEARNER_ARGS[@]}"
-line="$(wait_for_line learner 'weights on .*, stats on ')" || {
+wait_for_line learner 'weights on .*, stats on ' || {
   echo "run_local_cluster.sh: the learner did not start; see $LOGS/learner.log:" >&2
   tail -5 "$LOGS/learner.log" >&2; stop_all; exit 1; }
-WEIGHTS_EP="$(sed -E 's/.*weights on ([^,]*),.*/\1/' <<< "$line")"
-STATS_EP="$(sed -E 's/.*stats on ([^,]*),.*/\1/' <<< "$line")"
+WEIGHTS_EP="${LINE#*weights on }"; WEIGHTS_EP="${WEIGHTS_EP%%,*}"
+STATS_EP="${LINE#*stats on }"; STATS_EP="${STATS_EP%%,*}"
+
+# Restarts reuse the bound endpoints, so every peer reconnects by itself
+# (ZeroMQ), and resume from the role's checkpoint.
+restart_role() {  # restart_role NAME
+  case "$1" in
+    replay)
+      local args=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$REPLAY_EP"
+                  --checkpoint "$RUN_DIR/replay.ckpt")
+      [ -f "$RUN_DIR/replay.ckpt" ] && args+=(--restore "$RUN_DIR/replay.ckpt")
+      start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${args[@]}" ;;
+    learner)
+      local args=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
+                  --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --stats "$STATS_EP"
+                  --progress-period "$PROGRESS_PERIOD")
+      [ -f "$RUN_DIR/learner.ckpt" ] && args+=(--resume)
+      start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${args[@]}" ;;
+    explainer)
+      start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" \
+        "${EXPLAINER_ARGS[@]}" --endpoint "$EXPLAINER_EP" ;;
+    actor-*) start_actor "${1#actor-}" ;;
+  esac
+}
+MAX_FAILURES=5
+declare -A FAILURES NEXT_START RESTART_COUNT
+# schedule_restart: the backoff doubles with each failure in a row
+# (a process that ran 60 s or more resets the count); false past the cap.
+schedule_restart() {  # schedule_restart NAME RC PID
+  local name="$1" rc="$2" pid="$3" delay
+  [ $((SECONDS - ${STARTED_AT[$name]:-0})) -ge 60 ] && FAILURES[$name]=0
+  FAILURES[$name]=$(( ${FAILURES[$name]:-0} + 1 ))
+  RESTART_COUNT[$name]=$(( ${RESTART_COUNT[$name]:-0} + 1 ))
+  if [ "${FAILURES[$name]}" -gt "$MAX_FAILURES" ]; then
+    echo "run_local_cluster.sh: $name failed $MAX_FAILURES times in a row; stopping; see ${LOG_OF[$name]}" >&2
+    tail -3 "${LOG_OF[$name]}" >&2
+    return 1
+  fi
+  delay=$(( 1 << (FAILURES[$name] - 1) )); [ "$delay" -gt 32 ] && delay=32
+  NEXT_START[$name]=$((SECONDS + delay))
+  echo "run_local_cluster.sh: $name (pid $pid) exited with status $rc; restarting it in ${delay}s (failure ${FAILURES[$name]} in a row, at most $MAX_FAILURES); see ${LOG_OF[$name]}" >&2
+}
 
 # --- actors ---------------------------------------------------------------
-declare -A RESTARTS
 start_actor() {  # start_actor ID: next incarnation of actor ID
   local id="$1" file="$RUN_DIR/actor-$1.incarnation" inc=0
-  [ -f "$file" ] && inc=$(( $(cat "$file") + 1 ))
+  [ -f "$file" ] && { read -r inc < "$file"; inc=$((inc + 1)); }
   echo "$inc" > "$file"
   start "actor-$id" "$LOGS/actor-$id.log" "$BIN/xgdrl-actor" --config "$CONFIG" \
     "${ROLE_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
     --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP"
 }
 for ((i = 0; i < ACTORS; i++)); do
-  f="$LOGS/actor-$i.log"; LOG_OFFSET[$f]=$(stat -c %s "$f" 2>/dev/null || echo 0)
+  f="$LOGS/actor-$i.log"; file_size "LOG_OFFSET[$f]" "$f"
 done
-for ((i = 0; i < ACTORS; i++)); do start_actor "$i"; RESTARTS[$i]=0; done
+ROLES=(replay learner)
+[ -n "${PID[explainer]:-}" ] && ROLES+=(explainer)
+for ((i = 0; i < ACTORS; i++)); do start_actor "$i"; ROLES+=("actor-$i"); done
 
 episodes_done() {  # rows of the learner's episodes.csv (header excluded)
   local n=0
-  [ -f "$RUN_DIR/episodes.csv" ] && n=$(( $(wc -l < "$RUN_DIR/episodes.csv") - 1 ))
-  [ "$n" -lt 0 ] && n=0
+  [ -f "$RUN_DIR/episodes.csv" ] && capture n wc -l < "$RUN_DIR/episodes.csv"
+  n=$((n - 1)); [ "$n" -lt 0 ] && n=0
   echo "$n"
 }
 # Env frames stepped by the actors since this invocation started: per actor
 # process, the "env frames" of its final "stopped:" line, or for a process
 # that died (or still runs) the frames of its finished episodes.
 frames_done() {
-  local f total=0
+  local f seg total=0
   for f in "$LOGS"/actor-*.log; do
     [ -f "$f" ] || continue
-    total=$(( total + $(tail -c +"$(( ${LOG_OFFSET[$f]:-0} + 1 ))" "$f" | awk '
+    capture seg frames_of_log "$f"
+    total=$((total + seg))
+  done
+  echo "$total"
+}
+frames_of_log() {  # frames_of_log FILE: this invocation's part of one actor log
+  tail -c +"$(( ${LOG_OFFSET[$1]:-0} + 1 ))" "$1" | awk '
       /^=== / { t += seg; seg = 0; stopped = 0; next }
       /\]: stopped: / { for (i = 1; i < NF; i++) if ($i == "env" && $(i + 1) == "frames") { v = $(i + 2); sub(",", "", v); seg = v } stopped = 1; next }
       /\]: episode / && !stopped { for (i = 1; i < NF; i++) if ($i == "frames") seg += $(i + 1) }
-      END { print t + seg + 0 }') ))
-  done
-  echo "$total"
+      END { print t + seg + 0 }'
 }
 
 # The learner's log since this script started it.
@@ -311,17 +413,23 @@ learner_progress() {
     sed -E 's/^xgdrl-learner: step ([0-9]+), ([0-9.e+-]+) updates\/s, .*weights v([0-9]+).*/learner step \1 (\2 updates\/s), weights v\3/;t;s/.*/learner starting/'
 }
 
-EPISODES_AT_START=$(episodes_done)
+capture EPISODES_AT_START episodes_done
+RESUMED_TEXT=""; [ "$RESUMED" = 1 ] && RESUMED_TEXT=" (resumed: $EPISODES_AT_START episodes so far)"
+if [ -n "$EPISODES" ]; then BUDGET_TEXT="$EPISODES episodes"
+elif [ -n "$DURATION" ]; then BUDGET_TEXT="$DURATION s"
+else BUDGET_TEXT="the preset's (learner.max_env_frames / max_wall_time_s)"; fi
+VALIDATION_TEXT=off
+[ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE -> $RUN_DIR/best.ckpt"
 cat <<EOF
 xgdrl local cluster: $ACTORS actors, config $CONFIG
-  run dir    $RUN_DIR$( [ "$RESUMED" = 1 ] && echo " (resumed: $EPISODES_AT_START episodes so far)")
+  run dir    $RUN_DIR$RESUMED_TEXT
   replay     $REPLAY_EP
   weights    $WEIGHTS_EP
   stats      $STATS_EP
   explainer  $EXPLAINER_EP
   logs       $LOGS/{replay,learner,actor-N}.log
-  budget     $( if [ -n "$EPISODES" ]; then echo "$EPISODES episodes"; elif [ -n "$DURATION" ]; then echo "$DURATION s"; else echo "the preset's (learner.max_env_frames / max_wall_time_s)"; fi)   (Ctrl-C stops and keeps a resumable run)
-  validation $( [ "$VALIDATE_EVERY" -gt 0 ] && echo "every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE -> $RUN_DIR/best.ckpt" || echo off)
+  budget     $BUDGET_TEXT   (Ctrl-C stops and keeps a resumable run)
+  validation $VALIDATION_TEXT
 EOF
 
 # --- validation -------------------------------------------------------------
@@ -352,7 +460,8 @@ stop_validation() {  # SIGTERM to the validation's process group, then reap
 }
 validation_text() {
   [ -f "$RUN_DIR/validation.csv" ] || return 0
-  tail -1 "$RUN_DIR/validation.csv" | awk -F, -v b="$(best_score)" '$2 != "learner_step" {
+  local best; capture best best_score
+  tail -1 "$RUN_DIR/validation.csv" | awk -F, -v b="$best" '$2 != "learner_step" {
     printf ", validation %.1f (laps %.0f%%, step %s), best %s", $3, 100 * $4, $2, b }'
 }
 
@@ -363,17 +472,19 @@ while [ -z "$STOP_REASON" ]; do
   sleep 1 & wait $! 2>/dev/null  # interruptible by the trap
   [ -n "$STOP_REASON" ] && break
   sample_memory
-  for name in replay learner; do
-    if ! kill -0 "${PID[$name]}" 2>/dev/null; then
-      wait "${PID[$name]}"; rc=$?
-      unset "PID[$name]"
+  for name in "${ROLES[@]}"; do
+    if [ -n "${NEXT_START[$name]:-}" ]; then
+      if [ "$SECONDS" -ge "${NEXT_START[$name]}" ]; then
+        unset "NEXT_START[$name]"; restart_role "$name"
+      fi
+    elif ! kill -0 "${PID[$name]}" 2>/dev/null; then
+      pid="${PID[$name]}"; wait "$pid"; rc=$?
+      unset "PID[$name]"; rm -f "$RUN_DIR/$name.pid"
       if [ "$name" = learner ] && [ "$rc" = 0 ]; then
         STOP_REASON="the learner reached its budget (learner.max_updates, max_env_frames or max_wall_time_s)"
-      else
-        echo "run_local_cluster.sh: the $name exited (status $rc); stopping; see $LOGS/$name.log" >&2
-        tail -3 "$LOGS/$name.log" >&2
-        STOP_REASON="$name exited"; EXIT=1
+        break
       fi
+      schedule_restart "$name" "$rc" "$pid" || { STOP_REASON="$name kept failing"; EXIT=1; break; }
     fi
   done
   [ -n "$STOP_REASON" ] && break
@@ -385,23 +496,18 @@ while [ -z "$STOP_REASON" ]; do
       LAST_VALIDATION=$SECONDS; start_validation
     fi
   fi
-  for ((i = 0; i < ACTORS; i++)); do
-    pid="${PID[actor-$i]}"
-    if ! kill -0 "$pid" 2>/dev/null; then
-      wait "$pid"; rc=$?
-      RESTARTS[$i]=$(( ${RESTARTS[$i]} + 1 ))
-      echo "run_local_cluster.sh: actor $i (pid $pid) exited with status $rc; restarting it (restart ${RESTARTS[$i]})" >&2
-      start_actor "$i"
-    fi
-  done
-  done_episodes=$(episodes_done)
+  capture done_episodes episodes_done
   if [ -n "$EPISODES" ] && [ "$done_episodes" -ge "$EPISODES" ]; then STOP_REASON="$done_episodes episodes"; fi
   if [ -n "$DURATION" ] && [ $((SECONDS - START_TIME)) -ge "$DURATION" ]; then STOP_REASON="${DURATION}s elapsed"; fi
   if [ $((SECONDS - last_progress)) -ge "$PROGRESS_PERIOD" ]; then
     last_progress=$SECONDS
     elapsed=$((SECONDS - START_TIME))
-    frames=$(frames_done)
-    echo "[$(printf '%5d' "$elapsed")s] episodes $done_episodes${EPISODES:+/$EPISODES}, frames $frames ($(awk -v f="$frames" -v t="$elapsed" 'BEGIN { printf "%.0f", (t > 0 ? f / t : 0) }')/s), $(learner_progress)$(validation_text)"
+    capture frames frames_done
+    capture progress learner_progress
+    capture validation validation_text
+    printf '[%5ds] episodes %s, frames %s (%s/s), %s%s\n' "$elapsed" \
+      "$done_episodes${EPISODES:+/$EPISODES}" "$frames" \
+      "$(( elapsed > 0 ? frames / elapsed : 0 ))" "$progress" "$validation"
   fi
 done
 
@@ -443,7 +549,8 @@ echo "  env frames       $FRAMES stepped in this run, $(awk -v f="$FRAMES" -v t=
 echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
 echo "  mean return      $MEAN100, last 100 episodes"
 [ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
-echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTARTS[$i]}"; done)"
+echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTART_COUNT[actor-$i]:-0}"; done)"
+echo "  other restarts   replay ${RESTART_COUNT[replay]:-0}, learner ${RESTART_COUNT[learner]:-0}, explainer ${RESTART_COUNT[explainer]:-0}"
 echo "  peak memory (VmHWM):"
 for name in $(printf '%s\n' "${!PEAK_KB[@]}" | sort -V); do
   printf '    %-10s %8.1f MB\n' "$name" "$(awk -v k="${PEAK_KB[$name]}" 'BEGIN { print k / 1024 }')"

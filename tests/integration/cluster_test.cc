@@ -386,6 +386,60 @@ std::string Pgrep(const std::string& pattern) {
   return out;
 }
 
+// run_local_cluster.sh heals (issue "Reliability"): a SIGKILLed replay,
+// learner and explainer are each restarted on their old endpoints, the
+// learner from its checkpoint; the actors reconnect and episodes go on being
+// counted; a stop leaves no process.
+TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
+  const std::string dir = TempDir("heal");
+  const std::string run_dir = dir + "/run";
+  const std::string build_dir =
+      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
+  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
+  std::vector<std::string> args = testing::ClusterScriptArgs(
+      run_dir, 240, {"--progress-period", "2", "--set"});
+  args.insert(args.end(), kSets.begin(), kSets.end());
+  args.push_back("learner.checkpoint_period_s=2");
+  auto script = std::make_unique<Process>(args, dir + "/script.log");
+  std::string text;
+  const std::string logs = run_dir + "/logs/";
+  ASSERT_TRUE(testing::WaitForMatch(logs + "actor-0.log", "\\]: episode 1 ",
+                                    120, &text))
+      << script->Log();
+  auto kill_and_await = [&](const std::string& role, const std::string& ready) {
+    const pid_t victim = std::stoi(ReadFile(run_dir + "/" + role + ".pid"));
+    const int ready_before =
+        testing::CountOf(ReadFile(logs + role + ".log"), ready);
+    ASSERT_EQ(kill(victim, SIGKILL), 0);
+    ASSERT_TRUE(script->WaitFor(role + " \\(pid " + std::to_string(victim) +
+                                    "\\) exited with status 137; restarting",
+                                30, &text))
+        << text;
+    // The new incarnation is up: its log has one more "ready" line.
+    ASSERT_TRUE(testing::WaitForCount(logs + role + ".log", ready,
+                                      ready_before + 1, 60))
+        << ReadFile(logs + role + ".log");
+  };
+  kill_and_await("replay", "listening on ");
+  // Once the learner has checkpointed (every 2 s), it resumes from that.
+  ASSERT_TRUE(testing::WaitForFile(run_dir + "/learner.ckpt", 30));
+  kill_and_await("learner", "weights on ");
+  EXPECT_NE(ReadFile(logs + "learner.log").find("resumed from"),
+            std::string::npos);
+  if (std::filesystem::exists(run_dir + "/explainer.pid")) {
+    kill_and_await("explainer", "listening on ");
+  }
+  // Episodes are counted again: the resumed learner appends to episodes.csv.
+  const std::string csv = run_dir + "/episodes.csv";
+  const int rows = testing::CountOf(ReadFile(csv), "\n");
+  ASSERT_TRUE(testing::WaitForCount(csv, "\n", rows + 3, 90)) << script->Log();
+  EXPECT_EQ(script->Stop(SIGINT, 120), 0) << script->Log();
+  EXPECT_TRUE(std::regex_search(
+      script->Log(), std::regex("other restarts +replay 1, learner 1")))
+      << script->Log();
+  EXPECT_EQ(Pgrep(run_dir), "");
+}
+
 // run_local_cluster.sh: a SIGKILLed actor is restarted with a new
 // incarnation while the other goes on; Ctrl-C stops everything (no process
 // left behind) and a second run in the same directory resumes.
@@ -422,8 +476,8 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
 
   EXPECT_EQ(script->Stop(SIGINT, 120), 0) << script->Log();
   const std::string summary = script->Log();
-  EXPECT_NE(summary.find("actor 0 (pid " + std::to_string(victim) +
-                         ") exited with status 137; restarting it"),
+  EXPECT_NE(summary.find("actor-0 (pid " + std::to_string(victim) +
+                         ") exited with status 137; restarting it in 1s"),
             std::string::npos)
       << summary;
   EXPECT_TRUE(std::regex_search(summary, std::regex("actor restarts +1 0")))

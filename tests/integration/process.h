@@ -49,6 +49,40 @@ inline std::optional<std::smatch> WaitForMatch(const std::string& path,
   }
 }
 
+// Occurrences of `needle` in `text`.
+inline int CountOf(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos;
+       at = text.find(needle, at + needle.size())) {
+    ++n;
+  }
+  return n;
+}
+
+// Waits until `path` contains `needle` at least `count` times (a literal:
+// no regex over long logs); false after timeout_s.
+inline bool WaitForCount(const std::string& path, const std::string& needle,
+                         int count, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(int64_t(timeout_s * 1000));
+  while (CountOf(ReadFile(path), needle) < count) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+// Waits until `path` exists; false after timeout_s.
+inline bool WaitForFile(const std::string& path, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(int64_t(timeout_s * 1000));
+  while (!std::ifstream(path).good()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
 // A child process; SIGKILLed and reaped on destruction if still running.
 class Process {
  public:
