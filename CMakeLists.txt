@@ -15,7 +15,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 option(XGDRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(XGDRL_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 
+set(XGDRL_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, as -fsanitize takes them (address,undefined or thread); empty: none")
+
 include(cmake/XgdrlHelpers.cmake)
+
+if(XGDRL_SANITIZE)
+  # Every finding stops the process (no recovery), so a test cannot pass past
+  # one; frame pointers keep the reports' stacks whole.
+  add_compile_options(-fsanitize=${XGDRL_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${XGDRL_SANITIZE})
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
