@@ -95,6 +95,22 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
     l->wall_offset_s_ = h.wall_time_s();
     l->samples_ = h.samples();
     l->env_frames_ = h.env_frames();
+    if (!options.metrics_dir.empty()) {
+      // Episodes counted after the checkpoint stay counted (they are in
+      // episodes.csv): continue after them rather than number them again.
+      XG_ASSIGN_OR_RETURN(
+          EpisodesAfter after,
+          EpisodesAfterCheckpoint(options.metrics_dir + "/episodes.csv",
+                                  l->episodes_));
+      if (after.last_episode > l->episodes_) {
+        *options.log << "xgdrl-learner: episodes.csv has episodes "
+                     << l->episodes_ + 1 << ".." << after.last_episode
+                     << " beyond the checkpoint; continuing after them"
+                     << std::endl;
+        l->episodes_ = after.last_episode;
+        l->env_frames_ += after.frames;
+      }
+    }
     *options.log << "xgdrl-learner: resumed from " << options.checkpoint_path
                  << " at step " << l->step_ << ", weights version "
                  << l->weights_version_ << ", " << l->episodes_ << " episodes"

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace xgdrl::learner {
@@ -79,6 +81,46 @@ Status CsvFile::Flush() {
     return UnavailableError(Errno("cannot flush", path_));
   }
   return Status::Ok();
+}
+
+StatusOr<EpisodesAfter> EpisodesAfterCheckpoint(const std::string& csv_path,
+                                                uint64_t counted) {
+  EpisodesAfter after{counted, 0};
+  std::ifstream in(csv_path);
+  if (!in) return after;
+  std::string line;
+  if (!std::getline(in, line)) return after;
+  // The frames column (absent in files of older builds).
+  int frames_column = -1;
+  {
+    std::stringstream header(line);
+    std::string cell;
+    for (int i = 0; std::getline(header, cell, ','); ++i) {
+      if (cell == "frames") frames_column = i;
+    }
+  }
+  for (uint64_t row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    std::stringstream cells(line);
+    std::string cell;
+    uint64_t episode = 0, frames = 0;
+    for (int i = 0; std::getline(cells, cell, ','); ++i) {
+      char* end = nullptr;
+      if (i == 0 || i == frames_column) {
+        const unsigned long long v = std::strtoull(cell.c_str(), &end, 10);
+        if (cell.empty() || *end != '\0') {
+          return DataLossError(csv_path + " row " + std::to_string(row) +
+                               ": not a count: \"" + cell + "\"");
+        }
+        (i == 0 ? episode : frames) = v;
+      }
+    }
+    if (episode > counted) {
+      after.last_episode = std::max(after.last_episode, episode);
+      after.frames += frames;
+    }
+  }
+  return after;
 }
 
 Status MetricsWriter::Open(const std::string& dir, bool append) {

@@ -56,6 +56,18 @@ class CsvFile {
   size_t columns_ = 0;  // > 0: cut rows to this many cells
 };
 
+// Episodes episodes.csv has beyond the first `counted` (those a learner
+// counted after its last checkpoint, before it crashed): the last episode
+// number and their env frames. A resumed learner continues from there, so
+// its counter matches the file and no episode number appears twice.
+// Missing file: {counted, 0}. DataLoss for a malformed row.
+struct EpisodesAfter {
+  uint64_t last_episode = 0;
+  uint64_t frames = 0;
+};
+StatusOr<EpisodesAfter> EpisodesAfterCheckpoint(const std::string& csv_path,
+                                                uint64_t counted);
+
 class MetricsWriter {
  public:
   // Opens the three files in `dir` (created if missing).

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "tests/integration/process.h"
@@ -438,6 +439,17 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
       script->Log(), std::regex("other restarts +replay 1, learner 1")))
       << script->Log();
   EXPECT_EQ(Pgrep(run_dir), "");
+  // The resumed learner numbered on after the episodes it had counted since
+  // its checkpoint: no episode appears twice.
+  std::istringstream lines(ReadFile(csv));
+  std::string row;
+  std::getline(lines, row);  // header
+  std::set<std::string> episodes;
+  while (std::getline(lines, row)) {
+    const std::string episode = row.substr(0, row.find(','));
+    EXPECT_TRUE(episodes.insert(episode).second) << "episode " << episode;
+  }
+  EXPECT_GT(episodes.size(), 3u);
 }
 
 // run_local_cluster.sh: a SIGKILLed actor is restarted with a new

@@ -49,5 +49,32 @@ TEST(CsvFileTest, AppendingToAnOlderHeaderKeepsItsColumns) {
   std::remove(path.c_str());
 }
 
+// A learner killed after its checkpoint at 2 episodes had counted 4: the
+// resumed one continues after episode 4, with their frames.
+TEST(EpisodesAfterCheckpointTest, FindsTheEpisodesCountedSinceTheCheckpoint) {
+  const std::string path = ::testing::TempDir() + "/xgdrl_episodes_" +
+                           std::to_string(::getpid()) + ".csv";
+  {
+    std::ofstream out(path);
+    out << "episode,actor,frames\n1,0,300\n2,1,330\n3,0,900\n4,1,120\n";
+  }
+  StatusOr<EpisodesAfter> after = EpisodesAfterCheckpoint(path, 2);
+  ASSERT_TRUE(after.ok()) << after.status();
+  EXPECT_EQ(after->last_episode, 4u);
+  EXPECT_EQ(after->frames, 1020u);
+  after = EpisodesAfterCheckpoint(path, 4);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->last_episode, 4u);
+  EXPECT_EQ(after->frames, 0u);
+  EXPECT_EQ(EpisodesAfterCheckpoint(path + ".missing", 7)->last_episode, 7u);
+  {
+    std::ofstream out(path, std::ios::app);
+    out << "x5,0,1\n";
+  }
+  EXPECT_EQ(EpisodesAfterCheckpoint(path, 2).status().code(),
+            StatusCode::kDataLoss);
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace xgdrl::learner
