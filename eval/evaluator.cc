@@ -17,6 +17,7 @@
 #include "explainer/explanation.h"
 #include "explainer/ground_truth.h"
 #include "explainer/state_input.h"
+#include "nn/net_config.h"
 #include "proto/explain.pb.h"
 
 namespace xgdrl::eval {
@@ -155,10 +156,10 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     r.q = w->policy->Q(input.data());
     if (w->policy->has_p()) r.p = w->policy->P(input.data());
     if (w->policy->has_s()) {
-      const double used = static_cast<double>(t) * env_config.frame_skip() /
-                          env_config.max_frames();
       r.s = w->policy->S(input.data(),
-                         static_cast<float>(std::max(0.0, 1.0 - used)));
+                         nn::TimeLeftFraction(static_cast<uint32_t>(t),
+                                              env_config.frame_skip(),
+                                              env_config.max_frames()));
       if (w->policy->s_time_aware()) {
         r.s_time_fixed = w->policy->S(input.data(), 1.0f);
       }

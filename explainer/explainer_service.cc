@@ -11,6 +11,7 @@
 #include "explainer/state_input.h"
 #include "monitoring/explain_wire.h"
 #include "nn/io/proto_convert.h"
+#include "nn/net_config.h"
 #include "proto/nn.pb.h"
 #include "transport/envelope.h"
 #include "transport/wire_limits.h"
@@ -580,8 +581,7 @@ float ExplainerService::TimeLeft(uint32_t agent_step,
     skip = episode_env->frame_skip();
     frames = episode_env->max_frames();
   }
-  const double used = static_cast<double>(agent_step) * skip / frames;
-  return static_cast<float>(std::max(0.0, 1.0 - used));
+  return nn::TimeLeftFraction(agent_step, skip, frames);
 }
 
 proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {

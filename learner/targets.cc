@@ -46,13 +46,6 @@ float Discount(float gamma, const ScalarsView& batch, int i) {
 
 }  // namespace
 
-float TimeLeftFraction(uint32_t step, uint32_t frame_skip,
-                       uint32_t max_frames) {
-  if (max_frames == 0) return 1.0f;
-  const double used = static_cast<double>(step) * frame_skip / max_frames;
-  return static_cast<float>(std::max(0.0, 1.0 - used));
-}
-
 void ArgmaxPerColumn(const nn::ConstMatrixMapT<float>& values,
                      std::vector<int32_t>* argmax) {
   argmax->resize(values.cols());

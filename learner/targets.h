@@ -101,10 +101,6 @@ void ComputePTargets(const ScalarsView& batch, PTargetMode mode, float gamma_p,
                      const ExplainedPolicy& policy,
                      std::vector<float>* targets);
 
-// The time-aware P's side input: the fraction of the episode's env frames
-// left at agent step `step`, max(0, 1 - step * frame_skip / max_frames).
-float TimeLeftFraction(uint32_t step, uint32_t frame_skip, uint32_t max_frames);
-
 }  // namespace xgdrl::learner
 
 #endif  // XGDRL_LEARNER_TARGETS_H_

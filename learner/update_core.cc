@@ -4,6 +4,7 @@
 
 #include "common/seed.h"
 #include "nn/loss.h"
+#include "nn/net_config.h"
 
 namespace xgdrl::learner {
 namespace {
@@ -149,9 +150,10 @@ void UpdateCore::TimeInputs(const DecodedBatch& batch, int begin, int count) {
   for (int i = 0; i < count; ++i) {
     const uint32_t step = b.steps[begin + i];
     time_now_[i] =
-        TimeLeftFraction(step, config_.frame_skip, config_.max_frames);
-    time_next_[i] = TimeLeftFraction(step + b.bootstrap_steps[begin + i],
-                                     config_.frame_skip, config_.max_frames);
+        nn::TimeLeftFraction(step, config_.frame_skip, config_.max_frames);
+    time_next_[i] =
+        nn::TimeLeftFraction(step + b.bootstrap_steps[begin + i],
+                             config_.frame_skip, config_.max_frames);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "nn/net_config.h"
 
+#include <algorithm>
+
 namespace xgdrl::nn {
 namespace {
 
@@ -95,6 +97,13 @@ Status ValidateNetConfig(const NetConfig& c) {
                                 c.ToString());
   }
   return Status::Ok();
+}
+
+float TimeLeftFraction(uint32_t agent_step, uint32_t frame_skip,
+                       uint32_t max_frames) {
+  if (max_frames == 0) return 1.0f;
+  const double used = static_cast<double>(agent_step) * frame_skip / max_frames;
+  return static_cast<float>(std::max(0.0, 1.0 - used));
 }
 
 }  // namespace xgdrl::nn

@@ -17,6 +17,7 @@
 #ifndef XGDRL_NN_NET_CONFIG_H_
 #define XGDRL_NN_NET_CONFIG_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,13 @@ int ConvOutputSize(const NetConfig& config, size_t i);
 // input is smaller than its kernel or pool window, or dueling is combined
 // with a sigmoid head.
 Status ValidateNetConfig(const NetConfig& config);
+
+// The time-aware success network's side input: the fraction of the
+// episode's frames left after `agent_step` agent steps of `frame_skip`
+// frames, in [0, 1] (1 when max_frames is 0). The one definition the learner
+// trains with and the explainer and evaluator query with.
+float TimeLeftFraction(uint32_t agent_step, uint32_t frame_skip,
+                       uint32_t max_frames);
 
 }  // namespace xgdrl::nn
 

@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "nn/net_config.h"
+
 namespace xgdrl::learner {
 namespace {
 
@@ -168,9 +170,9 @@ TEST(TargetsTest, SuccessBootstrapsThroughEarlyEndsButNotTheTimeLimit) {
 }
 
 TEST(TargetsTest, TimeLeftFractionCountsFramesAndStopsAtZero) {
-  EXPECT_FLOAT_EQ(TimeLeftFraction(0, 3, 1000), 1.0f);
-  EXPECT_FLOAT_EQ(TimeLeftFraction(100, 3, 1000), 0.7f);
-  EXPECT_FLOAT_EQ(TimeLeftFraction(400, 3, 1000), 0.0f);
+  EXPECT_FLOAT_EQ(nn::TimeLeftFraction(0, 3, 1000), 1.0f);
+  EXPECT_FLOAT_EQ(nn::TimeLeftFraction(100, 3, 1000), 0.7f);
+  EXPECT_FLOAT_EQ(nn::TimeLeftFraction(400, 3, 1000), 0.0f);
 }
 
 TEST(TargetsTest, ViewsSelectASubrange) {
