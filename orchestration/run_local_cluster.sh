@@ -149,11 +149,14 @@ endpoint() {  # endpoint INDEX: a fixed port from --base-port, or a free one
 # a signal arrives while it parses a command substitution, and the cluster
 # would then not stop. capture VAR CMD... is VAR=$(CMD...) through a file.
 SCRATCH="$RUN_DIR/.supervisor.$$"
-trap 'rm -f "$SCRATCH" "$SCRATCH.line"' EXIT
+trap 'rm -f "$SCRATCH".*' EXIT
+CAPTURE_DEPTH=0  # nested captures write their own files
 capture() {
-  local __var="$1" __out __rc; shift
-  "$@" > "$SCRATCH"; __rc=$?
-  IFS= read -r -d '' __out < "$SCRATCH"
+  local __var="$1" __out __rc __file="$SCRATCH.$CAPTURE_DEPTH"; shift
+  CAPTURE_DEPTH=$((CAPTURE_DEPTH + 1))
+  "$@" > "$__file"; __rc=$?
+  CAPTURE_DEPTH=$((CAPTURE_DEPTH - 1))
+  IFS= read -r -d '' __out < "$__file"
   printf -v "$__var" '%s' "${__out%$'\n'}"
   return "$__rc"
 }
@@ -438,10 +441,7 @@ EOF
 # best.ckpt when its mean return beats every earlier one (validation.csv).
 VALIDATION_PID=""
 LAST_VALIDATION=$SECONDS
-best_score() {
-  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) printf "%.1f", b }' \
-    "$RUN_DIR/validation.csv" 2>/dev/null
-}
+best_score() { "$ROOT/orchestration/validate_checkpoint.sh" --best "$RUN_DIR"; }
 # start_validation: orchestration/validate_checkpoint.sh in its own session
 # (process group = its pid), so a stop can end it and its xgdrl-eval.
 start_validation() {

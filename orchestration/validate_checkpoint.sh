@@ -8,11 +8,23 @@
 # process group on Ctrl-C) leaves the run as it was.
 #
 # Usage: orchestration/validate_checkpoint.sh RUN_DIR EPISODES SEED_BASE
+#        orchestration/validate_checkpoint.sh --best RUN_DIR
+#          prints the best mean return of RUN_DIR/validation.csv (one
+#          decimal; nothing when there is no row yet)
 # Environment: XGDRL_BUILD_DIR (default build/).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
-[ $# -eq 3 ] || { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+# The best return_mean so far (the one reading of validation.csv's scores).
+best_of() {
+  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) print b }' "$1" 2>/dev/null || true
+}
+if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
+  best="$(best_of "$2/validation.csv")"
+  [ -z "$best" ] || printf '%.1f\n' "$best"
+  exit 0
+fi
+[ $# -eq 3 ] || { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3"
 [ -f "$RUN_DIR/learner.ckpt" ] || exit 0
 mkdir -p "$RUN_DIR/validation"
@@ -25,7 +37,7 @@ field() { grep -oE "\"$1\": [-0-9.e+]+" "$out/eval_summary.json" | awk '{print $
 mean="$(field return_mean)" laps="$(field lap_finish_rate)" step="$(field learner_step)"
 [ -n "$mean" ] || { echo "validate_checkpoint.sh: no return_mean in $out" >&2; exit 1; }
 csv="$RUN_DIR/validation.csv"
-best="$(awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) print b }' "$csv" 2>/dev/null || true)"
+best="$(best_of "$csv")"
 [ -f "$csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$csv"
 is_best=0
 if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; then
