@@ -387,6 +387,18 @@ std::string Pgrep(const std::string& pattern) {
   return out;
 }
 
+// run_local_cluster.sh on this build's binaries: smoke preset, 2 actors,
+// 240 s, progress every 2 s, kSets (further --set values may be appended).
+std::vector<std::string> ScriptArgs(const std::string& run_dir) {
+  const std::string build_dir =
+      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
+  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
+  std::vector<std::string> args = testing::ClusterScriptArgs(
+      run_dir, 240, {"--progress-period", "2", "--set"});
+  args.insert(args.end(), kSets.begin(), kSets.end());
+  return args;
+}
+
 // run_local_cluster.sh heals (issue "Reliability"): a SIGKILLed replay,
 // learner and explainer are each restarted on their old endpoints, the
 // learner from its checkpoint; the actors reconnect and episodes go on being
@@ -394,12 +406,7 @@ std::string Pgrep(const std::string& pattern) {
 TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
   const std::string dir = TempDir("heal");
   const std::string run_dir = dir + "/run";
-  const std::string build_dir =
-      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
-  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
-  std::vector<std::string> args = testing::ClusterScriptArgs(
-      run_dir, 240, {"--progress-period", "2", "--set"});
-  args.insert(args.end(), kSets.begin(), kSets.end());
+  std::vector<std::string> args = ScriptArgs(run_dir);
   args.push_back("learner.checkpoint_period_s=2");
   auto script = std::make_unique<Process>(args, dir + "/script.log");
   std::string text;
@@ -458,12 +465,7 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
 TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   const std::string dir = TempDir("script");
   const std::string run_dir = dir + "/run";
-  const std::string build_dir =
-      std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
-  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
-  std::vector<std::string> args = testing::ClusterScriptArgs(
-      run_dir, 240, {"--progress-period", "2", "--set"});
-  args.insert(args.end(), kSets.begin(), kSets.end());
+  std::vector<std::string> args = ScriptArgs(run_dir);
   auto script = std::make_unique<Process>(args, dir + "/script-0.log");
   std::string text;
   const std::string a0 = run_dir + "/logs/actor-0.log";
