@@ -8,7 +8,7 @@ PACKAGES=(
   cppzmq-dev libzmq3-dev
   libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libbox2d-dev libosmesa6-dev
-  libgtest-dev
+  libgtest-dev zlib1g-dev
   python3-numpy python3-matplotlib
 )
 

@@ -38,7 +38,7 @@
 # the background by a non-interactive shell ignores SIGINT, as bash does for
 # every such job: stop it with SIGTERM.) A crashed process is restarted
 # after a backoff (1, 2, 4 ... 32 s): an actor with a new incarnation, the
-# replay from replay.ckpt, the learner from learner.ckpt (--resume), the
+# replay from replay.ckpt plus its chunk log replay.wal, the learner from learner.ckpt (--resume), the
 # explainer afresh, each on its old endpoint so the others reconnect. After
 # 5 failures in a row (each within 60 s of its start) the cluster stops
 # (exit 1). The learner finishing learner.max_updates stops it (exit 0). Exit 0 when the episode or time budget is reached.
@@ -282,8 +282,11 @@ STOP_REASON=""
 # which do not exist yet: the learner is given a weights port chosen here
 # (ZeroMQ's SUB connects before the PUB binds).
 EXPLAINER_EP="(not built)"
-ROLE_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
-           "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
+# The replay logs every stored chunk (replay.wal) and checkpoints every 10
+# minutes, so a crashed replay restarts with every acknowledged transition.
+CLUSTER_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
+              "replay.chunk_log_path=$RUN_DIR/replay.wal" "replay.checkpoint_period_s=600")
+ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
 if [ -x "$BIN/xgdrl-explainer" ]; then
   mkdir -p "$RUN_DIR/explainer"
   EXPLAINER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --weights "$WEIGHTS_BIND"
@@ -292,8 +295,7 @@ if [ -x "$BIN/xgdrl-explainer" ]; then
     "${EXPLAINER_ARGS[@]}" --endpoint "${BIND[3]}"
   if wait_for_line explainer 'listening on '; then
     EXPLAINER_EP="${LINE##*listening on }"
-    ROLE_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
-               "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
+    ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
   else
     EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
     wait "${PID[explainer]}" 2>/dev/null; unset "PID[explainer]"

@@ -3,8 +3,9 @@
 # xgdrl-replay-bench measures insert/sample rates and bytes per transition.
 xgdrl_add_library(xgdrl_replay
   SOURCES sum_tree.cc selectors.cc rate_limiter.cc frame_store.cc table.cc
-          replay_service.cc
-  DEPS xgdrl_common xgdrl_proto xgdrl_transport)
+          replay_service.cc chunk_log.cc
+  DEPS xgdrl_common xgdrl_proto xgdrl_transport
+  PRIVATE_DEPS ZLIB::ZLIB)
 
 xgdrl_add_binary(xgdrl-replay SOURCES main.cc
   DEPS xgdrl_replay xgdrl_monitoring)

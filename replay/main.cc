@@ -56,11 +56,32 @@ Status Main(int argc, char** argv) {
   }
   XG_ASSIGN_OR_RETURN(const std::string control_token,
                       transport::LoadControlToken(config.endpoints()));
+  std::unique_ptr<ChunkLog> chunk_log;
+  if (!config.replay().chunk_log_path().empty()) {
+    // Chunks stored after the restored checkpoint (a crash lost them).
+    uint64_t rejected = 0;
+    ChunkLog::Recovered recovered;
+    XG_ASSIGN_OR_RETURN(chunk_log,
+                        ChunkLog::Open(
+                            config.replay().chunk_log_path(),
+                            [&](const proto::TransitionChunk& chunk) {
+                              if (!table.ReinsertLoggedChunk(chunk).ok())
+                                ++rejected;
+                              return Status::Ok();
+                            },
+                            &recovered));
+    std::cout << "xgdrl-replay: chunk log " << chunk_log->path() << ": "
+              << recovered.chunks << " chunks re-inserted (" << rejected
+              << " refused, " << recovered.torn_bytes
+              << " torn bytes dropped); " << table.size() << " transitions"
+              << std::endl;
+  }
   transport::Context context;
   XG_ASSIGN_OR_RETURN(
       auto service,
       ReplayService::Create(config.replay(), config.endpoints().replay(),
                             &table, &context, &std::cerr, control_token));
+  service->set_chunk_log(chunk_log.get());
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;
@@ -72,6 +93,7 @@ Status Main(int argc, char** argv) {
   const std::string& path = config.replay().checkpoint_path();
   if (!path.empty()) {
     XG_RETURN_IF_ERROR(table.SaveCheckpoint(path));
+    if (chunk_log != nullptr) XG_RETURN_IF_ERROR(chunk_log->Truncate());
     std::cout << "xgdrl-replay: checkpoint of " << table.size()
               << " transitions written to " << path << std::endl;
   }

@@ -39,8 +39,34 @@ ReplayService::ReplayService(const proto::ReplayConfig& config,
       table_(table),
       log_(log) {}
 
+Status ReplayService::Checkpoint(const std::string& path) {
+  XG_RETURN_IF_ERROR(table_->SaveCheckpoint(path));
+  last_checkpoint_ = Clock::now();
+  if (chunk_log_ != nullptr && path == config_.checkpoint_path()) {
+    XG_RETURN_IF_ERROR(chunk_log_->Truncate());
+  }
+  return Status::Ok();
+}
+
+void ReplayService::PeriodicWork() {
+  const Clock::time_point now = Clock::now();
+  if (chunk_log_ != nullptr && now - last_sync_ >= std::chrono::seconds(1)) {
+    last_sync_ = now;
+    const Status s = chunk_log_->Sync();
+    if (!s.ok()) *log_ << "xgdrl-replay: chunk log: " << s << std::endl;
+  }
+  const uint32_t period = config_.checkpoint_period_s();
+  if (period > 0 && !config_.checkpoint_path().empty() &&
+      now - last_checkpoint_ >= std::chrono::seconds(period)) {
+    const Status s = Checkpoint(config_.checkpoint_path());
+    if (!s.ok())
+      *log_ << "xgdrl-replay: periodic checkpoint: " << s << std::endl;
+  }
+}
+
 Status ReplayService::Run(const std::function<bool()>& should_stop) {
   while (!should_stop() && !shutdown_requested_) {
+    PeriodicWork();
     Status s = ServeOnce(milliseconds(50));
     // Cancelled means a signal interrupted the poll (SIGINT/SIGTERM); the
     // loop condition decides whether to stop.
@@ -115,6 +141,15 @@ proto::Envelope ReplayService::Dispatch(const std::string& identity,
     case proto::Envelope::kTransitionChunk: {
       auto ack = table_->InsertChunk(request.transition_chunk());
       if (!ack.ok()) return transport::MakeErrorEnvelope(0, ack.status());
+      if (chunk_log_ != nullptr && ack->result() == proto::ChunkAck::STORED) {
+        // Logged before the ack leaves. A failed write cannot unstore the
+        // chunk; it is counted and logged, and the ack still goes out.
+        const Status logged = chunk_log_->Append(request.transition_chunk());
+        if (!logged.ok()) {
+          ++chunk_log_errors_;
+          *log_ << "xgdrl-replay: chunk log: " << logged << std::endl;
+        }
+      }
       if (ack->result() == proto::ChunkAck::RETRY_LATER) {
         ack->set_retry_after_ms(config_.retry_after_ms());
         ++retry_later_;
@@ -178,7 +213,7 @@ proto::Envelope ReplayService::Dispatch(const std::string& identity,
             return transport::MakeErrorEnvelope(
                 0, FailedPreconditionError("no checkpoint path configured"));
           }
-          Status s = table_->SaveCheckpoint(path);
+          Status s = Checkpoint(path);
           if (!s.ok()) return transport::MakeErrorEnvelope(0, s);
           reply.mutable_control_ack()->set_message("checkpoint written to " +
                                                    path);

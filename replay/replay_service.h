@@ -8,6 +8,8 @@
 //   DEADLINE_EXCEEDED at their timeout.
 // - Malformed, oversized or wrong-version messages are answered with an
 //   ErrorReply and logged; the loop keeps serving.
+// - With a chunk log (set_chunk_log), a stored chunk is logged before it is
+//   acknowledged, so a kill -9 loses no acknowledged transition.
 // - CHECKPOINT writes the table (the loop waits meanwhile, as Reverb blocks
 //   during checkpoints); SHUTDOWN makes Run return. Both need the run's
 //   control token (transport/control_auth.h): without one configured they
@@ -28,6 +30,7 @@
 #include "common/status.h"
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
+#include "replay/chunk_log.h"
 #include "replay/table.h"
 #include "transport/socket.h"
 
@@ -46,6 +49,12 @@ class ReplayService {
 
   // The bound endpoint with its resolved port.
   const std::string& endpoint() const { return endpoint_; }
+
+  // Optional, before Run: every STORED chunk is appended to `log` before
+  // its ack, the log is synced every second, and emptied after each
+  // checkpoint to the configured path (periodic: replay.checkpoint_period_s,
+  // or a CHECKPOINT message). Borrowed; must outlive the service.
+  void set_chunk_log(ChunkLog* log) { chunk_log_ = log; }
 
   // Serves until should_stop() is true (checked at least every 50 ms) or a
   // SHUTDOWN control message arrives. Returns OK, or the socket error that
@@ -76,6 +85,10 @@ class ReplayService {
   void Reject(const std::string& identity, uint64_t request_id,
               const Status& status);
   void ServePendingSamples();
+  // Table checkpoint to `path`; empties the chunk log when `path` is the
+  // configured checkpoint (the one a restart restores).
+  Status Checkpoint(const std::string& path);
+  void PeriodicWork();  // log sync, periodic checkpoint
 
   proto::ReplayConfig config_;
   std::string control_token_;
@@ -84,6 +97,10 @@ class ReplayService {
   std::ostream* log_;
   std::string endpoint_;
   std::deque<PendingSample> pending_;
+  ChunkLog* chunk_log_ = nullptr;
+  Clock::time_point last_sync_ = Clock::now();
+  Clock::time_point last_checkpoint_ = Clock::now();
+  uint64_t chunk_log_errors_ = 0;
   bool shutdown_requested_ = false;
   uint64_t rejected_ = 0;
   uint64_t retry_later_ = 0;

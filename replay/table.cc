@@ -172,6 +172,16 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
 
 StatusOr<proto::ChunkAck> Table::InsertChunk(
     const proto::TransitionChunk& chunk) {
+  return Insert(chunk, /*rate_limited=*/true);
+}
+
+StatusOr<proto::ChunkAck> Table::ReinsertLoggedChunk(
+    const proto::TransitionChunk& chunk) {
+  return Insert(chunk, /*rate_limited=*/false);
+}
+
+StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
+                                        bool rate_limited) {
   XG_RETURN_IF_ERROR(ValidateChunk(chunk));
   const StreamKey stream{chunk.actor_id(), chunk.incarnation()};
   if (streams_.size() >= kMaxStreams && streams_.count(stream) == 0) {
@@ -194,7 +204,7 @@ StatusOr<proto::ChunkAck> Table::InsertChunk(
     ack.set_result(proto::ChunkAck::DUPLICATE);
   } else if (chunk.sequence() > state.next_sequence) {
     ack.set_result(proto::ChunkAck::OUT_OF_ORDER);
-  } else if (!rate_limiter_.CanInsert(size(), n)) {
+  } else if (rate_limited && !rate_limiter_.CanInsert(size(), n)) {
     ack.set_result(proto::ChunkAck::RETRY_LATER);
   } else {
     // Compress before touching the table so that a chunk is stored whole or

@@ -82,6 +82,11 @@ class Table {
   // limiter rules. The ack says STORED, DUPLICATE, OUT_OF_ORDER or
   // RETRY_LATER (retry_after_ms left 0 for the caller to fill).
   StatusOr<proto::ChunkAck> InsertChunk(const proto::TransitionChunk& chunk);
+  // The same without the rate limiter: a chunk stored before a crash and
+  // read back from the chunk log (replay/chunk_log.h). Chunks the restored
+  // checkpoint holds already come back DUPLICATE.
+  StatusOr<proto::ChunkAck> ReinsertLoggedChunk(
+      const proto::TransitionChunk& chunk);
 
   // True if the rate limiter and min size allow `n` samples now.
   bool CanSample(uint32_t n) const;
@@ -141,6 +146,8 @@ class Table {
   };
 
   Status ValidateChunk(const proto::TransitionChunk& chunk) const;
+  StatusOr<proto::ChunkAck> Insert(const proto::TransitionChunk& chunk,
+                                   bool rate_limited);
   void EvictOldest();
   // Stores one item at key next_key_ (evicting first when full). The item's
   // frame handles must already be referenced.

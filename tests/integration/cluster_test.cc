@@ -429,6 +429,10 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
         << ReadFile(logs + role + ".log");
   };
   kill_and_await("replay", "listening on ");
+  // Its chunk log gave the new replay the acknowledged transitions back.
+  EXPECT_TRUE(std::regex_search(ReadFile(logs + "replay.log"),
+                                std::regex("[1-9][0-9]* chunks re-inserted")))
+      << ReadFile(logs + "replay.log");
   // Once the learner has checkpointed (every 2 s), it resumes from that.
   ASSERT_TRUE(testing::WaitForFile(run_dir + "/learner.ckpt", 30));
   kill_and_await("learner", "weights on ");

@@ -1,5 +1,6 @@
 xgdrl_add_test(replay_tests
   SOURCES sum_tree_test.cc rate_limiter_test.cc table_test.cc
+          chunk_log_test.cc
   DEPS xgdrl_replay
   LABELS unit)
 

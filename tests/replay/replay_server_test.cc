@@ -366,6 +366,36 @@ TEST(ReplayServerTest, AControlTokenFileThatIsNotARegularFileIsAStartError) {
   std::remove(fifo.c_str());
 }
 
+// Finding 8 of the "Reliability" issue: a kill -9 of the replay lost every
+// insert since the last clean stop (12,299 of them acknowledged). With the
+// chunk log, a restart has every acknowledged transition back.
+TEST(ReplayServerTest, AKilledReplayKeepsEveryAcknowledgedChunk) {
+  const std::string wal = ::testing::TempDir() + "/replay_server_test_" +
+                          std::to_string(getpid()) + ".wal";
+  std::remove(wal.c_str());
+  ChunkBuilder builder(6, 1, kStack, kSize);
+  proto::TransitionChunk last;
+  {
+    ServerProcess server({}, {"replay.chunk_log_path=" + wal});
+    transport::Context context;
+    Client actor(&context, server.Endpoint());
+    for (int c = 0; c < 5; ++c) {
+      last = builder.MakeChunk(7, 5);
+      ASSERT_EQ(actor.Insert(last).result(), proto::ChunkAck::STORED);
+    }
+  }  // SIGKILL: no checkpoint is written
+  ServerProcess restarted({}, {"replay.chunk_log_path=" + wal});
+  EXPECT_EQ(restarted.WaitForLine("chunk log "),
+            wal +
+                ": 5 chunks re-inserted (0 refused, 0 torn bytes dropped); "
+                "35 transitions");
+  transport::Context context;
+  Client actor(&context, restarted.Endpoint());
+  EXPECT_EQ(actor.Stats().size(), 35u);
+  EXPECT_EQ(actor.Insert(last).result(), proto::ChunkAck::DUPLICATE);
+  std::remove(wal.c_str());
+}
+
 TEST(ReplayServerTest, CheckpointOnRequestAndOnSigtermThenRestore) {
   const std::string path = ::testing::TempDir() + "/replay_server_test.ckpt";
   const std::string requested = path + ".requested";
