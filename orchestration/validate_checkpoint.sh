@@ -15,9 +15,10 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
-# The best return_mean so far (the one reading of validation.csv's scores).
+# The best return_mean so far (the one reading of validation.csv's scores),
+# at full precision: awk's default %.6g once made a better score look worse.
 best_of() {
-  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) print b }' "$1" 2>/dev/null || true
+  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) printf "%.17g\n", b }' "$1" 2>/dev/null || true
 }
 if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
   best="$(best_of "$2/validation.csv")"

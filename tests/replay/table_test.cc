@@ -223,11 +223,10 @@ TEST(TableTest, FramesAreDecodedWholeBeforeTheyAreStored) {
   ChunkBuilder actor(1, 0, kStack, kSize);
   proto::TransitionChunk chunk = actor.MakeChunk(3, 100);
   proto::Frame* f = chunk.mutable_frames(0);
-  const std::string raw = f->data();
-  ASSERT_TRUE(
-      transport::EncodeGrayFrame(reinterpret_cast<const uint8_t*>(raw.data()),
-                                 kSize, kSize, proto::FRAME_PNG_GRAY8, 6, f)
-          .ok());
+  const std::vector<uint8_t> pixels = FramePixels(f->frame_id(), kSize);
+  ASSERT_TRUE(transport::EncodeGrayFrame(pixels.data(), kSize, kSize,
+                                         proto::FRAME_PNG_GRAY8, 6, f)
+                  .ok());
   proto::TransitionChunk garbage = chunk;
   std::string png = garbage.frames(0).data();
   ASSERT_GT(png.size(), 40u);
