@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/least_recent.h"
 #include "env/car_racing_env.h"
 #include "explainer/episode_restore.h"
 #include "explainer/ground_truth.h"
@@ -450,11 +451,8 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
             actors_.count(state.actor_id()) == 0) {
           // Forget the actor heard from least recently (5,000 fake ids
           // used to add 96 MB).
-          auto oldest = actors_.begin();
-          for (auto it = actors_.begin(); it != actors_.end(); ++it) {
-            if (it->second.received < oldest->second.received) oldest = it;
-          }
-          actors_.erase(oldest);
+          EraseLeastRecent(&actors_,
+                           [](const LiveActor& a) { return a.received; });
         }
         actors_[state.actor_id()] = LiveActor{state, Clock::now()};
       } else {

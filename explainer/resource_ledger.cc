@@ -6,6 +6,8 @@
 #include <cstring>
 #include <memory>
 
+#include "common/least_recent.h"
+
 namespace xgdrl::explainer {
 namespace {
 
@@ -69,11 +71,7 @@ Status ResourceLedger::Record(const proto::ResourceReport& report,
   const auto key =
       std::make_tuple(report.role(), report.role_index(), report.pid());
   if (current_.size() >= kMaxProcesses && current_.count(key) == 0) {
-    auto oldest = current_.begin();
-    for (auto it = current_.begin(); it != current_.end(); ++it) {
-      if (it->second.last_seen < oldest->second.last_seen) oldest = it;
-    }
-    current_.erase(oldest);
+    EraseLeastRecent(&current_, [](const Current& c) { return c.last_seen; });
   }
   current_[key] = Current{row, rows_};
   history_.push_back(row);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/least_recent.h"
 #include "transport/envelope.h"
 
 namespace xgdrl::learner {
@@ -91,11 +92,8 @@ proto::Envelope StatsServer::Dispatch(const proto::Envelope& request) {
       if (it == streams_.end()) {
         // A stream not seen yet (or forgotten) starts where the actor is.
         if (streams_.size() >= kMaxStreams) {
-          auto oldest = streams_.begin();
-          for (auto s = streams_.begin(); s != streams_.end(); ++s) {
-            if (s->second.last_seen < oldest->second.last_seen) oldest = s;
-          }
-          streams_.erase(oldest);
+          EraseLeastRecent(&streams_,
+                           [](const StreamEpisodes& s) { return s.last_seen; });
         }
         it = streams_.emplace(key, StreamEpisodes{stats.episode(), 0}).first;
       }

@@ -13,6 +13,7 @@
 #include <tuple>
 #include <unordered_set>
 
+#include "common/least_recent.h"
 #include "common/seed.h"
 #include "transport/frame_codec.h"
 
@@ -263,14 +264,9 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
 }
 
 void Table::ForgetOldestStream() {
-  auto oldest = streams_.begin();
-  for (auto it = streams_.begin(); it != streams_.end(); ++it) {
-    if (it->second.last_seen < oldest->second.last_seen) oldest = it;
-  }
-  if (oldest != streams_.end()) {
-    streams_.erase(oldest);
-    ++forgotten_streams_;
-  }
+  if (streams_.empty()) return;
+  EraseLeastRecent(&streams_, [](const StreamState& s) { return s.last_seen; });
+  ++forgotten_streams_;
 }
 
 void Table::EvictOldest() {
