@@ -13,6 +13,8 @@ env::ProtocolOptions OptionsOf(const proto::EnvConfig& config) {
         static_cast<int>(config.negative_streak_after_steps());
     o.negative_patience = static_cast<int>(config.negative_streak_limit());
     o.end_on_negative_return = config.end_on_negative_return();
+    o.skipped_tile_penalty = config.skipped_tile_penalty();
+    o.skipped_tile_window = static_cast<int>(config.skipped_tile_window());
   } else {  // GYMNASIUM: the env's rewards and ends, and the time limit
     o.full_gas_bonus = 1.0;
     o.negative_patience = 0;

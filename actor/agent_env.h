@@ -8,7 +8,8 @@
 //              negative (unshaped) agent-step rewards once the agent step
 //              count exceeds negative_streak_after_steps (limit 0: off), and
 //              when end_on_negative_return and the shaped return drops
-//              below 0.
+//              below 0; with skipped_tile_penalty, each tile left behind
+//              unvisited costs that much (env::TileSkipCounter).
 //   GYMNASIUM  the env's rewards and ends only (the same protocol with
 //              every rule off).
 //

@@ -257,6 +257,10 @@ double CarRacingSim::speed() const {
   return impl_->car->hull()->GetLinearVelocity().Length();
 }
 int CarRacingSim::tiles_visited() const { return impl_->tile_visited_count; }
+bool CarRacingSim::tile_visited(int index) const {
+  XG_CHECK(index >= 0 && index < tiles_total()) << "tile " << index;
+  return impl_->visited[index] != 0;
+}
 int CarRacingSim::tiles_total() const {
   return impl_->track ? impl_->track->num_tiles() : 0;
 }

@@ -90,6 +90,8 @@ class CarRacingSim {
   double speed() const;       // |hull linear velocity|, units/s
   int tiles_visited() const;
   int tiles_total() const;
+  // Whether tile `index` (0 <= index < tiles_total()) was visited.
+  bool tile_visited(int index) const;
   int steps() const;            // Step calls since Reset
   double t() const;             // seconds since reset (0.02 after Reset)
   double total_reward() const;  // sum of the rewards Step returned

@@ -30,14 +30,30 @@ StatusOr<SkipStepResult> FrameSkipEnv::Step(const Action& action) {
   return out;
 }
 
+TileSkipCounter::TileSkipCounter(int window, int max_jump)
+    : window_(window), max_jump_(max_jump) {
+  XG_CHECK(window_ >= 0) << "window " << window_;
+  XG_CHECK(max_jump_ >= 1) << "max_jump " << max_jump_;
+}
+
+void TileSkipCounter::Reset() {
+  furthest_ = 1;
+  judged_ = 1;
+}
+
 PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)
-    : skip_(env, options.repeat), options_(options) {}
+    : skip_(env, options.repeat),
+      options_(options),
+      skips_(options.skipped_tile_window, options.skipped_tile_max_jump) {}
 
 void PaperProtocol::BeginEpisode() {
   agent_step_ = 0;
   env_frames_ = 0;
   negative_run_ = 0;
   total_ = 0;
+  total_before_penalties_ = 0;
+  tiles_skipped_ = 0;
+  skips_.Reset();
   ended_ = false;
 }
 
@@ -62,10 +78,20 @@ StatusOr<ProtocolStepResult> PaperProtocol::Step(const Action& action) {
   if (action.gas == 1.0f && action.brake == 0.0f) {
     out.reward *= options_.full_gas_bonus;
   }
+  total_before_penalties_ += out.reward;
+  if (options_.skipped_tile_penalty > 0) {
+    const CarRacingSim& sim = skip_.env()->sim();
+    out.tiles_skipped = skips_.Update(
+        sim.tiles_total(), [&sim](int i) { return sim.tile_visited(i); });
+    tiles_skipped_ += out.tiles_skipped;
+    out.reward -= options_.skipped_tile_penalty *
+                  std::min(out.tiles_skipped, options_.skipped_tile_max_charge);
+  }
   total_ += out.reward;
   const bool negative_streak = options_.negative_patience > 0 &&
                                negative_run_ >= options_.negative_patience;
-  const bool negative_total = options_.end_on_negative_return && total_ < 0;
+  const bool negative_total =
+      options_.end_on_negative_return && total_before_penalties_ < 0;
   const bool time_limit =
       options_.max_env_frames > 0 && env_frames_ >= options_.max_env_frames;
   out.early_stop =

@@ -13,10 +13,17 @@
 // rule switchable), or after max_env_frames env frames if set. Early ends
 // are reported as early_stop (the paper stores them with done = false).
 //
+// Optionally (training shaping, not the paper's) the protocol charges
+// skipped_tile_penalty for every tile the car leaves behind unvisited
+// (TileSkipCounter below): Gymnasium's lap needs every tile, so each one is
+// a lost lap that the env's reward (1000/N for the tile) barely shows.
+//
 // Both hold a non-owning pointer to the env, which must outlive them. Not
 // thread-safe.
 #ifndef XGDRL_ENV_ENV_WRAPPERS_H_
 #define XGDRL_ENV_ENV_WRAPPERS_H_
+
+#include <algorithm>
 
 #include "common/status.h"
 #include "env/car_racing_env.h"
@@ -49,6 +56,46 @@ class FrameSkipEnv {
   int repeat_;
 };
 
+// Counts tiles left behind: an unvisited tile more than `window` indices
+// below the furthest tile the car has reached. The furthest tile follows
+// the car forward only, by at most `max_jump` indices per Update, so a car
+// that crosses to a far part of the track (or spins onto the tiles behind
+// the start) does not condemn everything in between; the last `window`
+// tiles are never judged (the lap ends on them). Tiles visited late are
+// not un-counted: a penalty charged at the moment of the skip is the
+// signal, and going back is rarely worth it.
+class TileSkipCounter {
+ public:
+  // REQUIRES: window >= 0, max_jump >= 1.
+  TileSkipCounter(int window, int max_jump);
+  // Starts an episode; tiles 0 and 1 are visited at reset (car_racing.md).
+  void Reset();
+  // Tiles newly left behind since the last call. visited(i) for i in
+  // [0, num_tiles) says whether tile i was visited.
+  template <typename Visited>
+  int Update(int num_tiles, const Visited& visited) {
+    const int from = furthest_;
+    for (int i = std::min(from + max_jump_, num_tiles - 1); i > from; --i) {
+      if (visited(i)) {
+        furthest_ = i;
+        break;
+      }
+    }
+    int skipped = 0;
+    for (; judged_ < furthest_ - window_; ++judged_) {
+      if (!visited(judged_ + 1)) ++skipped;
+    }
+    return skipped;
+  }
+  int furthest() const { return furthest_; }
+
+ private:
+  int window_;
+  int max_jump_;
+  int furthest_ = 1;  // the furthest tile reached
+  int judged_ = 1;    // tiles [0, judged_] have been judged
+};
+
 struct ProtocolOptions {
   int repeat = 3;                  // SKIP_FRAMES + 1
   double full_gas_bonus = 1.5;     // reward factor for gas 1, brake 0
@@ -56,6 +103,14 @@ struct ProtocolOptions {
   int negative_patience = 25;      // consecutive negatives that end it; 0: off
   bool end_on_negative_return = true;  // end when the shaped total < 0
   int max_env_frames = 0;  // end once this many env frames ran; 0: no limit
+  // Reward charged per tile left behind (TileSkipCounter); 0: off. It is
+  // not counted in the total that end_on_negative_return watches.
+  double skipped_tile_penalty = 0;
+  int skipped_tile_window = 3;     // tiles behind the furthest one
+  int skipped_tile_max_jump = 50;  // tiles the furthest one may advance
+  // At most this many tiles are charged per agent step, so one big
+  // shortcut costs about what leaving the playfield does (-100).
+  int skipped_tile_max_charge = 5;
 };
 
 struct ProtocolStepResult {
@@ -66,6 +121,7 @@ struct ProtocolStepResult {
   bool lap_finished = false;
   bool early_stop = false;  // ended by the protocol, not the env
   int env_steps = 0;        // env steps executed, 1..repeat
+  int tiles_skipped = 0;    // tiles left behind by this step (if counted)
   bool done() const { return terminated || truncated || early_stop; }
 };
 
@@ -82,10 +138,14 @@ class PaperProtocol {
   int agent_steps() const { return agent_step_; }
   int env_frames() const { return env_frames_; }  // this episode's
   double shaped_total() const { return total_; }
+  int tiles_skipped() const { return tiles_skipped_; }  // this episode's
 
  private:
   FrameSkipEnv skip_;
   ProtocolOptions options_;
+  TileSkipCounter skips_;
+  int tiles_skipped_ = 0;
+  double total_before_penalties_ = 0;
   int agent_step_ = 0;  // agent steps taken (time_frame_counter - 1)
   int env_frames_ = 0;
   int negative_run_ = 0;

@@ -162,6 +162,11 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(
       Require(e.lap_complete_fraction() > 0 && e.lap_complete_fraction() <= 1,
               "env.lap_complete_fraction must be in (0, 1]"));
+  XG_RETURN_IF_ERROR(Require(
+      e.skipped_tile_penalty() >= 0 && e.skipped_tile_penalty() <= 1000,
+      "env.skipped_tile_penalty must be in [0, 1000]"));
+  XG_RETURN_IF_ERROR(Require(e.skipped_tile_window() <= 50,
+                             "env.skipped_tile_window must be in [0, 50]"));
   return Status::Ok();
 }
 

@@ -2,7 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "env/env_wrappers.h"
+#include "tests/env/pure_pursuit.h"
 #include "tests/env/test_tracks.h"
 
 namespace xgdrl::env {
@@ -185,6 +192,141 @@ TEST(PaperProtocolTest, RulesSwitchOffAndTheFrameLimitCuts) {
   EXPECT_EQ(protocol.agent_steps(), 34);
   EXPECT_EQ(protocol.env_frames(), 102);
   EXPECT_LT(protocol.shaped_total(), 0);
+}
+
+// visited(i) over a string: '1' visited, anything else not.
+struct VisitedString {
+  std::string tiles;
+  bool operator()(int i) const { return tiles.at(i) == '1'; }
+};
+
+TEST(TileSkipCounterTest, ChargesEachTileLeftBehindOnce) {
+  TileSkipCounter c(/*window=*/2, /*max_jump=*/20);
+  c.Reset();
+  //                 0123456789
+  VisitedString v{"1100000000"};
+  EXPECT_EQ(c.Update(10, v), 0);
+  v.tiles = "1111100000";  // reached 4: judges 2 (visited)
+  EXPECT_EQ(c.Update(10, v), 0);
+  EXPECT_EQ(c.furthest(), 4);
+  v.tiles = "1111101100";  // skipped 5, reached 7: judges 3..5
+  EXPECT_EQ(c.Update(10, v), 1);
+  EXPECT_EQ(c.Update(10, v), 0);  // not charged twice
+  v.tiles = "1111111100";  // going back for 5 refunds nothing
+  EXPECT_EQ(c.Update(10, v), 0);
+  c.Reset();
+  EXPECT_EQ(c.furthest(), 1);
+  EXPECT_EQ(c.Update(10, VisitedString{"1100000110"}), 5);  // 2..6
+}
+
+TEST(TileSkipCounterTest, DoesNotFollowJumpsAndNeverJudgesTheLastTiles) {
+  TileSkipCounter c(/*window=*/2, /*max_jump=*/3);
+  c.Reset();
+  // A car that crossed to tile 8 (beyond the jump) is not followed.
+  EXPECT_EQ(c.Update(10, VisitedString{"1100000010"}), 0);
+  EXPECT_EQ(c.furthest(), 1);
+  // Spinning onto the tile behind the start (9) is not a lap either.
+  EXPECT_EQ(c.Update(10, VisitedString{"1100000001"}), 0);
+  // Every tile but 8 and 9, the last `window`: nothing is judged past 7.
+  EXPECT_EQ(c.Update(10, VisitedString{"1111111100"}), 0);
+  EXPECT_EQ(c.Update(10, VisitedString{"1111111100"}), 0);
+  EXPECT_EQ(c.furthest(), 7);
+}
+
+// Drives seed 0 with `drive`, one frame per agent step, to the episode's
+// end and returns the steps; `skipped` gets the protocol's count, `lap`
+// whether the episode ended with a lap.
+template <typename Drive>
+std::vector<ProtocolStepResult> Episode(double penalty, int max_charge,
+                                        Drive drive, int* skipped, bool* lap) {
+  auto env = MakeEnv(false);
+  XG_CHECK(env->Reset(0).ok());
+  ProtocolOptions options;
+  options.negative_patience = 0;
+  options.end_on_negative_return = false;
+  options.skipped_tile_penalty = penalty;
+  options.skipped_tile_max_charge = max_charge;
+  options.repeat = 1;  // the pure-pursuit driver steers every frame
+  PaperProtocol protocol(env.get(), options);
+  protocol.BeginEpisode();
+  std::vector<ProtocolStepResult> steps;
+  *lap = false;
+  for (int i = 0; i < kMaxEpisodeSteps; ++i) {
+    StatusOr<ProtocolStepResult> p = protocol.Step(drive(env->sim()));
+    XG_CHECK(p.ok());
+    steps.push_back(*p);
+    if (p->done()) {
+      *lap = p->lap_finished;
+      break;
+    }
+  }
+  *skipped = protocol.tiles_skipped();
+  return steps;
+}
+
+// Pure pursuit on seed 0's track, aiming `lookahead` more tiles ahead.
+std::function<Action(const CarRacingSim&)> Driver(int lookahead) {
+  auto env = MakeEnv(false);
+  XG_CHECK(env->Reset(0).ok());
+  auto driver = std::make_shared<PurePursuit>(env->sim().track(), 90,
+                                              lookahead);
+  auto track = env->sim().shared_track();  // keeps the track alive
+  return [driver, track](const CarRacingSim& sim) {
+    return driver->Act(sim.hull_x(), sim.hull_y(), sim.hull_angle(),
+                       sim.speed());
+  };
+}
+
+std::vector<double> Rewards(const std::vector<ProtocolStepResult>& steps) {
+  std::vector<double> out;
+  for (const ProtocolStepResult& s : steps) out.push_back(s.reward);
+  return out;
+}
+
+TEST(PaperProtocolTest, ACleanLapPaysNoSkippedTilePenalty) {
+  int skipped_off = -1, skipped_on = -1;
+  bool lap_off = false, lap_on = false;
+  const auto off = Episode(0, 5, Driver(0), &skipped_off, &lap_off);
+  const auto on = Episode(20, 5, Driver(0), &skipped_on, &lap_on);
+  EXPECT_TRUE(lap_on);
+  EXPECT_EQ(skipped_on, 0);
+  EXPECT_EQ(Rewards(on), Rewards(off));
+}
+
+TEST(PaperProtocolTest, ChargesThePenaltyForEachTileLeftBehind) {
+  // Aiming 4 tiles further ahead cuts the corners over the grass (seed 0:
+  // 49 tiles left behind).
+  int skipped_off = -1, skipped_on = -1;
+  bool lap_off = false, lap_on = false;
+  const auto off = Episode(0, 5, Driver(4), &skipped_off, &lap_off);
+  const auto on = Episode(20, 5, Driver(4), &skipped_on, &lap_on);
+  EXPECT_FALSE(lap_on);       // tiles were missed, so the lap never ends
+  EXPECT_EQ(skipped_off, 0);  // not counted when off
+  EXPECT_GT(skipped_on, 10);
+  ASSERT_EQ(on.size(), off.size());
+  int counted = 0;
+  for (size_t i = 0; i < on.size(); ++i) {
+    counted += on[i].tiles_skipped;
+    EXPECT_NEAR(off[i].reward - on[i].reward,
+                20.0 * std::min(on[i].tiles_skipped, 5), 1e-9);
+  }
+  EXPECT_EQ(counted, skipped_on);
+}
+
+TEST(PaperProtocolTest, OneStepChargesAtMostTheCap) {
+  // Frame-skip-free steps leave few tiles at once; a cap of 1 shows it.
+  int skipped = -1;
+  bool lap = false;
+  const auto off = Episode(0, 1, Driver(8), &skipped, &lap);
+  const auto on = Episode(20, 1, Driver(8), &skipped, &lap);
+  ASSERT_EQ(on.size(), off.size());
+  int more_than_one = 0;
+  for (size_t i = 0; i < on.size(); ++i) {
+    if (on[i].tiles_skipped > 1) ++more_than_one;
+    EXPECT_NEAR(off[i].reward - on[i].reward,
+                on[i].tiles_skipped > 0 ? 20.0 : 0.0, 1e-9);
+  }
+  EXPECT_GT(more_than_one, 0);
 }
 
 TEST(CarRacingEnvTest, RestoreGivesTheSameImagesAgain) {

@@ -13,8 +13,11 @@ namespace xgdrl::env {
 
 class PurePursuit {
  public:
-  explicit PurePursuit(const Track& track, double target_speed = 90)
-      : track_(track), target_speed_(target_speed) {}
+  // lookahead: tiles ahead of the nearest one it aims at, beyond a
+  // speed-dependent 3 + speed / 20; a large one cuts the corners.
+  explicit PurePursuit(const Track& track, double target_speed = 90,
+                       int lookahead = 0)
+      : track_(track), target_speed_(target_speed), lookahead_(lookahead) {}
 
   // x, y: hull position; angle: hull angle (rad); speed: units/s.
   Action Act(double x, double y, double angle, double speed) {
@@ -42,7 +45,7 @@ class PurePursuit {
       }
     }
     nearest_ = best_i;
-    const int ahead = 3 + static_cast<int>(speed / 20);
+    const int ahead = 3 + lookahead_ + static_cast<int>(speed / 20);
     const TrackPoint& target = track_.points[(nearest_ + ahead) % n];
     // Car forward is +y of the car frame: (-sin a, cos a).
     const double heading = angle + M_PI / 2;
@@ -64,6 +67,7 @@ class PurePursuit {
  private:
   const Track& track_;
   double target_speed_;
+  int lookahead_;
   int nearest_ = 0;
 };
 
