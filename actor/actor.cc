@@ -6,6 +6,7 @@
 
 #include "common/seed.h"
 #include "env/action.h"
+#include "env/env_wrappers.h"
 #include "env/render/renderer.h"
 #include "transport/config_loader.h"
 #include "transport/envelope.h"
@@ -139,6 +140,7 @@ void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
   data.step = static_cast<uint32_t>(agent_env_->agent_steps());
   data.weights_version = policy_.version();
   data.running_return = agent_env_->episode_return();
+  data.tiles_left_behind = env::TilesLeftBehind(env_->sim());
   state_publisher_->Publish(std::move(data));
 }
 

@@ -41,6 +41,21 @@ void TileSkipCounter::Reset() {
   judged_ = 1;
 }
 
+int TilesLeftBehind(const CarRacingSim& sim, int window, int max_jump) {
+  const int n = sim.tiles_total();
+  if (n == 0) return 0;
+  auto visited = [&sim](int i) { return sim.tile_visited(i); };
+  TileSkipCounter counter(window, max_jump);
+  counter.Reset();
+  int behind = 0;
+  int furthest = -1;
+  while (counter.furthest() != furthest) {
+    furthest = counter.furthest();
+    behind += counter.Update(n, visited);
+  }
+  return behind;
+}
+
 PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)
     : skip_(env, options.repeat),
       options_(options),

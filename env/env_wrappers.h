@@ -96,6 +96,21 @@ class TileSkipCounter {
   int judged_ = 1;    // tiles [0, judged_] have been judged
 };
 
+// The lap is lost once a tile is left behind: Gymnasium's lap needs every
+// tile, and an agent does not drive back. These are the rule's constants
+// for the success probability (explainer, eval); the training penalty has
+// its own (ProtocolOptions).
+inline constexpr int kLapLostWindow = 3;
+inline constexpr int kLapLostMaxJump = 50;
+
+// Tiles left behind in sim's current state, judged from the visited tiles
+// alone: the furthest tile is followed forward from tile 1 in jumps of at
+// most max_jump, and every unvisited tile more than `window` below it
+// counts. The same count as a TileSkipCounter that watched the episode,
+// unless the car once jumped further than max_jump.
+int TilesLeftBehind(const CarRacingSim& sim, int window = kLapLostWindow,
+                    int max_jump = kLapLostMaxJump);
+
 struct ProtocolOptions {
   int repeat = 3;                  // SKIP_FRAMES + 1
   double full_gas_bonus = 1.5;     // reward factor for gas 1, brake 0

@@ -51,7 +51,7 @@ std::string SamplesCsv(const EvalResult& r) {
         "p_introspection_raw,p_introspection_rectified,"
         "p_introspection_normalized,introspection_defined,rollouts,"
         "rollouts_finished,p_monte_carlo,wilson_low,wilson_high,p_success,"
-        "p_success_time_fixed\n";
+        "p_success_time_fixed,tiles_left_behind,p_success_lap_aware\n";
   for (const CalibrationSample& s : r.calibration) {
     os << s.episode << ',' << s.step << ',' << s.action << ',' << int{s.greedy}
        << ',' << Num(s.q) << ',' << Num(s.running_return) << ','
@@ -61,7 +61,8 @@ std::string SamplesCsv(const EvalResult& r) {
        << int{s.introspection_defined} << ',' << s.rollouts << ','
        << s.rollouts_finished << ',' << Num(s.p_monte_carlo()) << ','
        << Num(s.wilson_low) << ',' << Num(s.wilson_high) << ','
-       << Opt(s.p_success) << ',' << Opt(s.p_success_time_fixed) << '\n';
+       << Opt(s.p_success) << ',' << Opt(s.p_success_time_fixed) << ','
+       << s.tiles_left_behind << ',' << Opt(s.p_success_lap_aware) << '\n';
   }
   return os.str();
 }

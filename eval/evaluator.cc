@@ -13,6 +13,7 @@
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
+#include "env/env_wrappers.h"
 #include "explainer/episode_restore.h"
 #include "explainer/explanation.h"
 #include "explainer/ground_truth.h"
@@ -33,6 +34,7 @@ struct StateRecord {
   std::vector<float> p;             // empty without a P-network
   std::vector<float> s;             // empty without a success network
   std::vector<float> s_time_fixed;  // s with the time input at 1
+  int tiles_left_behind = 0;        // env::TilesLeftBehind of the state
   std::vector<explainer::ActionOutcome> outcomes;
 };
 
@@ -151,6 +153,7 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     r.episode = episode;
     r.step = static_cast<int>(t);
     r.running_return = restored.running_return();
+    r.tiles_left_behind = env::TilesLeftBehind(w->env->sim());
     const std::vector<float> input =
         explainer::ToNetworkInput(restored.pixels());
     r.q = w->policy->Q(input.data());
@@ -215,7 +218,11 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         s.q = a.q();
         s.running_return = in.goal.value;
         if (!r.p.empty()) s.p_learning = a.p_learning();
-        if (!r.s.empty()) s.p_success = r.s[o.action];
+        s.tiles_left_behind = r.tiles_left_behind;
+        if (!r.s.empty()) {
+          s.p_success = r.s[o.action];
+          s.p_success_lap_aware = r.tiles_left_behind > 0 ? 0.0 : *s.p_success;
+        }
         if (!r.s_time_fixed.empty()) {
           s.p_success_time_fixed = r.s_time_fixed[o.action];
         }
@@ -330,8 +337,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
 std::vector<
     std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
 MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
-  std::vector<double> y, success, success_y, fixed, fixed_y, learning,
-      learning_y, rectified, normalized;
+  std::vector<double> y, success, success_y, lap_aware, fixed, fixed_y,
+      learning, learning_y, rectified, normalized;
   for (const CalibrationSample& s : samples) {
     if (greedy_only && !s.greedy) continue;
     y.push_back(s.p_monte_carlo());
@@ -344,6 +351,7 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
     if (s.p_success.has_value()) {
       success.push_back(*s.p_success);
       success_y.push_back(s.p_monte_carlo());
+      lap_aware.push_back(*s.p_success_lap_aware);
     }
     if (s.p_success_time_fixed.has_value()) {
       fixed.push_back(*s.p_success_time_fixed);
@@ -355,6 +363,8 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
       out;
   if (!success.empty()) {
     out.push_back({explainer::kMethodSuccess, {success, success_y}});
+    out.push_back(
+        {explainer::kMethodSuccessLapAware, {lap_aware, success_y}});
   }
   if (!fixed.empty()) {
     out.push_back({kMethodSuccessTimeFixed, {fixed, fixed_y}});

@@ -7,6 +7,7 @@
 
 #include "common/least_recent.h"
 #include "env/car_racing_env.h"
+#include "env/env_wrappers.h"
 #include "explainer/episode_restore.h"
 #include "explainer/ground_truth.h"
 #include "explainer/state_input.h"
@@ -319,8 +320,10 @@ StatusOr<GoalReward> ExplainerService::Goal(bool running_known,
 StatusOr<proto::Explanation> ExplainerService::Explain(
     proto::Question question, const std::optional<uint32_t>& action,
     const std::vector<float>& q, const std::vector<float>& p,
-    const std::vector<float>& s, const GoalReward& goal, uint64_t version) {
+    const std::vector<float>& s, const GoalReward& goal, uint64_t version,
+    std::optional<int> tiles_left_behind) {
   ExplainInputs inputs;
+  inputs.tiles_left_behind = tiles_left_behind;
   inputs.question = question;
   if (action.has_value()) inputs.action = static_cast<int>(*action);
   inputs.q = q;
@@ -340,6 +343,7 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   GoalReward goal;
   proto::StateInfo info;
   const proto::ActorState* actor_state = nullptr;
+  std::optional<int> tiles_left_behind;  // known from live actors only
   if (r.state().source_case() == proto::StateSource::kActorId) {
     XG_ASSIGN_OR_RETURN(const LiveActor* live, FindActor(r.state().actor_id()));
     actor_state = &live->state;
@@ -357,6 +361,10 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
     info.set_step(actor_state->step());
     info.set_epsilon(actor_state->epsilon());
     info.set_actor_weights_version(actor_state->weights_version());
+    if (actor_state->has_tiles_left_behind()) {
+      tiles_left_behind = static_cast<int>(std::min<uint32_t>(
+          actor_state->tiles_left_behind(), 1u << 20));
+    }
     info.set_state_age_s(
         std::chrono::duration<double>(Clock::now() - live->received).count());
   } else {
@@ -389,7 +397,7 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   }
   XG_ASSIGN_OR_RETURN(proto::Explanation e,
                       Explain(r.question(), OptionalAction(r), q, p, success,
-                              goal, policy_.version()));
+                              goal, policy_.version(), tiles_left_behind));
   *e.mutable_state() = info;
   if (r.include_frames()) {
     if (actor_state != nullptr) {
@@ -642,6 +650,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
         input.data(), TimeLeft(static_cast<uint32_t>(restored->agent_steps()),
                                snapshot.has_env() ? &snapshot.env() : nullptr));
   }
+  const int tiles_left_behind = env::TilesLeftBehind(env->sim());
   proto::StateInfo info;
   info.set_source(job.actor.has_value()
                       ? "actor " + std::to_string(job.actor->actor_id())
@@ -660,7 +669,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
     const proto::ExplainRequest& r = job.request.explain_request();
     StatusOr<proto::Explanation> e =
         Explain(r.question(), OptionalAction(r), q, p, success, *goal,
-                policy->version());
+                policy->version(), tiles_left_behind);
     if (!e.ok()) return fail(e.status());
     *e->mutable_state() = info;
     if (r.include_frames()) {
@@ -682,8 +691,9 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   options.horizon_steps = static_cast<int>(r.horizon_steps());
   options.max_agent_steps = settings_.max_rollout_agent_steps;
   options.num_actions = settings_.num_actions;
-  StatusOr<proto::Explanation> e = Explain(proto::WHY, std::nullopt, q, p,
-                                           success, *goal, policy->version());
+  StatusOr<proto::Explanation> e =
+      Explain(proto::WHY, std::nullopt, q, p, success, *goal,
+              policy->version(), tiles_left_behind);
   if (!e.ok()) return fail(e.status());
   *e->mutable_state() = info;
   const auto start = Clock::now();

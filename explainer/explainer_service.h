@@ -165,7 +165,8 @@ class ExplainerService {
   StatusOr<proto::Explanation> Explain(
       proto::Question question, const std::optional<uint32_t>& action,
       const std::vector<float>& q, const std::vector<float>& p,
-      const std::vector<float>& s, const GoalReward& goal, uint64_t version);
+      const std::vector<float>& s, const GoalReward& goal, uint64_t version,
+      std::optional<int> tiles_left_behind);
 
   void WorkerLoop();
   proto::ExplainEnvelope RunJob(const Job& job);

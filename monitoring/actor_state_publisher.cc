@@ -86,6 +86,9 @@ StatusOr<proto::ActorState> ActorStatePublisher::BuildState(
   state.set_step(data.step);
   state.set_weights_version(data.weights_version);
   state.set_running_return(data.running_return);
+  if (data.tiles_left_behind >= 0) {
+    state.set_tiles_left_behind(static_cast<uint32_t>(data.tiles_left_behind));
+  }
   return state;
 }
 

@@ -49,6 +49,7 @@ struct ActorStateData {
   uint32_t step = 0;
   uint64_t weights_version = 0;
   double running_return = 0;  // shaped return so far
+  int tiles_left_behind = -1;  // env::TilesLeftBehind; < 0: not known
 };
 
 struct ActorStatePublisherOptions {

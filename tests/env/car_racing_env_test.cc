@@ -313,6 +313,35 @@ TEST(PaperProtocolTest, ChargesThePenaltyForEachTileLeftBehind) {
   EXPECT_EQ(counted, skipped_on);
 }
 
+TEST(TilesLeftBehindTest, MatchesTheCounterThatWatchedTheEpisode) {
+  auto env = MakeEnv(false);
+  ASSERT_TRUE(env->Reset(0).ok());
+  EXPECT_EQ(TilesLeftBehind(env->sim()), 0);
+  ProtocolOptions options;
+  options.negative_patience = 0;
+  options.end_on_negative_return = false;
+  options.skipped_tile_penalty = 1;
+  options.skipped_tile_window = kLapLostWindow;
+  options.skipped_tile_max_jump = kLapLostMaxJump;
+  options.repeat = 1;
+  PaperProtocol protocol(env.get(), options);
+  protocol.BeginEpisode();
+  auto drive = Driver(4);  // cuts corners: seed 0 leaves 49 tiles behind
+  int checked = 0;
+  for (int i = 0; i < kMaxEpisodeSteps; ++i) {
+    StatusOr<ProtocolStepResult> p = protocol.Step(drive(env->sim()));
+    ASSERT_TRUE(p.ok());
+    if (i % 50 == 0 || p->done()) {
+      EXPECT_EQ(TilesLeftBehind(env->sim()), protocol.tiles_skipped())
+          << "step " << i;
+      ++checked;
+    }
+    if (p->done()) break;
+  }
+  EXPECT_GT(protocol.tiles_skipped(), 10);
+  EXPECT_GT(checked, 10);
+}
+
 TEST(PaperProtocolTest, OneStepChargesAtMostTheCap) {
   // Frame-skip-free steps leave few tiles at once; a cap of 1 shows it.
   int skipped = -1;
