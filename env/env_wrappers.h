@@ -15,8 +15,9 @@
 //
 // Optionally (training shaping, not the paper's) the protocol charges
 // skipped_tile_penalty for every tile the car leaves behind unvisited
-// (TileSkipCounter below): Gymnasium's lap needs every tile, so each one is
-// a lost lap that the env's reward (1000/N for the tile) barely shows.
+// (TileSkipCounter below): Gymnasium's lap needs every tile, so the lap then
+// ends only when the car passes the tile again, most of a lap later (often
+// past the time limit), a cost the tile's own reward (1000/N) barely shows.
 //
 // Both hold a non-owning pointer to the env, which must outlive them. Not
 // thread-safe.
@@ -61,9 +62,9 @@ class FrameSkipEnv {
 // the car forward only, by at most `max_jump` indices per Update, so a car
 // that crosses to a far part of the track (or spins onto the tiles behind
 // the start) does not condemn everything in between; the last `window`
-// tiles are never judged (the lap ends on them). Tiles visited late are
-// not un-counted: a penalty charged at the moment of the skip is the
-// signal, and going back is rarely worth it.
+// tiles are never judged (the lap ends on them). Tiles visited late (on the
+// next time round) are not un-counted: the penalty is charged at the
+// moment of the skip, where the agent can learn what caused it.
 class TileSkipCounter {
  public:
   // REQUIRES: window >= 0, max_jump >= 1.
@@ -96,20 +97,18 @@ class TileSkipCounter {
   int judged_ = 1;    // tiles [0, judged_] have been judged
 };
 
-// The lap is lost once a tile is left behind: Gymnasium's lap needs every
-// tile, and an agent does not drive back. These are the rule's constants
-// for the success probability (explainer, eval); the training penalty has
-// its own (ProtocolOptions).
-inline constexpr int kLapLostWindow = 3;
-inline constexpr int kLapLostMaxJump = 50;
+// TilesLeftBehind's defaults, as the explainer and xgdrl-eval report it;
+// the training penalty has its own (ProtocolOptions).
+inline constexpr int kTilesBehindWindow = 3;
+inline constexpr int kTilesBehindMaxJump = 50;
 
 // Tiles left behind in sim's current state, judged from the visited tiles
 // alone: the furthest tile is followed forward from tile 1 in jumps of at
 // most max_jump, and every unvisited tile more than `window` below it
 // counts. The same count as a TileSkipCounter that watched the episode,
 // unless the car once jumped further than max_jump.
-int TilesLeftBehind(const CarRacingSim& sim, int window = kLapLostWindow,
-                    int max_jump = kLapLostMaxJump);
+int TilesLeftBehind(const CarRacingSim& sim, int window = kTilesBehindWindow,
+                    int max_jump = kTilesBehindMaxJump);
 
 struct ProtocolOptions {
   int repeat = 3;                  // SKIP_FRAMES + 1

@@ -219,10 +219,7 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         s.running_return = in.goal.value;
         if (!r.p.empty()) s.p_learning = a.p_learning();
         s.tiles_left_behind = r.tiles_left_behind;
-        if (!r.s.empty()) {
-          s.p_success = r.s[o.action];
-          s.p_success_lap_aware = r.tiles_left_behind > 0 ? 0.0 : *s.p_success;
-        }
+        if (!r.s.empty()) s.p_success = r.s[o.action];
         if (!r.s_time_fixed.empty()) {
           s.p_success_time_fixed = r.s_time_fixed[o.action];
         }
@@ -337,8 +334,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
 std::vector<
     std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
 MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
-  std::vector<double> y, success, success_y, lap_aware, fixed, fixed_y,
-      learning, learning_y, rectified, normalized;
+  std::vector<double> y, success, success_y, fixed, fixed_y, learning,
+      learning_y, rectified, normalized;
   for (const CalibrationSample& s : samples) {
     if (greedy_only && !s.greedy) continue;
     y.push_back(s.p_monte_carlo());
@@ -351,7 +348,6 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
     if (s.p_success.has_value()) {
       success.push_back(*s.p_success);
       success_y.push_back(s.p_monte_carlo());
-      lap_aware.push_back(*s.p_success_lap_aware);
     }
     if (s.p_success_time_fixed.has_value()) {
       fixed.push_back(*s.p_success_time_fixed);
@@ -363,8 +359,6 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
       out;
   if (!success.empty()) {
     out.push_back({explainer::kMethodSuccess, {success, success_y}});
-    out.push_back(
-        {explainer::kMethodSuccessLapAware, {lap_aware, success_y}});
   }
   if (!fixed.empty()) {
     out.push_back({kMethodSuccessTimeFixed, {fixed, fixed_y}});

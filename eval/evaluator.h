@@ -101,10 +101,8 @@ struct CalibrationSample {
   // what it predicts without knowing the time (method "success_time_fixed",
   // a diagnostic of the time input, never calibrated or served).
   std::optional<double> p_success_time_fixed;
-  // Tiles the state had left behind (env::TilesLeftBehind; > 0: the lap is
-  // lost), and p_success set to 0 when so (method "success_lap_aware").
+  // Tiles the state had left behind unvisited (env::TilesLeftBehind).
   int tiles_left_behind = 0;
-  std::optional<double> p_success_lap_aware;
   double p_introspection_raw = 0;
   double p_introspection_rectified = 0;
   double p_introspection_normalized = 0;

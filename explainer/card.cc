@@ -84,20 +84,12 @@ Status RenderCard(const proto::Explanation& e, int frame_size,
   // The first bar is the success network when there is one (calibrated when
   // the explainer has a calibration map), else the paper's P network.
   const bool success = e.actions_size() > 0 && e.actions(0).has_p_success();
-  // The lap-aware value (0 once a tile is left behind) when the state has
-  // the tile count, else the network's.
   auto calibrated_success = [](const proto::ActionExplanation& a)
       -> const proto::CalibratedEstimate* {
-    const proto::CalibratedEstimate* network = nullptr;
     for (const proto::CalibratedEstimate& c : a.calibrated()) {
-      if (c.method() == kMethodSuccessLapAware) return &c;
-      if (c.method() == kMethodSuccess) network = &c;
+      if (c.method() == kMethodSuccess) return &c;
     }
-    // Without a lap-aware map, the network's map, unless the lap is lost.
-    return a.has_p_success_lap_aware() && a.p_success_lap_aware() == 0.0f &&
-                   a.p_success() != 0.0f
-               ? nullptr
-               : network;
+    return nullptr;
   };
   const bool success_calibrated =
       success && calibrated_success(e.actions(0)) != nullptr;
@@ -126,9 +118,7 @@ Status RenderCard(const proto::Explanation& e, int frame_size,
     double first = a.p_learning();
     if (success) {
       const proto::CalibratedEstimate* c = calibrated_success(a);
-      first = c != nullptr                    ? c->value()
-              : a.has_p_success_lap_aware() ? a.p_success_lap_aware()
-                                            : a.p_success();
+      first = c != nullptr ? c->value() : a.p_success();
     }
     const double pl = std::clamp<double>(first, 0, 1);
     const bool first_available = success || e.p_learning_available();

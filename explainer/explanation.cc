@@ -32,15 +32,6 @@ const proto::CalibratedEstimate* Calibrated(const proto::ActionExplanation& a,
   return nullptr;
 }
 
-// The map that calibrates a's success value: the lap-aware one when the
-// explainer has it, else the network's (the same raw value while no tile
-// is left behind).
-const char* SuccessMethod(const proto::ActionExplanation& a) {
-  return Calibrated(a, kMethodSuccessLapAware) != nullptr
-             ? kMethodSuccessLapAware
-             : kMethodSuccess;
-}
-
 // " (calibrated 0.78, 95% 0.70-0.85)" or "".
 std::string CalibratedNote(const proto::ActionExplanation& a,
                            const std::string& method) {
@@ -55,16 +46,7 @@ std::string CalibratedNote(const proto::ActionExplanation& a,
 std::string Probabilities(const proto::Explanation& e,
                           const proto::ActionExplanation& a) {
   std::ostringstream out;
-  if (a.has_p_success_lap_aware() && e.tiles_left_behind() > 0) {
-    out << Fixed(a.p_success_lap_aware()) << " success (the lap is lost: "
-        << e.tiles_left_behind() << " tiles left behind; the success network "
-        << "alone says " << Fixed(a.p_success()) << ")"
-        << CalibratedNote(a, kMethodSuccessLapAware) << ", ";
-  } else if (a.has_p_success_lap_aware()) {
-    out << Fixed(a.p_success_lap_aware())
-        << " success network (no tile left behind)"
-        << CalibratedNote(a, SuccessMethod(a)) << ", ";
-  } else if (a.has_p_success()) {
+  if (a.has_p_success()) {
     out << Fixed(a.p_success()) << " success network"
         << CalibratedNote(a, kMethodSuccess) << ", ";
   }
@@ -184,19 +166,12 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
         RollingMinMax::Normalize(values[i].raw, range));
     a->set_introspection_defined(values[i].defined);
     if (!inputs.s.empty()) a->set_p_success(inputs.s[i]);
-    if (!inputs.s.empty() && e.has_tiles_left_behind()) {
-      a->set_p_success_lap_aware(e.tiles_left_behind() > 0 ? 0.0f
-                                                           : inputs.s[i]);
-    }
     const CalibrationSet* cal = inputs.calibration;
     if (cal != nullptr && !cal->empty()) {
       auto add = [&](const char* method, double raw) {
         if (cal->has(method)) *a->add_calibrated() = cal->Apply(method, raw);
       };
       if (a->has_p_success()) add(kMethodSuccess, a->p_success());
-      if (a->has_p_success_lap_aware()) {
-        add(kMethodSuccessLapAware, a->p_success_lap_aware());
-      }
       if (!inputs.p.empty()) add(kMethodLearning, a->p_learning());
       add(kMethodRectified, a->p_introspection_rectified());
       add(kMethodNormalized, a->p_introspection_normalized());
@@ -224,18 +199,13 @@ std::string ExplanationText(const proto::Explanation& e) {
           << " because its Q is higher (" << Fixed(greedy.q(), 3) << " vs "
           << Fixed(asked.q(), 3) << "). Probability of finishing the lap, "
           << greedy.name() << " vs " << asked.name() << ":";
-      if (greedy.has_p_success_lap_aware() && e.tiles_left_behind() > 0) {
-        out << " success 0 for both: the lap is lost ("
-            << e.tiles_left_behind() << " tiles left behind; the success "
-            << "network alone says " << Fixed(greedy.p_success()) << " vs "
-            << Fixed(asked.p_success()) << ");";
-      } else if (greedy.has_p_success()) {
-        const char* method = SuccessMethod(greedy);
+      if (greedy.has_p_success()) {
         out << " success network " << Fixed(greedy.p_success()) << " vs "
             << Fixed(asked.p_success()) << " (difference "
             << Signed(greedy.p_success() - asked.p_success()) << ")";
-        const proto::CalibratedEstimate* cg = Calibrated(greedy, method);
-        const proto::CalibratedEstimate* ca = Calibrated(asked, method);
+        const proto::CalibratedEstimate* cg =
+            Calibrated(greedy, kMethodSuccess);
+        const proto::CalibratedEstimate* ca = Calibrated(asked, kMethodSuccess);
         if (cg != nullptr && ca != nullptr) {
           out << ", calibrated " << Fixed(cg->value()) << " vs "
               << Fixed(ca->value());
@@ -278,6 +248,11 @@ std::string ExplanationText(const proto::Explanation& e) {
     out << " Its probability of finishing the lap: " << Probabilities(e, asked)
         << ".";
     out << UndefinedNote(e, asked);
+  }
+  if (e.tiles_left_behind() > 0) {
+    out << " The car has left " << e.tiles_left_behind()
+        << " tiles behind unvisited: the lap ends only when it passes them "
+           "again, on its next time round.";
   }
   out << Footer(e);
   return out.str();

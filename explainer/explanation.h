@@ -33,8 +33,9 @@ struct ExplainInputs {
   std::vector<float> q;       // one per action
   std::vector<float> p;       // P-network outputs, or empty (no P-network)
   std::vector<float> s;       // success-network outputs, or empty
-  // env::TilesLeftBehind of the state, when the source knows it; with s it
-  // gives p_success_lap_aware (0 once > 0).
+  // env::TilesLeftBehind of the state, when the source knows it (the
+  // frames do not show it): the lap then ends only on the car's next pass
+  // over those tiles, which the text says.
   std::optional<int> tiles_left_behind;
   GoalReward goal;
   double sigma = 0;
@@ -48,8 +49,6 @@ struct ExplainInputs {
 // Method names shared by the evaluator's scores and the calibration maps.
 inline constexpr char kMethodLearning[] = "learning";
 inline constexpr char kMethodSuccess[] = "success";
-// The success network, 0 once a tile is left behind (the lap is lost).
-inline constexpr char kMethodSuccessLapAware[] = "success_lap_aware";
 inline constexpr char kMethodRectified[] = "introspection_rectified";
 inline constexpr char kMethodNormalized[] = "introspection_normalized";
 

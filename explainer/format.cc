@@ -73,8 +73,7 @@ std::string FormatExplanation(const proto::Explanation& e) {
           << ", actor weights v" << e.state().actor_weights_version();
     }
     if (e.has_tiles_left_behind()) {
-      out << ", tiles left behind " << e.tiles_left_behind()
-          << (e.tiles_left_behind() > 0 ? " (the lap is lost)" : "");
+      out << ", tiles left behind " << e.tiles_left_behind();
     }
     out << "\n";
   }

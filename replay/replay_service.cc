@@ -201,6 +201,7 @@ proto::Envelope ReplayService::Dispatch(const std::string& identity,
         case proto::Control::STATS: {
           proto::ReplayStats stats = table_->Stats();
           stats.set_rejected_messages(rejected_);
+          stats.set_chunk_log_errors(chunk_log_errors_);
           stats.set_retry_later_replies(retry_later_);
           stats.set_pending_sample_requests(pending_.size());
           *reply.mutable_replay_stats() = std::move(stats);

@@ -414,6 +414,7 @@ proto::ReplayStats Table::Stats() const {
   s.set_bytes_per_transition(BytesPerTransition());
   s.set_priority_updates(priority_updates_);
   s.set_ignored_priority_keys(ignored_priority_keys_);
+  s.set_forgotten_streams(forgotten_streams_);
   for (const auto& [key, state] : streams_) {
     proto::ActorCounts* a = s.add_actors();
     a->set_actor_id(key.actor_id);

@@ -321,8 +321,8 @@ TEST(TilesLeftBehindTest, MatchesTheCounterThatWatchedTheEpisode) {
   options.negative_patience = 0;
   options.end_on_negative_return = false;
   options.skipped_tile_penalty = 1;
-  options.skipped_tile_window = kLapLostWindow;
-  options.skipped_tile_max_jump = kLapLostMaxJump;
+  options.skipped_tile_window = kTilesBehindWindow;
+  options.skipped_tile_max_jump = kTilesBehindMaxJump;
   options.repeat = 1;
   PaperProtocol protocol(env.get(), options);
   protocol.BeginEpisode();

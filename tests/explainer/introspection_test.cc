@@ -130,56 +130,22 @@ TEST(BuildExplanationTest, WhyNotComparesBothActions) {
   EXPECT_NE(t.find("<= 0"), std::string::npos) << t;
 }
 
-TEST(BuildExplanationTest, ALostLapHasSuccessZeroWhateverTheNetworkSays) {
-  // A map that sends "success_lap_aware" 0 -> 0.02 and 0.8 -> 0.7.
-  proto::CalibrationFile file;
-  file.set_format_version(kCalibrationFormatVersion);
-  StatusOr<proto::MethodCalibration> map =
-      FitIsotonic(kMethodSuccessLapAware, {0, 0, 0.8, 0.8}, {0, 0.04, 0.6, 0.8});
-  ASSERT_TRUE(map.ok()) << map.status();
-  *file.add_methods() = *map;
-  StatusOr<CalibrationSet> cal = CalibrationSet::FromProto(file);
-  ASSERT_TRUE(cal.ok()) << cal.status();
-
+TEST(BuildExplanationTest, TilesLeftBehindAreStatedAndChangeNoProbability) {
   RollingMinMax window(8);
   ExplainInputs in = Inputs();
-  in.s = {0.8f, 0.8f, 0.8f, 0.8f};
-  in.calibration = &*cal;
-  in.tiles_left_behind = 0;
-  StatusOr<proto::Explanation> open = BuildExplanation(in, &window);
-  ASSERT_TRUE(open.ok()) << open.status();
-  EXPECT_EQ(open->tiles_left_behind(), 0u);
-  EXPECT_FLOAT_EQ(open->actions(3).p_success_lap_aware(), 0.8f);
-  EXPECT_NE(open->text().find("0.80 success network (no tile left behind) "
-                              "(calibrated 0.70"),
-            std::string::npos)
-      << open->text();
+  in.s = {0.8f, 0.7f, 0.6f, 0.5f};
+  StatusOr<proto::Explanation> unknown = BuildExplanation(in, &window);
+  ASSERT_TRUE(unknown.ok()) << unknown.status();
+  EXPECT_FALSE(unknown->has_tiles_left_behind());
+  EXPECT_EQ(unknown->text().find("tiles behind"), std::string::npos);
 
   in.tiles_left_behind = 4;
-  StatusOr<proto::Explanation> lost = BuildExplanation(in, &window);
-  ASSERT_TRUE(lost.ok()) << lost.status();
-  EXPECT_EQ(lost->tiles_left_behind(), 4u);
-  for (const proto::ActionExplanation& a : lost->actions()) {
-    EXPECT_FLOAT_EQ(a.p_success(), 0.8f);  // the network's, kept
-    EXPECT_EQ(a.p_success_lap_aware(), 0.0f);
-    bool mapped = false;
-    for (const proto::CalibratedEstimate& c : a.calibrated()) {
-      if (c.method() != kMethodSuccessLapAware) continue;
-      mapped = true;
-      EXPECT_DOUBLE_EQ(c.value(), 0.02);
-    }
-    EXPECT_TRUE(mapped);
-  }
-  EXPECT_NE(lost->text().find("the lap is lost: 4 tiles left behind"),
-            std::string::npos)
-      << lost->text();
-
-  // Unknown (client frames): no lap-aware value at all.
-  in.tiles_left_behind.reset();
-  StatusOr<proto::Explanation> unknown = BuildExplanation(in, &window);
-  ASSERT_TRUE(unknown.ok());
-  EXPECT_FALSE(unknown->has_tiles_left_behind());
-  EXPECT_FALSE(unknown->actions(0).has_p_success_lap_aware());
+  StatusOr<proto::Explanation> e = BuildExplanation(in, &window);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->tiles_left_behind(), 4u);
+  EXPECT_FLOAT_EQ(e->actions(3).p_success(), 0.5f);  // the network's
+  EXPECT_NE(e->text().find("left 4 tiles behind unvisited"), std::string::npos)
+      << e->text();
   in.tiles_left_behind = -1;
   EXPECT_EQ(BuildExplanation(in, &window).status().code(),
             StatusCode::kInvalidArgument);

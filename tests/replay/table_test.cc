@@ -154,6 +154,8 @@ TEST(TableTest, AFloodOfNewStreamsDoesNotLockOutARecentlySeenActor) {
             proto::ChunkAck::STORED);
   EXPECT_LE(static_cast<size_t>(table.Stats().actors_size()),
             Table::kMaxStreams);
+  // 1 + 2 (kMaxStreams - 10) streams were seen; kMaxStreams are kept.
+  EXPECT_EQ(table.Stats().forgotten_streams(), Table::kMaxStreams - 19);
 }
 
 TEST(TableTest, TheLargestSequenceIsRefusedSoNothingWrapsAround) {
