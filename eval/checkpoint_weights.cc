@@ -1,17 +1,49 @@
 #include "eval/checkpoint_weights.h"
 
 #include <algorithm>
-#include <memory>
 
-#include "learner/checkpoint.h"
-#include "learner/update_core.h"
+#include "nn/io/learner_checkpoint_file.h"
 #include "nn/io/proto_convert.h"
+#include "nn/net_config.h"
 
 namespace xgdrl::eval {
+namespace {
+
+// The online network's weights as a WeightsUpdate carries them.
+std::string OnlineWeights(const nn::CheckpointedNetwork& n, uint64_t version) {
+  proto::NnWeights weights = n.online.weights();
+  weights.set_version(version);
+  return weights.SerializeAsString();
+}
+
+// The checkpoint's Q must take the config's state and act in its action set.
+Status CheckStateAndActions(const proto::RunConfig& config,
+                            const nn::LearnerCheckpointFile& file,
+                            const std::string& path) {
+  XG_ASSIGN_OR_RETURN(
+      const nn::NetConfig q,
+      nn::ArchitectureFromProto(file.q.online.weights().architecture()));
+  const proto::EnvConfig& e = config.env();
+  if (q.in_channels != static_cast<int>(e.frame_stack()) ||
+      q.in_size != static_cast<int>(e.frame_size()) ||
+      q.num_actions != static_cast<int>(e.num_actions())) {
+    return FailedPreconditionError(
+        "checkpoint " + path + " has a Q-network for " +
+        std::to_string(q.in_channels) + " frames of " +
+        std::to_string(q.in_size) + "x" + std::to_string(q.in_size) +
+        " and " + std::to_string(q.num_actions) +
+        " actions; the config says " + std::to_string(e.frame_stack()) +
+        " frames of " + std::to_string(e.frame_size()) + " and " +
+        std::to_string(e.num_actions()) + " actions");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path) {
   StatusOr<proto::LearnerCheckpointHeader> header =
-      learner::ReadLearnerCheckpointHeader(path);
+      nn::ReadLearnerCheckpointHeader(path);
   if (!header.ok()) return header.status();  // its message names the path
   if (!header->has_run_config()) {
     return FailedPreconditionError(
@@ -24,37 +56,30 @@ StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path) {
 
 StatusOr<CheckpointWeights> LoadCheckpointWeights(
     const proto::RunConfig& config, const std::string& path) {
-  XG_ASSIGN_OR_RETURN(learner::CoreConfig core_config,
-                      learner::CoreConfigFromRunConfig(config));
-  XG_ASSIGN_OR_RETURN(std::unique_ptr<learner::UpdateCore> core,
-                      learner::UpdateCore::Create(core_config, nullptr));
-  StatusOr<proto::LearnerCheckpointHeader> header =
-      learner::LoadLearnerCheckpoint(path, core.get());
-  if (!header.ok()) {
-    Status s = header.status().WithContext("checkpoint " + path);
-    if (s.code() == StatusCode::kFailedPrecondition) {
-      s = FailedPreconditionError(s.message() + " (try --set learner.train_p=" +
-                                  (core->has_p() ? "false" : "true") + ")");
-    }
-    return s;
+  StatusOr<nn::LearnerCheckpointFile> file =
+      nn::ReadLearnerCheckpointFile(path);
+  if (!file.ok()) return file.status().WithContext("checkpoint " + path);
+  const bool want_p = config.learner().train_p();
+  if (file->p.has_value() != want_p) {
+    return FailedPreconditionError(
+        "checkpoint " + path +
+        (file->p.has_value() ? " has a P-network but learner.train_p is off"
+                             : " has no P-network but learner.train_p is on") +
+        " (try --set learner.train_p=" + (want_p ? "false" : "true") + ")");
   }
+  XG_RETURN_IF_ERROR(CheckStateAndActions(config, *file, path));
   CheckpointWeights out;
-  out.header = *header;
-  const uint64_t version = std::max<uint64_t>(1, header->weights_version());
+  out.header = file->header;
+  const uint64_t version =
+      std::max<uint64_t>(1, file->header.weights_version());
   out.weights.set_version(version);
-  out.weights.set_learner_step(header->learner_step());
-  out.weights.set_network(
-      nn::WeightsToProto(core->q(), nn::TensorEncoding::kRawBytes, version)
-          .SerializeAsString());
-  if (core->has_p()) {
-    out.weights.set_p_network(
-        nn::WeightsToProto(core->p(), nn::TensorEncoding::kRawBytes, version)
-            .SerializeAsString());
+  out.weights.set_learner_step(file->header.learner_step());
+  out.weights.set_network(OnlineWeights(file->q, version));
+  if (file->p.has_value()) {
+    out.weights.set_p_network(OnlineWeights(*file->p, version));
   }
-  if (core->has_s()) {
-    out.weights.set_p_success_network(
-        nn::WeightsToProto(core->s(), nn::TensorEncoding::kRawBytes, version)
-            .SerializeAsString());
+  if (file->success.has_value()) {
+    out.weights.set_p_success_network(OnlineWeights(*file->success, version));
   }
   return out;
 }

@@ -1,10 +1,12 @@
-// The networks a learner checkpoint holds (learner/checkpoint.h), as the
-// WeightsUpdate an actor-side actor::LocalPolicy installs: the online Q and
-// (if the checkpoint has one) the online P network.
+// The networks a learner checkpoint holds (nn/io/learner_checkpoint_file.h),
+// as the WeightsUpdate an actor-side actor::LocalPolicy installs: the online
+// Q and, if the checkpoint has them, the online P and success networks. No
+// trainer is built: the weights are read as stored.
 //
-// The architecture comes from a RunConfig (env frame_stack / frame_size /
-// num_actions and learner.train_p must be the training run's): the one the
-// checkpoint records (CheckpointRunConfig) or one the caller supplies.
+// The RunConfig (the one the checkpoint records, CheckpointRunConfig, or
+// one the caller supplies) must agree with the checkpoint on
+// learner.train_p and on the state and action set of Q (env frame_stack,
+// frame_size, num_actions).
 // Blocking file I/O; thread-safe (no shared state).
 #ifndef XGDRL_EVAL_CHECKPOINT_WEIGHTS_H_
 #define XGDRL_EVAL_CHECKPOINT_WEIGHTS_H_
@@ -29,8 +31,9 @@ struct CheckpointWeights {
 // then supply the run's config); file errors as LoadLearnerCheckpoint.
 StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path);
 
-// Errors of learner::LoadLearnerCheckpoint pass through, with the path; a
-// P-network mismatch names the learner.train_p override that fixes it.
+// File errors (NotFound, DataLoss) with the path; FailedPrecondition for a
+// disagreement with config (a P-network mismatch names the learner.train_p
+// override that fixes it).
 StatusOr<CheckpointWeights> LoadCheckpointWeights(
     const proto::RunConfig& config, const std::string& path);
 

@@ -3,14 +3,8 @@
 // networks, and the counters (proto LearnerCheckpointHeader in
 // proto/wire.proto).
 //
-// File: "XGLRCKP1", uint64 payload size, uint32 CRC-32 of the payload (both
-// little-endian), then the payload: length-delimited LearnerCheckpointHeader,
-// NnCheckpoint(Q), NnWeights(Q target) and, if header.has_p,
-// NnCheckpoint(P), NnWeights(P target) (tensors as raw float32 bytes). The
-// header also records the run's RunConfig, so a checkpoint describes its
-// own architecture (xgdrl-eval needs no --config).
-// Written atomically (temp file, fsync, rename: nn/io/weights_file.h), so a
-// crash leaves the previous checkpoint intact.
+// The file format is nn/io/learner_checkpoint_file.h (which readers that
+// need no trainer use directly).
 //
 // Load checks magic, size, CRC, format, architecture and tensor shapes
 // (DataLoss / InvalidArgument / FailedPrecondition); on an error the core
@@ -22,11 +16,10 @@
 
 #include "common/status.h"
 #include "learner/update_core.h"
+#include "nn/io/learner_checkpoint_file.h"
 #include "proto/wire.pb.h"
 
 namespace xgdrl::learner {
-
-inline constexpr uint32_t kLearnerCheckpointFormat = 1;
 
 // header.format_version and has_p are filled in here.
 Status SaveLearnerCheckpoint(const std::string& path,

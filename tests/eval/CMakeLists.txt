@@ -5,7 +5,7 @@ xgdrl_add_test(eval_metrics_tests
 
 xgdrl_add_test(eval_evaluator_tests
   SOURCES evaluator_test.cc
-  DEPS xgdrl_eval xgdrl_transport
+  DEPS xgdrl_eval xgdrl_learner xgdrl_transport
   LABELS unit)
 
 # Spawns the real xgdrl-eval (a few short episodes).

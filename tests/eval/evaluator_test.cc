@@ -226,9 +226,16 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
             std::string::npos)
       << w.status();
   EXPECT_EQ(
-      LoadCheckpointWeights(*config_, "/nonexistent/x.ckpt").status().code() ==
-          StatusCode::kOk,
-      false);
+      LoadCheckpointWeights(*config_, "/nonexistent/x.ckpt").status().code(),
+      StatusCode::kNotFound);
+  // A config with another frame stack is refused before any episode runs.
+  proto::RunConfig stack4 = *config_;
+  stack4.mutable_env()->set_frame_stack(4);
+  const StatusOr<CheckpointWeights> w4 = LoadCheckpointWeights(
+      stack4, WriteCheckpoint(*config_, "eval_test_stack3.ckpt"));
+  ASSERT_EQ(w4.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(w4.status().message().find("3 frames"), std::string::npos)
+      << w4.status();
 }
 
 TEST(CheckpointRunConfigTest, ReturnsTheRecordedConfigOrSaysItIsMissing) {

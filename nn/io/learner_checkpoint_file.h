@@ -1,0 +1,50 @@
+// The learner checkpoint file as a container, without a trainer: what
+// learner/checkpoint.h writes from and loads into an UpdateCore, and what
+// xgdrl-eval and the tools read the agent's networks from.
+//
+// File: "XGLRCKP1", uint64 payload size, uint32 CRC-32 of the payload (both
+// little-endian), then the payload: length-delimited LearnerCheckpointHeader
+// (proto/wire.proto), then per network the online NnCheckpoint (parameters
+// and Adam state) and the target NnWeights: Q always, the paper's P if
+// header.has_p, the success network if header.has_p_success.
+// Written atomically (WriteFileAtomically). Reads check magic, size, CRC,
+// format version and that the header's flags match the networks present
+// (NotFound / DataLoss). Blocking file I/O; thread-compatible.
+#ifndef XGDRL_NN_IO_LEARNER_CHECKPOINT_FILE_H_
+#define XGDRL_NN_IO_LEARNER_CHECKPOINT_FILE_H_
+
+#include <optional>
+#include <string>
+
+#include "common/status.h"
+#include "proto/nn.pb.h"
+#include "proto/wire.pb.h"
+
+namespace xgdrl::nn {
+
+inline constexpr uint32_t kLearnerCheckpointFormat = 1;
+
+struct CheckpointedNetwork {
+  proto::NnCheckpoint online;  // parameters + Adam state
+  proto::NnWeights target;
+};
+
+struct LearnerCheckpointFile {
+  proto::LearnerCheckpointHeader header;
+  CheckpointedNetwork q;
+  std::optional<CheckpointedNetwork> p;        // the paper's P
+  std::optional<CheckpointedNetwork> success;  // the success network
+};
+
+// Sets header.format_version, has_p and has_p_success from `file`.
+Status WriteLearnerCheckpointFile(const std::string& path,
+                                  LearnerCheckpointFile file);
+StatusOr<LearnerCheckpointFile> ReadLearnerCheckpointFile(
+    const std::string& path);
+// The header alone (the networks are not parsed).
+StatusOr<proto::LearnerCheckpointHeader> ReadLearnerCheckpointHeader(
+    const std::string& path);
+
+}  // namespace xgdrl::nn
+
+#endif  // XGDRL_NN_IO_LEARNER_CHECKPOINT_FILE_H_
