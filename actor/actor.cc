@@ -91,7 +91,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   env_options.frame_stack_depth = static_cast<int>(config.env().frame_stack());
   XG_ASSIGN_OR_RETURN(actor->env_, env::CarRacingEnv::Create(env_options));
   actor->agent_env_ =
-      std::make_unique<AgentEnv>(actor->env_.get(), config.env());
+      std::make_unique<agent::AgentEnv>(actor->env_.get(), config.env());
 
   StreamOptions so;
   so.actor_id = options.actor_id;
@@ -263,7 +263,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
       0, static_cast<int>(config_.env().num_actions()) - 1);
   double sum_q = 0, sum_p = 0, sum_pi = 0;
   uint64_t q_steps = 0, p_steps = 0;
-  AgentStep step;
+  agent::AgentStep step;
   while (true) {
     PollWeights();
     XG_ASSIGN_OR_RETURN(bool room, WaitForRoom(should_stop));
@@ -276,7 +276,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     int action = any_action(rng_);
     if (policy_.has_q()) {
       const std::vector<float>& q = policy_.Q(state_.data());
-      if (u >= epsilon_.value()) action = ArgMax(q);
+      if (u >= epsilon_.value()) action = agent::ArgMax(q);
       const double running_return = agent_env_->episode_return();
       for (float v : q) {
         sum_q += v;

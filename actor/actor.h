@@ -39,11 +39,11 @@
 #include <string>
 #include <vector>
 
-#include "actor/agent_env.h"
+#include "agent/agent_env.h"
 #include "actor/epsilon.h"
 #include "actor/experience_stream.h"
 #include "actor/n_step.h"
-#include "actor/policy.h"
+#include "agent/policy.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "monitoring/actor_state_publisher.h"
@@ -115,9 +115,9 @@ class Actor {
   transport::Socket weights_;
   transport::Socket stats_;
   std::unique_ptr<env::CarRacingEnv> env_;
-  std::unique_ptr<AgentEnv> agent_env_;
+  std::unique_ptr<agent::AgentEnv> agent_env_;
   std::unique_ptr<ExperienceStream> stream_;
-  LocalPolicy policy_;
+  agent::LocalPolicy policy_;
   EpsilonSchedule epsilon_;
   NStepAccumulator n_step_;               // learner.n_step returns
   std::vector<proto::Transition> ready_;  // emitted by n_step_ this step

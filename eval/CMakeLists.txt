@@ -4,7 +4,7 @@
 # thin main.
 xgdrl_add_library(xgdrl_eval
   SOURCES metrics.cc checkpoint_weights.cc evaluator.cc eval_output.cc
-  DEPS xgdrl_common xgdrl_proto xgdrl_env xgdrl_actor xgdrl_explainer
+  DEPS xgdrl_common xgdrl_proto xgdrl_env xgdrl_agent xgdrl_explainer
        xgdrl_nn xgdrl_nn_proto)
 target_compile_options(xgdrl_eval PRIVATE -Wno-maybe-uninitialized)
 

@@ -1,5 +1,5 @@
 // The networks a learner checkpoint holds (nn/io/learner_checkpoint_file.h),
-// as the WeightsUpdate an actor-side actor::LocalPolicy installs: the online
+// as the WeightsUpdate an actor-side agent::LocalPolicy installs: the online
 // Q and, if the checkpoint has them, the online P and success networks. No
 // trainer is built: the weights are read as stored.
 //

@@ -8,8 +8,8 @@
 #include <random>
 #include <thread>
 
-#include "actor/agent_env.h"
-#include "actor/policy.h"
+#include "agent/agent_env.h"
+#include "agent/policy.h"
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
@@ -40,7 +40,7 @@ struct StateRecord {
 
 struct Worker {
   std::unique_ptr<env::CarRacingEnv> env;
-  std::unique_ptr<actor::LocalPolicy> policy;
+  std::unique_ptr<agent::LocalPolicy> policy;
 };
 
 Status ValidateOptions(const EvalOptions& o) {
@@ -82,7 +82,7 @@ StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
     return InvalidArgumentError("env.frame_size must be the env's " +
                                 std::to_string(env::kStateWidth) + " pixels");
   }
-  w.policy = std::make_unique<actor::LocalPolicy>(
+  w.policy = std::make_unique<agent::LocalPolicy>(
       input_size, static_cast<int>(e.num_actions()));
   StatusOr<bool> installed = w.policy->Install(weights);
   if (!installed.ok()) {
@@ -95,14 +95,14 @@ StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
 Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
                   int episode, Worker* w, EpisodeResult* result,
                   std::vector<uint32_t>* actions) {
-  actor::AgentEnv agent(w->env.get(), env_config);
+  agent::AgentEnv agent(w->env.get(), env_config);
   const uint64_t seed = o.seed_base + static_cast<uint64_t>(episode);
   XG_RETURN_IF_ERROR(agent.Reset(seed));
   std::mt19937_64 rng(DeriveSeed(
       o.seed_base, {kEpisodeStream, static_cast<uint64_t>(episode)}));
   const uint64_t num_actions = env_config.num_actions();
   std::vector<float> state(w->env->frames().size());
-  actor::AgentStep step;
+  agent::AgentStep step;
   actions->clear();
   while (true) {
     const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -111,7 +111,7 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
       action = static_cast<int>(rng() % num_actions);
     } else {
       w->env->frames().WriteFloat(state.data());
-      action = actor::ArgMax(w->policy->Q(state.data()));
+      action = agent::ArgMax(w->policy->Q(state.data()));
     }
     XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
     XG_ASSIGN_OR_RETURN(step, agent.Step(a));
@@ -176,7 +176,7 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     gt.horizon_steps = o.horizon_steps;
     gt.max_agent_steps = o.max_rollout_agent_steps;
     gt.num_actions = static_cast<int>(env_config.num_actions());
-    if (o.calibration_greedy_only) gt.first_actions = {actor::ArgMax(r.q)};
+    if (o.calibration_greedy_only) gt.first_actions = {agent::ArgMax(r.q)};
     XG_ASSIGN_OR_RETURN(
         explainer::GroundTruthResult result,
         explainer::RunGroundTruth(&restored, w->policy.get(), gt));

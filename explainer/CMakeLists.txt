@@ -10,7 +10,7 @@ xgdrl_add_library(xgdrl_explainer
           client.cc
           card.cc format.cc explain_cli.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_monitoring xgdrl_env
-       xgdrl_image xgdrl_actor xgdrl_nn xgdrl_nn_proto
+       xgdrl_image xgdrl_agent xgdrl_nn xgdrl_nn_proto
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_options(xgdrl_explainer PRIVATE -Wno-maybe-uninitialized)
 

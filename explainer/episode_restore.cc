@@ -90,7 +90,7 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
     }
     XG_ASSIGN_OR_RETURN(env::Action action,
                         env::DiscreteAction(static_cast<int>(a)));
-    XG_ASSIGN_OR_RETURN(actor::AgentStep step, episode.agent_env_.Step(action));
+    XG_ASSIGN_OR_RETURN(agent::AgentStep step, episode.agent_env_.Step(action));
     if (step.done()) {
       return InvalidArgumentError(
           "the episode of the snapshot ends at agent "

@@ -1,6 +1,6 @@
 // Rebuilding an episode state from a proto::EpisodeSnapshot, exactly as the
 // actor stepped it: the track (reset seed or JSON file), then every logged
-// agent action through actor::AgentEnv (frame skip, PAPER or GYMNASIUM
+// agent action through agent::AgentEnv (frame skip, PAPER or GYMNASIUM
 // rules, env.max_frames), so the frame stack, the running return and the
 // protocol's counters are the actor's.
 //
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "actor/agent_env.h"
+#include "agent/agent_env.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "proto/explain.pb.h"
@@ -48,7 +48,7 @@ class RestoredEpisode {
 
   // The agent-env as restored (copy it to step a rollout; it points at the
   // borrowed env).
-  const actor::AgentEnv& agent_env() const { return agent_env_; }
+  const agent::AgentEnv& agent_env() const { return agent_env_; }
   env::CarRacingEnv* env() const { return env_; }
   // Agent steps replayed, the shaped return so far, the env frames left
   // before env.max_frames.
@@ -65,7 +65,7 @@ class RestoredEpisode {
 
   env::CarRacingEnv* env_;
   proto::EnvConfig env_config_;
-  actor::AgentEnv agent_env_;
+  agent::AgentEnv agent_env_;
   env::EnvSnapshot start_;
   std::vector<uint8_t> pixels_;
 };

@@ -593,7 +593,7 @@ float ExplainerService::TimeLeft(uint32_t agent_step,
 proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   // Thread-local state of the worker: its env (GL context) and networks.
   static thread_local std::unique_ptr<env::CarRacingEnv> env;
-  static thread_local std::unique_ptr<actor::LocalPolicy> policy;
+  static thread_local std::unique_ptr<agent::LocalPolicy> policy;
   // Ground truth: the lockstep rollouts' extra envs (env is the first) and
   // a batch copy of the Q-network, parsed once per weights version.
   static thread_local std::vector<std::unique_ptr<env::CarRacingEnv>>
@@ -611,7 +611,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
     env = std::move(created).value();
   }
   if (policy == nullptr) {
-    policy = std::make_unique<actor::LocalPolicy>(
+    policy = std::make_unique<agent::LocalPolicy>(
         int64_t{settings_.frame_stack} * settings_.frame_size *
             settings_.frame_size,
         settings_.num_actions);

@@ -42,7 +42,7 @@
 #include <string>
 #include <thread>
 
-#include "actor/policy.h"
+#include "agent/policy.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "explainer/calibration.h"
@@ -179,7 +179,7 @@ class ExplainerService {
   std::optional<transport::Socket> done_;  // PULL from the worker
   std::string done_endpoint_;
   transport::Context* context_ = nullptr;
-  actor::LocalPolicy policy_;
+  agent::LocalPolicy policy_;
   std::shared_ptr<const proto::WeightsUpdate> latest_weights_;
   std::map<uint32_t, LiveActor> actors_;
   std::unique_ptr<ResourceLedger> ledger_;

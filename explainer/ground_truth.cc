@@ -84,7 +84,7 @@ Status CheckRequest(const RestoredEpisode& start,
 // One env carrying one rollout at a time.
 struct Slot {
   RestoredEpisode* start = nullptr;
-  std::optional<actor::AgentEnv> agent;  // the protocol's counters
+  std::optional<agent::AgentEnv> agent;  // the protocol's counters
   std::mt19937_64 rng;
   int rollout = -1;  // a * K + k; -1: idle
   int action = 0;
@@ -169,7 +169,7 @@ StatusOr<GroundTruthResult> RunLockstep(
     for (Slot& s : slots) {
       if (s.rollout < 0) continue;
       XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(s.action));
-      XG_ASSIGN_OR_RETURN(actor::AgentStep step, s.agent->Step(a));
+      XG_ASSIGN_OR_RETURN(agent::AgentStep step, s.agent->Step(a));
       ++s.steps;
       s.ret += step.reward;
       const bool cut = !step.done() && options.horizon_steps > 0 &&
@@ -208,7 +208,7 @@ StatusOr<GroundTruthResult> RunLockstep(
 }  // namespace
 
 StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
-                                           actor::LocalPolicy* policy,
+                                           agent::LocalPolicy* policy,
                                            const GroundTruthOptions& options) {
   XG_RETURN_IF_ERROR(CheckRequest(*start, options));
   if (!policy->has_q()) {
@@ -217,7 +217,7 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
   const size_t input = start->env()->frames().size();
   GreedyFn greedy = [policy, input](const float* states, int n, int* out) {
     for (int j = 0; j < n; ++j) {
-      out[j] = actor::ArgMax(policy->Q(states + j * input));
+      out[j] = agent::ArgMax(policy->Q(states + j * input));
     }
     return Status::Ok();
   };

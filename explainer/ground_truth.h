@@ -45,7 +45,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "actor/policy.h"
+#include "agent/policy.h"
 #include "common/status.h"
 #include "explainer/episode_restore.h"
 #include "nn/network.h"
@@ -94,7 +94,7 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
 // inference). InvalidArgument for bad options, OutOfRange over budget,
 // FailedPrecondition without a Q-network.
 StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
-                                           actor::LocalPolicy* policy,
+                                           agent::LocalPolicy* policy,
                                            const GroundTruthOptions& options);
 
 // The same rollouts (the same result, bitwise) in lockstep on the envs of

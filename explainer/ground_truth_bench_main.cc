@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "actor/policy.h"
+#include "agent/policy.h"
 #include "common/flags.h"
 #include "env/car_racing_env.h"
 #include "explainer/episode_restore.h"
@@ -109,7 +109,7 @@ Status Main(int argc, char** argv) {
   proto::WeightsUpdate update;
   update.set_version(1);
   update.set_network(nn::WeightsToProto(*q).SerializeAsString());
-  actor::LocalPolicy policy(q->input_size(), q->num_actions());
+  agent::LocalPolicy policy(q->input_size(), q->num_actions());
   XG_RETURN_IF_ERROR(policy.Install(update).status());
 
   GroundTruthOptions options;

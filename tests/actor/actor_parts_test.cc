@@ -4,14 +4,18 @@
 
 #include <cmath>
 
-#include "actor/agent_env.h"
+#include "agent/agent_env.h"
 #include "actor/epsilon.h"
-#include "actor/policy.h"
+#include "agent/policy.h"
 #include "nn/io/proto_convert.h"
 #include "tests/actor/replay_thread.h"
 
 namespace xgdrl::actor {
 namespace {
+
+using agent::AgentEnv;  // the agent library's parts, tested with the actor's
+using agent::AgentStep;
+using agent::LocalPolicy;
 
 TEST(EpsilonScheduleTest, DecaysPerStepDownToTheFloor) {
   proto::EpsilonSchedule config;

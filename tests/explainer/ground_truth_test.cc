@@ -16,8 +16,8 @@
 #include <thread>
 #include <vector>
 
-#include "actor/agent_env.h"
-#include "actor/policy.h"
+#include "agent/agent_env.h"
+#include "agent/policy.h"
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
@@ -57,14 +57,14 @@ struct Direct {
 
 // The contract, step by step, from a fresh reset for every rollout.
 Direct DirectCount(const proto::EpisodeSnapshot& snapshot,
-                   actor::LocalPolicy* policy, int action, int k_rollouts,
+                   agent::LocalPolicy* policy, int action, int k_rollouts,
                    uint64_t seed, double epsilon, int horizon) {
   auto env = env::CarRacingEnv::Create({});
   XG_CHECK(env.ok());
   Direct d;
   std::vector<float> state(3 * 96 * 96);
   for (int k = 0; k < k_rollouts; ++k) {
-    actor::AgentEnv agent(env->get(), snapshot.env());
+    agent::AgentEnv agent(env->get(), snapshot.env());
     XG_CHECK(agent.Reset(snapshot.track_seed()).ok());
     for (uint32_t a : snapshot.actions()) {
       XG_CHECK(agent.Step(*env::DiscreteAction(a)).ok());
@@ -78,7 +78,7 @@ Direct DirectCount(const proto::EpisodeSnapshot& snapshot,
           a = static_cast<int>(rng() % 12);
         } else {
           (*env)->frames().WriteFloat(state.data());
-          a = actor::ArgMax(policy->Q(state.data()));
+          a = agent::ArgMax(policy->Q(state.data()));
         }
       }
       auto r = agent.Step(*env::DiscreteAction(a));
@@ -125,7 +125,7 @@ TEST(GroundTruthTest, ServiceMatchesADirectRolloutCount) {
   EXPECT_EQ(gt->start_step(), 40u);
   EXPECT_EQ(gt->weights_version(), 1u);
 
-  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(3 * 96 * 96, 12);
   ASSERT_TRUE(policy.Install(weights).ok());
   for (int a : {0, 4, 7, 11}) {
     const proto::ActionGroundTruth& got = gt->actions(a);
@@ -252,7 +252,7 @@ TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
   // A second env, stepped by hand, sees the same frames and return.
   auto other = env::CarRacingEnv::Create({});
   ASSERT_TRUE(other.ok());
-  actor::AgentEnv agent(other->get(), snapshot.env());
+  agent::AgentEnv agent(other->get(), snapshot.env());
   ASSERT_TRUE(agent.Reset(3).ok());
   for (uint32_t a : snapshot.actions()) {
     ASSERT_TRUE(agent.Step(*env::DiscreteAction(a)).ok());
@@ -341,7 +341,7 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
     restored.push_back(std::move(r).value());
   }
   const proto::WeightsUpdate weights = testing::MakeWeights(1, 7);
-  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(3 * 96 * 96, 12);
   ASSERT_TRUE(policy.Install(weights).ok());
   proto::NnWeights net_proto;
   ASSERT_TRUE(net_proto.ParseFromString(weights.network()));
@@ -399,7 +399,7 @@ TEST(GroundTruthTest, SubsetsAndDeterministicRolloutsMatchTheFullRun) {
   ASSERT_TRUE(env.ok());
   auto restored = RestoredEpisode::Restore(FixedSnapshot(), {}, env->get());
   ASSERT_TRUE(restored.ok());
-  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(3 * 96 * 96, 12);
   ASSERT_TRUE(policy.Install(testing::MakeWeights(1, 7)).ok());
   GroundTruthOptions o;
   o.rollouts_per_action = 3;
@@ -445,7 +445,7 @@ TEST(GroundTruthTest, OverBudgetIsRefusedUpFront) {
   ASSERT_TRUE(env.ok());
   auto restored = RestoredEpisode::Restore(FixedSnapshot(), {}, env->get());
   ASSERT_TRUE(restored.ok());
-  actor::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(3 * 96 * 96, 12);
   ASSERT_TRUE(policy.Install(testing::MakeWeights(1, 1)).ok());
   GroundTruthOptions o;
   o.rollouts_per_action = 64;

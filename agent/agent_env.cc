@@ -1,6 +1,6 @@
-#include "actor/agent_env.h"
+#include "agent/agent_env.h"
 
-namespace xgdrl::actor {
+namespace xgdrl::agent {
 namespace {
 
 env::ProtocolOptions OptionsOf(const proto::EnvConfig& config) {
@@ -51,4 +51,4 @@ StatusOr<AgentStep> AgentEnv::Step(const env::Action& action) {
   return out;
 }
 
-}  // namespace xgdrl::actor
+}  // namespace xgdrl::agent

@@ -1,11 +1,11 @@
-#include "actor/policy.h"
+#include "agent/policy.h"
 
 #include <algorithm>
 
 #include "nn/io/proto_convert.h"
 #include "proto/nn.pb.h"
 
-namespace xgdrl::actor {
+namespace xgdrl::agent {
 namespace {
 
 StatusOr<std::unique_ptr<nn::Network>> ParseNetwork(const std::string& bytes,
@@ -97,4 +97,4 @@ int ArgMax(const std::vector<float>& values) {
                           values.begin());
 }
 
-}  // namespace xgdrl::actor
+}  // namespace xgdrl::agent

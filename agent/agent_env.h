@@ -19,8 +19,8 @@
 //
 // Holds a non-owning pointer to the env, which must outlive it. Not
 // thread-safe.
-#ifndef XGDRL_ACTOR_AGENT_ENV_H_
-#define XGDRL_ACTOR_AGENT_ENV_H_
+#ifndef XGDRL_AGENT_AGENT_ENV_H_
+#define XGDRL_AGENT_AGENT_ENV_H_
 
 #include <cstdint>
 
@@ -29,7 +29,7 @@
 #include "env/env_wrappers.h"
 #include "proto/config.pb.h"
 
-namespace xgdrl::actor {
+namespace xgdrl::agent {
 
 struct AgentStep {
   double reward = 0;       // shaped (what the replay stores)
@@ -62,6 +62,6 @@ class AgentEnv {
   bool ended_ = true;  // until the first Reset
 };
 
-}  // namespace xgdrl::actor
+}  // namespace xgdrl::agent
 
-#endif  // XGDRL_ACTOR_AGENT_ENV_H_
+#endif  // XGDRL_AGENT_AGENT_ENV_H_

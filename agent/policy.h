@@ -9,8 +9,8 @@
 // pre-training behaviour independent of any network initialisation.
 //
 // Batch-1 inference on the calling thread. Not thread-safe.
-#ifndef XGDRL_ACTOR_POLICY_H_
-#define XGDRL_ACTOR_POLICY_H_
+#ifndef XGDRL_AGENT_POLICY_H_
+#define XGDRL_AGENT_POLICY_H_
 
 #include <cstdint>
 #include <memory>
@@ -20,7 +20,7 @@
 #include "nn/network.h"
 #include "proto/wire.pb.h"
 
-namespace xgdrl::actor {
+namespace xgdrl::agent {
 
 class LocalPolicy {
  public:
@@ -69,6 +69,6 @@ class LocalPolicy {
 // Index of the largest value (the first on ties). REQUIRES: non-empty.
 int ArgMax(const std::vector<float>& values);
 
-}  // namespace xgdrl::actor
+}  // namespace xgdrl::agent
 
-#endif  // XGDRL_ACTOR_POLICY_H_
+#endif  // XGDRL_AGENT_POLICY_H_
