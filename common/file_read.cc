@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -48,10 +49,17 @@ StatusOr<std::string> ReadSmallRegularFile(const std::string& path,
                            " bytes, more than the limit of " +
                            std::to_string(max_bytes));
   }
+  // Sized by fstat, plus one byte so that a file that grew is noticed; it
+  // then grows geometrically, never past max_bytes + 1 (a buffer of
+  // max_bytes up front would cost a zero-filled gigabyte for a small file).
   std::string data;
-  data.resize(max_bytes + 1);  // one more: a file that grew is caught
+  data.resize(static_cast<size_t>(st.st_size) + 1);
   size_t got = 0;
-  while (got < data.size()) {
+  while (true) {
+    if (got == data.size()) {
+      if (data.size() > max_bytes) break;
+      data.resize(std::min(data.size() * 2, max_bytes + 1));
+    }
     const ssize_t n = ::read(fd.get(), data.data() + got, data.size() - got);
     if (n < 0) {
       if (errno == EINTR) continue;

@@ -529,7 +529,10 @@ if [ "$VALIDATE_EVERY" -gt 0 ]; then
       VALIDATION_PID=""
     fi
     if [[ "$STOP_REASON" == "the learner reached"* ]] &&
-       { [ ! -f "$RUN_DIR/validation.csv" ] || [ "$RUN_DIR/learner.ckpt" -nt "$RUN_DIR/validation.csv" ]; }; then
+       { [ ! -f "$RUN_DIR/validation/validated.stamp" ] ||
+         [ "$RUN_DIR/learner.ckpt" -nt "$RUN_DIR/validation/validated.stamp" ]; }; then
+      # (The stamp has the mtime of the checkpoint last validated, not of the
+      # row: a validation of an older copy may end after the final write.)
       echo "run_local_cluster.sh: validating the final checkpoint"
       start_validation
       wait "$VALIDATION_PID" 2>/dev/null || stop_validation

@@ -31,7 +31,7 @@ RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3"
 mkdir -p "$RUN_DIR/validation"
 candidate="$RUN_DIR/validation/candidate.ckpt"
 out="$RUN_DIR/validation/latest"
-cp "$RUN_DIR/learner.ckpt" "$candidate"
+cp -p "$RUN_DIR/learner.ckpt" "$candidate"  # -p: its mtime says which one
 "$BIN/xgdrl-eval" --checkpoint "$candidate" --episodes "$EPISODES" \
   --seed-base "$SEED_BASE" --workers 1 --out "$out" > "$RUN_DIR/validation/eval.log" 2>&1
 field() { grep -oE "\"$1\": [-0-9.e+]+" "$out/eval_summary.json" | awk '{print $2}'; }
@@ -46,4 +46,7 @@ if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; th
   is_best=1
 fi
 echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$csv"
+# The supervisor validates the final checkpoint unless this one is it.
+touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" \
+  "$RUN_DIR/validation/validated.stamp"
 rm -f "$candidate"
