@@ -37,11 +37,6 @@ Status SaveLearnerCheckpoint(const std::string& path,
   return nn::WriteLearnerCheckpointFile(path, std::move(file));
 }
 
-StatusOr<proto::LearnerCheckpointHeader> ReadLearnerCheckpointHeader(
-    const std::string& path) {
-  return nn::ReadLearnerCheckpointHeader(path);
-}
-
 StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
     const std::string& path, UpdateCore* core) {
   XG_ASSIGN_OR_RETURN(const nn::LearnerCheckpointFile file,

@@ -26,11 +26,7 @@ Status SaveLearnerCheckpoint(const std::string& path,
                              proto::LearnerCheckpointHeader header,
                              UpdateCore* core);
 
-// The header alone (magic, size, CRC and format checked; networks not
-// parsed): counters and, in files written since it was added, the training
-// run's RunConfig.
-StatusOr<proto::LearnerCheckpointHeader> ReadLearnerCheckpointHeader(
-    const std::string& path);
+// The header alone: nn::ReadLearnerCheckpointHeader.
 
 // Loads into `core` (which must have the checkpoint's architecture and the
 // same train_p) and returns the header.

@@ -289,7 +289,7 @@ TEST(LearnerProcessTest,
   EXPECT_EQ(header->run_config().learner().gamma(),
             testing::TestConfig().learner().gamma());
   EXPECT_EQ(header->run_config().endpoints().replay(), replay_ep);
-  auto header_only = ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
+  auto header_only = nn::ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
   ASSERT_TRUE(header_only.ok()) << header_only.status();
   EXPECT_EQ(header_only->learner_step(), saved_step);
   EXPECT_EQ(header_only->run_config().SerializeAsString(),
