@@ -47,13 +47,7 @@ int TilesLeftBehind(const CarRacingSim& sim, int window, int max_jump) {
   auto visited = [&sim](int i) { return sim.tile_visited(i); };
   TileSkipCounter counter(window, max_jump);
   counter.Reset();
-  int behind = 0;
-  int furthest = -1;
-  while (counter.furthest() != furthest) {
-    furthest = counter.furthest();
-    behind += counter.Update(n, visited);
-  }
-  return behind;
+  return counter.Update(n, visited);
 }
 
 PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)

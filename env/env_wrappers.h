@@ -59,7 +59,8 @@ class FrameSkipEnv {
 
 // Counts tiles left behind: an unvisited tile more than `window` indices
 // below the furthest tile the car has reached. The furthest tile follows
-// the car forward only, by at most `max_jump` indices per Update, so a car
+// the visited tiles forward only, each at most `max_jump` indices past the
+// last (as far as they chain in one Update), so a car
 // that crosses to a far part of the track (or spins onto the tiles behind
 // the start) does not condemn everything in between; the last `window`
 // tiles are never judged (the lap ends on them). Tiles visited late (on the
@@ -75,11 +76,15 @@ class TileSkipCounter {
   // [0, num_tiles) says whether tile i was visited.
   template <typename Visited>
   int Update(int num_tiles, const Visited& visited) {
-    const int from = furthest_;
-    for (int i = std::min(from + max_jump_, num_tiles - 1); i > from; --i) {
-      if (visited(i)) {
-        furthest_ = i;
-        break;
+    for (bool moved = true; moved;) {
+      moved = false;
+      const int from = furthest_;
+      for (int i = std::min(from + max_jump_, num_tiles - 1); i > from; --i) {
+        if (visited(i)) {
+          furthest_ = i;
+          moved = true;
+          break;
+        }
       }
     }
     int skipped = 0;
@@ -103,10 +108,9 @@ inline constexpr int kTilesBehindWindow = 3;
 inline constexpr int kTilesBehindMaxJump = 50;
 
 // Tiles left behind in sim's current state, judged from the visited tiles
-// alone: the furthest tile is followed forward from tile 1 in jumps of at
-// most max_jump, and every unvisited tile more than `window` below it
-// counts. The same count as a TileSkipCounter that watched the episode,
-// unless the car once jumped further than max_jump.
+// alone: one Update of a fresh TileSkipCounter. The same count as a counter
+// that watched the episode, unless the car once jumped further than
+// max_jump.
 int TilesLeftBehind(const CarRacingSim& sim, int window = kTilesBehindWindow,
                     int max_jump = kTilesBehindMaxJump);
 

@@ -229,6 +229,7 @@ TEST(TileSkipCounterTest, DoesNotFollowJumpsAndNeverJudgesTheLastTiles) {
   EXPECT_EQ(c.Update(10, VisitedString{"1100000001"}), 0);
   // Every tile but 8 and 9, the last `window`: nothing is judged past 7.
   EXPECT_EQ(c.Update(10, VisitedString{"1111111100"}), 0);
+  EXPECT_EQ(c.furthest(), 7);  // 1 -> 4 -> 7: followed as far as it chains
   EXPECT_EQ(c.Update(10, VisitedString{"1111111100"}), 0);
   EXPECT_EQ(c.furthest(), 7);
 }
