@@ -141,6 +141,7 @@ void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
   data.weights_version = policy_.version();
   data.running_return = agent_env_->episode_return();
   data.tiles_left_behind = env::TilesLeftBehind(env_->sim());
+  data.lap_left = env::LapLeftFraction(env_->sim());
   state_publisher_->Publish(std::move(data));
 }
 
@@ -293,6 +294,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
     const uint32_t step_index =
         static_cast<uint32_t>(agent_env_->agent_steps());
+    const float lap_left = env::LapLeftFraction(env_->sim());
     XG_ASSIGN_OR_RETURN(step, agent_env_->Step(a));
     epsilon_.Step();
     ++summary_.agent_steps;
@@ -313,6 +315,8 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     t.set_lap_finished(step.lap_finished);
     t.set_episode(episode);
     t.set_step(step_index);
+    t.set_lap_left(lap_left);
+    t.set_next_lap_left(env::LapLeftFraction(env_->sim()));
     ready_.clear();
     n_step_.Add(t, &ready_);
     for (size_t i = 0; i < ready_.size(); ++i) {

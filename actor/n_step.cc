@@ -32,6 +32,11 @@ void NStepAccumulator::EmitFront(std::vector<proto::Transition>* out) {
   t.set_terminal(last.terminal());
   t.set_truncated(last.truncated());
   t.set_lap_finished(last.lap_finished());
+  if (last.has_next_lap_left()) {
+    t.set_next_lap_left(last.next_lap_left());
+  } else {
+    t.clear_next_lap_left();
+  }
   t.set_bootstrap_steps(static_cast<uint32_t>(pending_.size()));
   out->push_back(std::move(t));
   pending_.pop_front();

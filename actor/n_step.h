@@ -3,13 +3,13 @@
 //
 // For n >= 2, the transition of agent step t is emitted once step t + n - 1
 // is known: s = s_t, s' = s_{t+k}, reward = sum_{i<k} gamma^i r_{t+i},
-// bootstrap_steps = k, and terminal / truncated / lap_finished are those of
-// step t + k - 1, with k = n. When a step ends the episode (any of the three
-// flags), every pending transition is emitted with the k that reaches that
-// last step (k = n, n - 1, ..., 1), so terminals never bootstrap, truncations
-// bootstrap from the true last state with gamma^k, and a lap finished inside
-// the window counts for every transition whose window holds it.
-// For n <= 1 each transition passes through unchanged.
+// bootstrap_steps = k, and terminal / truncated / lap_finished /
+// next_lap_left are those of step t + k - 1, with k = n. When a step ends
+// the episode (any of the three flags), every pending transition is emitted
+// with the k that reaches that last step (k = n, n - 1, ..., 1), so terminals
+// never bootstrap, truncations bootstrap from the true last state with gamma^k,
+// and a lap finished inside the window counts for every transition whose window
+// holds it. For n <= 1 each transition passes through unchanged.
 //
 // Thread-compatible value type.
 #ifndef XGDRL_ACTOR_N_STEP_H_

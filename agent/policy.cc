@@ -54,11 +54,11 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
     XG_ASSIGN_OR_RETURN(success, ParseNetwork(update.p_success_network(),
                                               "WeightsUpdate.p_success_network",
                                               input_size_, num_actions_));
-    if (success->config().extra_inputs > 1) {
+    if (success->config().extra_inputs > 2) {
       return InvalidArgumentError(
           "WeightsUpdate.p_success_network takes " +
           std::to_string(success->config().extra_inputs) +
-          " side inputs; at most 1 (the time left) is known");
+          " side inputs; at most 2 (the time and the lap left) are known");
     }
   }
   q_ = std::move(q);
@@ -84,9 +84,11 @@ const std::vector<float>& LocalPolicy::P(const float* state) {
   return out_;
 }
 
-const std::vector<float>& LocalPolicy::S(const float* state, float time_left) {
+const std::vector<float>& LocalPolicy::S(const float* state, float time_left,
+                                         float lap_left) {
   XG_CHECK(s_ != nullptr) << "no success network yet";
-  auto out = s_->Forward(state, 1, s_time_aware() ? &time_left : nullptr);
+  const float side[2] = {time_left, lap_left};
+  auto out = s_->Forward(state, 1, s_time_aware() ? side : nullptr);
   out_.assign(out.data(), out.data() + num_actions_);
   return out_;
 }

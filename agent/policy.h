@@ -38,9 +38,13 @@ class LocalPolicy {
   bool has_q() const { return q_ != nullptr; }
   bool has_p() const { return p_ != nullptr; }
   bool has_s() const { return s_ != nullptr; }
-  // Whether S takes the fraction of time left (nn extra_inputs 1).
+  // Whether S takes the fraction of time left (nn extra_inputs >= 1), and
+  // the part of the lap left after it (extra_inputs 2).
   bool s_time_aware() const {
     return s_ != nullptr && s_->config().extra_inputs > 0;
+  }
+  bool s_lap_aware() const {
+    return s_ != nullptr && s_->config().extra_inputs > 1;
   }
   uint64_t version() const { return version_; }
   uint64_t learner_step() const { return learner_step_; }
@@ -50,9 +54,11 @@ class LocalPolicy {
   // (has_p()). The result is valid until the next call.
   const std::vector<float>& Q(const float* state);
   const std::vector<float>& P(const float* state);
-  // S values of one state with time_left in [0, 1] (ignored by a network
-  // that is not time-aware). REQUIRES: has_s().
-  const std::vector<float>& S(const float* state, float time_left);
+  // S values of one state with time_left and lap_left (nn::TimeLeftFraction,
+  // env::LapLeftFraction) in [0, 1], each ignored by a network that does not
+  // take it. REQUIRES: has_s().
+  const std::vector<float>& S(const float* state, float time_left,
+                              float lap_left);
 
  private:
   int64_t input_size_;

@@ -50,6 +50,11 @@ int TilesLeftBehind(const CarRacingSim& sim, int window, int max_jump) {
   return counter.Update(n, visited);
 }
 
+float LapLeftFraction(const CarRacingSim& sim) {
+  auto visited = [&sim](int i) { return sim.tile_visited(i); };
+  return LapLeftFraction(sim.tiles_total(), visited);
+}
+
 PaperProtocol::PaperProtocol(CarRacingEnv* env, const ProtocolOptions& options)
     : skip_(env, options.repeat),
       options_(options),

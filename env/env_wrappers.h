@@ -114,6 +114,33 @@ inline constexpr int kTilesBehindMaxJump = 50;
 int TilesLeftBehind(const CarRacingSim& sim, int window = kTilesBehindWindow,
                     int max_jump = kTilesBehindMaxJump);
 
+// The part of the lap still to drive before it can end, as a fraction of
+// the track's tiles, in [0, 1): from the furthest tile reached (a
+// TileSkipCounter's) to the last tile, and, when tiles were left behind,
+// on round to the furthest of them (Gymnasium's lap needs every tile). At
+// reset it is (n - 2) / n. Tiles within `window` of the furthest count as
+// still ahead. 0 when num_tiles < 1. The success network's second side
+// input, beside the time left (learner.success_p.lap_input).
+template <typename Visited>
+float LapLeftFraction(int num_tiles, const Visited& visited,
+                      int window = kTilesBehindWindow,
+                      int max_jump = kTilesBehindMaxJump) {
+  if (num_tiles < 1) return 0.0f;
+  TileSkipCounter counter(window, max_jump);
+  counter.Reset();
+  counter.Update(num_tiles, visited);
+  const int furthest = std::min(counter.furthest(), num_tiles - 1);
+  int tiles = num_tiles - 1 - furthest;
+  for (int i = furthest - window; i >= 2; --i) {
+    if (!visited(i)) {
+      tiles = num_tiles - furthest + i;  // round the start, on to tile i
+      break;
+    }
+  }
+  return static_cast<float>(tiles) / static_cast<float>(num_tiles);
+}
+float LapLeftFraction(const CarRacingSim& sim);
+
 struct ProtocolOptions {
   int repeat = 3;                  // SKIP_FRAMES + 1
   double full_gas_bonus = 1.5;     // reward factor for gas 1, brake 0

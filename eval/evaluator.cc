@@ -35,6 +35,7 @@ struct StateRecord {
   std::vector<float> s;             // empty without a success network
   std::vector<float> s_time_fixed;  // s with the time input at 1
   int tiles_left_behind = 0;        // env::TilesLeftBehind of the state
+  float lap_left = 0;               // env::LapLeftFraction of the state
   std::vector<explainer::ActionOutcome> outcomes;
 };
 
@@ -154,6 +155,7 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     r.step = static_cast<int>(t);
     r.running_return = restored.running_return();
     r.tiles_left_behind = env::TilesLeftBehind(w->env->sim());
+    r.lap_left = env::LapLeftFraction(w->env->sim());
     const std::vector<float> input =
         explainer::ToNetworkInput(restored.pixels());
     r.q = w->policy->Q(input.data());
@@ -162,9 +164,10 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
       r.s = w->policy->S(input.data(),
                          nn::TimeLeftFraction(static_cast<uint32_t>(t),
                                               env_config.frame_skip(),
-                                              env_config.max_frames()));
+                                              env_config.max_frames()),
+                         r.lap_left);
       if (w->policy->s_time_aware()) {
-        r.s_time_fixed = w->policy->S(input.data(), 1.0f);
+        r.s_time_fixed = w->policy->S(input.data(), 1.0f, r.lap_left);
       }
     }
 
@@ -219,6 +222,7 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         s.running_return = in.goal.value;
         if (!r.p.empty()) s.p_learning = a.p_learning();
         s.tiles_left_behind = r.tiles_left_behind;
+        s.lap_left = r.lap_left;
         if (!r.s.empty()) s.p_success = r.s[o.action];
         if (!r.s_time_fixed.empty()) {
           s.p_success_time_fixed = r.s_time_fixed[o.action];

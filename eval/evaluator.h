@@ -103,6 +103,8 @@ struct CalibrationSample {
   std::optional<double> p_success_time_fixed;
   // Tiles the state had left behind unvisited (env::TilesLeftBehind).
   int tiles_left_behind = 0;
+  // The part of the lap still to drive (env::LapLeftFraction).
+  double lap_left = 0;
   double p_introspection_raw = 0;
   double p_introspection_rectified = 0;
   double p_introspection_normalized = 0;

@@ -321,9 +321,10 @@ StatusOr<proto::Explanation> ExplainerService::Explain(
     proto::Question question, const std::optional<uint32_t>& action,
     const std::vector<float>& q, const std::vector<float>& p,
     const std::vector<float>& s, const GoalReward& goal, uint64_t version,
-    std::optional<int> tiles_left_behind) {
+    std::optional<int> tiles_left_behind, std::optional<float> lap_left) {
   ExplainInputs inputs;
   inputs.tiles_left_behind = tiles_left_behind;
+  inputs.lap_left = lap_left;
   inputs.question = question;
   if (action.has_value()) inputs.action = static_cast<int>(*action);
   inputs.q = q;
@@ -344,6 +345,7 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   proto::StateInfo info;
   const proto::ActorState* actor_state = nullptr;
   std::optional<int> tiles_left_behind;  // known from live actors only
+  std::optional<float> lap_left;         // likewise
   if (r.state().source_case() == proto::StateSource::kActorId) {
     XG_ASSIGN_OR_RETURN(const LiveActor* live, FindActor(r.state().actor_id()));
     actor_state = &live->state;
@@ -362,8 +364,12 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
     info.set_epsilon(actor_state->epsilon());
     info.set_actor_weights_version(actor_state->weights_version());
     if (actor_state->has_tiles_left_behind()) {
-      tiles_left_behind = static_cast<int>(std::min<uint32_t>(
-          actor_state->tiles_left_behind(), 1u << 20));
+      tiles_left_behind = static_cast<int>(
+          std::min<uint32_t>(actor_state->tiles_left_behind(), 1u << 20));
+    }
+    if (actor_state->has_lap_left() && actor_state->lap_left() >= 0.0f &&
+        actor_state->lap_left() <= 1.0f) {
+      lap_left = actor_state->lap_left();
     }
     info.set_state_age_s(
         std::chrono::duration<double>(Clock::now() - live->received).count());
@@ -385,19 +391,23 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
   const std::vector<float> q = policy_.Q(input.data());
   std::vector<float> p, success;
   if (policy_.has_p()) p = policy_.P(input.data());
-  // The success network needs the time left, known for live actors only.
-  if (policy_.has_s() && (actor_state != nullptr || !policy_.s_time_aware())) {
+  // The success network needs the time left, known for live actors only,
+  // and the lap left when it takes it, known from actors that report it.
+  if (policy_.has_s() && (actor_state != nullptr || !policy_.s_time_aware()) &&
+      (lap_left.has_value() || !policy_.s_lap_aware())) {
     const proto::EnvConfig* episode_env =
         actor_state != nullptr && actor_state->snapshot().has_env()
             ? &actor_state->snapshot().env()
             : nullptr;
     success = policy_.S(
-        input.data(), TimeLeft(actor_state != nullptr ? actor_state->step() : 0,
-                               episode_env));
+        input.data(),
+        TimeLeft(actor_state != nullptr ? actor_state->step() : 0, episode_env),
+        lap_left.value_or(0.0f));
   }
-  XG_ASSIGN_OR_RETURN(proto::Explanation e,
-                      Explain(r.question(), OptionalAction(r), q, p, success,
-                              goal, policy_.version(), tiles_left_behind));
+  XG_ASSIGN_OR_RETURN(
+      proto::Explanation e,
+      Explain(r.question(), OptionalAction(r), q, p, success, goal,
+              policy_.version(), tiles_left_behind, lap_left));
   *e.mutable_state() = info;
   if (r.include_frames()) {
     if (actor_state != nullptr) {
@@ -645,12 +655,15 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   const std::vector<float> q = policy->Q(input.data());
   std::vector<float> p, success;
   if (policy->has_p()) p = policy->P(input.data());
-  if (policy->has_s()) {
-    success = policy->S(
-        input.data(), TimeLeft(static_cast<uint32_t>(restored->agent_steps()),
-                               snapshot.has_env() ? &snapshot.env() : nullptr));
-  }
   const int tiles_left_behind = env::TilesLeftBehind(env->sim());
+  const float lap_left = env::LapLeftFraction(env->sim());
+  if (policy->has_s()) {
+    success =
+        policy->S(input.data(),
+                  TimeLeft(static_cast<uint32_t>(restored->agent_steps()),
+                           snapshot.has_env() ? &snapshot.env() : nullptr),
+                  lap_left);
+  }
   proto::StateInfo info;
   info.set_source(job.actor.has_value()
                       ? "actor " + std::to_string(job.actor->actor_id())
@@ -669,7 +682,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
     const proto::ExplainRequest& r = job.request.explain_request();
     StatusOr<proto::Explanation> e =
         Explain(r.question(), OptionalAction(r), q, p, success, *goal,
-                policy->version(), tiles_left_behind);
+                policy->version(), tiles_left_behind, lap_left);
     if (!e.ok()) return fail(e.status());
     *e->mutable_state() = info;
     if (r.include_frames()) {
@@ -692,8 +705,8 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   options.max_agent_steps = settings_.max_rollout_agent_steps;
   options.num_actions = settings_.num_actions;
   StatusOr<proto::Explanation> e =
-      Explain(proto::WHY, std::nullopt, q, p, success, *goal,
-              policy->version(), tiles_left_behind);
+      Explain(proto::WHY, std::nullopt, q, p, success, *goal, policy->version(),
+              tiles_left_behind, lap_left);
   if (!e.ok()) return fail(e.status());
   *e->mutable_state() = info;
   const auto start = Clock::now();

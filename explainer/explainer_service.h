@@ -166,7 +166,7 @@ class ExplainerService {
       proto::Question question, const std::optional<uint32_t>& action,
       const std::vector<float>& q, const std::vector<float>& p,
       const std::vector<float>& s, const GoalReward& goal, uint64_t version,
-      std::optional<int> tiles_left_behind);
+      std::optional<int> tiles_left_behind, std::optional<float> lap_left);
 
   void WorkerLoop();
   proto::ExplainEnvelope RunJob(const Job& job);

@@ -137,6 +137,12 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
     }
     e.set_tiles_left_behind(static_cast<uint32_t>(*inputs.tiles_left_behind));
   }
+  if (inputs.lap_left.has_value()) {
+    if (!(*inputs.lap_left >= 0.0f && *inputs.lap_left <= 1.0f)) {
+      return InvalidArgumentError("lap_left must be in [0, 1]");
+    }
+    e.set_lap_left(*inputs.lap_left);
+  }
   std::vector<IntrospectionValue> values(n);
   std::vector<double> raw(n);
   for (int i = 0; i < n; ++i) {

@@ -37,6 +37,9 @@ struct ExplainInputs {
   // frames do not show it): the lap then ends only on the car's next pass
   // over those tiles, which the text says.
   std::optional<int> tiles_left_behind;
+  // env::LapLeftFraction of the state, when the source knows it (in [0, 1];
+  // the success network's second side input).
+  std::optional<float> lap_left;
   GoalReward goal;
   double sigma = 0;
   uint64_t weights_version = 0;

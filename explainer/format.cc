@@ -75,6 +75,12 @@ std::string FormatExplanation(const proto::Explanation& e) {
     if (e.has_tiles_left_behind()) {
       out << ", tiles left behind " << e.tiles_left_behind();
     }
+    if (e.has_lap_left()) {
+      char lap[32];
+      std::snprintf(lap, sizeof(lap), ", lap left %.0f%%",
+                    100.0 * e.lap_left());
+      out << lap;
+    }
     out << "\n";
   }
   return out.str();

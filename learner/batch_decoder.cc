@@ -75,6 +75,12 @@ Status BatchDecoder::CheckItem(const proto::SampledItem& item,
   if (!std::isfinite(item.reward())) {
     return InvalidArgumentError("non-finite reward");
   }
+  if ((item.has_lap_left() &&
+       !(item.lap_left() >= 0.0f && item.lap_left() <= 1.0f)) ||
+      (item.has_next_lap_left() &&
+       !(item.next_lap_left() >= 0.0f && item.next_lap_left() <= 1.0f))) {
+    return InvalidArgumentError("lap_left outside [0, 1]");
+  }
   if (!std::isfinite(item.importance_weight()) ||
       item.importance_weight() < 0) {
     return InvalidArgumentError("bad importance weight");
@@ -170,6 +176,9 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
     s.importance_weights[i] = item.importance_weight();
     s.steps[i] = item.step();
     s.bootstrap_steps[i] = std::max<uint32_t>(1, item.bootstrap_steps());
+    s.lap_left[i] = item.has_lap_left() ? item.lap_left() : -1.0f;
+    s.next_lap_left[i] =
+        item.has_next_lap_left() ? item.next_lap_left() : -1.0f;
     float* state = out->states.data() + i * state_floats_;
     float* next = out->next_states.data() + i * state_floats_;
     for (uint32_t k = 0; k < stack_; ++k) {

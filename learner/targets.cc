@@ -17,6 +17,8 @@ void BatchScalars::Resize(int n) {
   importance_weights.resize(n);
   steps.resize(n);
   bootstrap_steps.resize(n, 1);
+  lap_left.resize(n, -1.0f);
+  next_lap_left.resize(n, -1.0f);
 }
 
 ScalarsView MakeView(const BatchScalars& s, int begin, int n) {

@@ -56,6 +56,9 @@ struct BatchScalars {
   std::vector<float> importance_weights;
   std::vector<uint32_t> steps;            // agent step of s in its episode
   std::vector<uint32_t> bootstrap_steps;  // k >= 1
+  // Transition.lap_left / next_lap_left; < 0 where the item had none.
+  std::vector<float> lap_left;
+  std::vector<float> next_lap_left;
   int n() const { return static_cast<int>(actions.size()); }
   void Resize(int n);
 };

@@ -53,7 +53,7 @@ StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& run) {
                              : l.p_network(),
                          run);
   c.s_net.head = nn::HeadKind::kSigmoid;
-  c.s_net.extra_inputs = sp.time_input() ? 1 : 0;
+  c.s_net.extra_inputs = sp.time_input() ? (sp.lap_input() ? 2 : 1) : 0;
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.q_net));
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.p_net));
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.s_net));
@@ -143,7 +143,7 @@ void UpdateCore::SoftUpdateTargets(float tau) {
   if (has_s()) s_target_->SoftUpdateFrom(*s_, tau);
 }
 
-void UpdateCore::TimeInputs(const DecodedBatch& batch, int begin, int count) {
+Status UpdateCore::SideInputs(const DecodedBatch& batch, int begin, int count) {
   const BatchScalars& b = batch.scalars;
   time_now_.resize(count);
   time_next_.resize(count);
@@ -155,6 +155,33 @@ void UpdateCore::TimeInputs(const DecodedBatch& batch, int begin, int count) {
         nn::TimeLeftFraction(step + b.bootstrap_steps[begin + i],
                              config_.frame_skip, config_.max_frames);
   }
+  if (!has_s() || config_.s_net.extra_inputs < 2) return Status::Ok();
+  side_now_.resize(2 * static_cast<size_t>(count));
+  side_next_.resize(2 * static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    const float lap = b.lap_left[begin + i];
+    const float next_lap = b.next_lap_left[begin + i];
+    if (lap < 0 || next_lap < 0) {
+      return FailedPreconditionError(
+          "learner.success_p.lap_input: a sampled transition has no lap_left "
+          "(sent by an actor that does not report it)");
+    }
+    side_now_[2 * i] = time_now_[i];
+    side_now_[2 * i + 1] = lap;
+    side_next_[2 * i] = time_next_[i];
+    side_next_[2 * i + 1] = next_lap;
+  }
+  return Status::Ok();
+}
+
+const float* UpdateCore::SideNow() const {
+  const int e = config_.s_net.extra_inputs;
+  return e == 0 ? nullptr : e == 1 ? time_now_.data() : side_now_.data();
+}
+
+const float* UpdateCore::SideNext() const {
+  const int e = config_.s_net.extra_inputs;
+  return e == 0 ? nullptr : e == 1 ? time_next_.data() : side_next_.data();
 }
 
 StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
@@ -183,7 +210,7 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
     policy_greedy_is_q_ = p_begin == 0 && p_count == q_count;
   }
   if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
-    TimeInputs(batch, p_begin, p_count);
+    XG_RETURN_IF_ERROR(SideInputs(batch, p_begin, p_count));
   }
   auto step_ps = [&](Result* r) -> Status {
     if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, r));
@@ -271,10 +298,9 @@ Status UpdateCore::StepS(const DecodedBatch& batch, int p_begin, int p_count,
   const ScalarsView sv = MakeView(batch.scalars, p_begin, p_count);
   const float* s_states = batch.states.data() + int64_t{p_begin} * in;
   const float* s_next = batch.next_states.data() + int64_t{p_begin} * in;
-  const bool timed = config_.s_net.extra_inputs > 0;
   ComputePTargets(
       sv, PTargetMode::kSuccess, config_.gamma_s,
-      s_target_->Forward(s_next, p_count, timed ? time_next_.data() : nullptr),
+      s_target_->Forward(s_next, p_count, SideNext()),
       {&policy_greedy_, config_.s_policy_epsilon, time_next_.data()},
       &s_targets_);
   nn::TrainBatch sb;
@@ -282,7 +308,7 @@ Status UpdateCore::StepS(const DecodedBatch& batch, int p_begin, int p_count,
   sb.actions = sv.actions;
   sb.targets = s_targets_.data();
   sb.weights = sv.importance_weights;
-  sb.extras = timed ? time_now_.data() : nullptr;
+  sb.extras = SideNow();
   sb.n = p_count;
   XG_ASSIGN_OR_RETURN(result->s_loss, s_trainer_->Step(sb, nullptr));
   return Status::Ok();

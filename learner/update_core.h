@@ -40,7 +40,9 @@ namespace xgdrl::learner {
 struct CoreConfig {
   nn::NetConfig q_net;
   nn::NetConfig p_net;
-  nn::NetConfig s_net;  // extra_inputs 1 when time-aware
+  // extra_inputs: 1 the time left (time-aware), 2 the time and then the lap
+  // left (BatchScalars.lap_left).
+  nn::NetConfig s_net;
   nn::TrainerConfig q_trainer;
   nn::TrainerConfig p_trainer;
   nn::TrainerConfig s_trainer;
@@ -116,8 +118,14 @@ class UpdateCore {
                Result* result);
   Status StepS(const DecodedBatch& batch, int p_begin, int p_count,
                Result* result);
-  // Time-left side inputs of items [begin, begin + count) at s and s'.
-  void TimeInputs(const DecodedBatch& batch, int begin, int count);
+  // Side inputs of items [begin, begin + count) at s and s': the time left
+  // (time_now_, time_next_) and, when the success network takes two, the
+  // (time, lap left) pairs (side_now_, side_next_). FailedPrecondition when
+  // an item has no lap_left that needs one.
+  Status SideInputs(const DecodedBatch& batch, int begin, int count);
+  // The success network's extras at s' and at s (null: it takes none).
+  const float* SideNext() const;
+  const float* SideNow() const;
 
   CoreConfig config_;
   nn::ThreadPool* qp_pool_ = nullptr;  // set: Q and P steps run concurrently
@@ -131,6 +139,7 @@ class UpdateCore {
   std::vector<float> p_targets_;
   std::vector<float> s_targets_;
   std::vector<float> time_now_, time_next_;
+  std::vector<float> side_now_, side_next_;
   std::vector<float> td_;
 };
 

@@ -89,6 +89,7 @@ StatusOr<proto::ActorState> ActorStatePublisher::BuildState(
   if (data.tiles_left_behind >= 0) {
     state.set_tiles_left_behind(static_cast<uint32_t>(data.tiles_left_behind));
   }
+  if (data.lap_left >= 0) state.set_lap_left(data.lap_left);
   return state;
 }
 

@@ -48,8 +48,9 @@ struct ActorStateData {
   uint32_t episode = 0;
   uint32_t step = 0;
   uint64_t weights_version = 0;
-  double running_return = 0;  // shaped return so far
+  double running_return = 0;   // shaped return so far
   int tiles_left_behind = -1;  // env::TilesLeftBehind; < 0: not known
+  float lap_left = -1;         // env::LapLeftFraction; < 0: not known
 };
 
 struct ActorStatePublisherOptions {

@@ -23,6 +23,9 @@ namespace {
 constexpr char kCheckpointMagic[8] = {'X', 'G', 'R', 'P', 'C', 'K', 'P', '1'};
 constexpr uint32_t kCheckpointFormat = 1;
 
+// Transition.lap_left's range (NaN fails it).
+bool IsLapFraction(float v) { return v >= 0.0f && v <= 1.0f; }
+
 std::string Describe(const proto::TransitionChunk& c) {
   return "chunk actor " + std::to_string(c.actor_id()) + "/" +
          std::to_string(c.incarnation()) + " seq " +
@@ -167,6 +170,10 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
                                   std::to_string(t.bootstrap_steps()) + " > " +
                                   std::to_string(kMaxBootstrapSteps));
     }
+    if ((t.has_lap_left() && !IsLapFraction(t.lap_left())) ||
+        (t.has_next_lap_left() && !IsLapFraction(t.next_lap_left()))) {
+      return InvalidArgumentError(where + ": lap_left outside [0, 1]");
+    }
   }
   return Status::Ok();
 }
@@ -248,6 +255,8 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
       item.episode = t.episode();
       item.step = t.step();
       item.bootstrap_steps = std::max<uint32_t>(1, t.bootstrap_steps());
+      if (t.has_lap_left()) item.lap_left = t.lap_left();
+      if (t.has_next_lap_left()) item.next_lap_left = t.next_lap_left();
       item.priority = t.priority() > 0 ? t.priority() : max_priority_;
       max_priority_ = std::max(max_priority_, item.priority);
       Append(std::move(item));
@@ -350,6 +359,8 @@ StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
     out->set_episode(item.episode);
     out->set_step(item.step);
     out->set_bootstrap_steps(item.bootstrap_steps);
+    if (item.lap_left >= 0) out->set_lap_left(item.lap_left);
+    if (item.next_lap_left >= 0) out->set_next_lap_left(item.next_lap_left);
     out->set_probability(pick.probability);
     // (N P)^-beta / max_j (N P_j)^-beta = (P / P_min)^-beta.
     out->set_importance_weight(static_cast<float>(
@@ -493,6 +504,8 @@ Status Table::SaveCheckpoint(const std::string& path) const {
       record.set_episode(item.episode);
       record.set_step(item.step);
       record.set_bootstrap_steps(item.bootstrap_steps);
+      if (item.lap_left >= 0) record.set_lap_left(item.lap_left);
+      if (item.next_lap_left >= 0) record.set_next_lap_left(item.next_lap_left);
       record.set_priority(item.priority);
       record.set_times_sampled(item.times_sampled);
       ok = SerializeDelimitedToZeroCopyStream(record, &out);
@@ -598,6 +611,14 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     item.episode = record.episode();
     item.step = record.step();
     item.bootstrap_steps = std::max<uint32_t>(1, record.bootstrap_steps());
+    if ((record.has_lap_left() && !IsLapFraction(record.lap_left())) ||
+        (record.has_next_lap_left() &&
+         !IsLapFraction(record.next_lap_left()))) {
+      return DataLossError(path + ": item " + std::to_string(i) +
+                           " has lap_left outside [0, 1]");
+    }
+    if (record.has_lap_left()) item.lap_left = record.lap_left();
+    if (record.has_next_lap_left()) item.next_lap_left = record.next_lap_left();
     item.priority = record.priority();
     item.times_sampled = record.times_sampled();
     Append(std::move(item));

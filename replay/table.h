@@ -134,6 +134,8 @@ class Table {
     uint32_t episode = 0;
     uint32_t step = 0;
     uint32_t bootstrap_steps = 1;
+    float lap_left = -1;  // Transition.lap_left; < 0: absent
+    float next_lap_left = -1;
     double priority = 0;  // raw
     uint32_t times_sampled = 0;
   };

@@ -162,9 +162,9 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(
       Require(e.lap_complete_fraction() > 0 && e.lap_complete_fraction() <= 1,
               "env.lap_complete_fraction must be in (0, 1]"));
-  XG_RETURN_IF_ERROR(Require(
-      e.skipped_tile_penalty() >= 0 && e.skipped_tile_penalty() <= 1000,
-      "env.skipped_tile_penalty must be in [0, 1000]"));
+  XG_RETURN_IF_ERROR(
+      Require(e.skipped_tile_penalty() >= 0 && e.skipped_tile_penalty() <= 1000,
+              "env.skipped_tile_penalty must be in [0, 1000]"));
   XG_RETURN_IF_ERROR(Require(e.skipped_tile_window() <= 50,
                              "env.skipped_tile_window must be in [0, 50]"));
   return Status::Ok();
@@ -304,6 +304,10 @@ Status ValidateLearnerConfig(const proto::RunConfig& config) {
         Require(sp.policy_epsilon() >= 0 && sp.policy_epsilon() <= 1,
                 "learner.success_p.policy_epsilon must be in [0, 1]"));
   }
+  XG_RETURN_IF_ERROR(
+      Require(!sp.lap_input() || (sp.train() && sp.time_input()),
+              "learner.success_p.lap_input needs success_p.train and "
+              "success_p.time_input (the lap left is the second side input)"));
   XG_RETURN_IF_ERROR(Require(
       l.p_target_mode() != proto::LearnerConfig::P_TARGET_MODE_UNSPECIFIED,
       "learner.p_target_mode must be P_PAPER or P_SUCCESS"));

@@ -86,6 +86,16 @@ TEST(ActorTest, StreamsEveryStepSwitchesWeightsAndReportsEpisodes) {
   ASSERT_EQ(rs.actors_size(), 1);
   EXPECT_EQ(rs.actors(0).actor_id(), 2u);
   EXPECT_EQ(rs.actors(0).incarnation(), 1u);
+  // Every transition carries the lap left at s and s' (10 agent steps from
+  // the start: nearly the whole lap).
+  auto sampled = replay.mutable_table()->Sample(30);
+  ASSERT_TRUE(sampled.ok()) << sampled.status();
+  for (const proto::SampledItem& item : sampled->items()) {
+    ASSERT_TRUE(item.has_lap_left() && item.has_next_lap_left());
+    EXPECT_GT(item.lap_left(), 0.9f);
+    EXPECT_LT(item.lap_left(), 1.0f);
+    EXPECT_GT(item.next_lap_left(), 0.9f);
+  }
 
   std::vector<proto::EpisodeStats> episodes;
   while (true) {

@@ -50,6 +50,29 @@ TEST(NStepTest, MidEpisodeTransitionsSpanNStepsWithDiscountedRewards) {
   EXPECT_FALSE(out[1].terminal() || out[1].truncated());
 }
 
+// The lap left travels like the frames: s's from the first step, s''s from
+// the last one the window reaches.
+TEST(NStepTest, TheLapLeftIsTakenAtBothEndsOfTheWindow) {
+  NStepAccumulator acc(3, 0.5);
+  std::vector<proto::Transition> out;
+  for (uint32_t t = 0; t < 4; ++t) {
+    proto::Transition x = Step(t, 1.0f, /*terminal=*/t == 3);
+    x.set_lap_left(0.9f - 0.1f * t);
+    x.set_next_lap_left(0.8f - 0.1f * t);
+    acc.Add(x, &out);
+  }
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_FLOAT_EQ(out[0].lap_left(), 0.9f);
+  EXPECT_FLOAT_EQ(out[0].next_lap_left(), 0.6f);  // after step 2
+  EXPECT_FLOAT_EQ(out[1].lap_left(), 0.8f);
+  EXPECT_FLOAT_EQ(out[1].next_lap_left(), 0.5f);  // after step 3, the end
+  EXPECT_FLOAT_EQ(out[3].lap_left(), 0.6f);
+  EXPECT_FLOAT_EQ(out[3].next_lap_left(), 0.5f);
+  // Steps without it give transitions without it.
+  acc.Add(Step(0, 1.0f, true), &out);
+  EXPECT_FALSE(out.back().has_lap_left() || out.back().has_next_lap_left());
+}
+
 // At every kind of episode end the pending steps flush with shorter
 // windows that all reach the last state and carry its flags.
 TEST(NStepTest, EpisodeEndsFlushWithTheLastStepsFlags) {

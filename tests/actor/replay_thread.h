@@ -76,6 +76,10 @@ class ReplayThread {
     XG_CHECK(!thread_.joinable());
     return *table_;
   }
+  replay::Table* mutable_table() {  // sampling changes the table's counters
+    XG_CHECK(!thread_.joinable());
+    return table_.get();
+  }
 
  private:
   std::unique_ptr<replay::Table> table_;

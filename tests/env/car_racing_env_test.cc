@@ -212,7 +212,7 @@ TEST(TileSkipCounterTest, ChargesEachTileLeftBehindOnce) {
   v.tiles = "1111101100";  // skipped 5, reached 7: judges 3..5
   EXPECT_EQ(c.Update(10, v), 1);
   EXPECT_EQ(c.Update(10, v), 0);  // not charged twice
-  v.tiles = "1111111100";  // going back for 5 refunds nothing
+  v.tiles = "1111111100";         // going back for 5 refunds nothing
   EXPECT_EQ(c.Update(10, v), 0);
   c.Reset();
   EXPECT_EQ(c.furthest(), 1);
@@ -232,6 +232,25 @@ TEST(TileSkipCounterTest, DoesNotFollowJumpsAndNeverJudgesTheLastTiles) {
   EXPECT_EQ(c.furthest(), 7);  // 1 -> 4 -> 7: followed as far as it chains
   EXPECT_EQ(c.Update(10, VisitedString{"1111111100"}), 0);
   EXPECT_EQ(c.furthest(), 7);
+}
+
+TEST(LapLeftFractionTest, CountsToTheLastTileOrRoundToTheFurthestLeftBehind) {
+  // 10 tiles, window 2. At reset (0 and 1 visited): 8 tiles to go.
+  EXPECT_FLOAT_EQ(LapLeftFraction(10, VisitedString{"1100000000"}, 2, 20),
+                  0.8f);
+  // Reached 6 in order: 3 to go.
+  EXPECT_FLOAT_EQ(LapLeftFraction(10, VisitedString{"1111111000"}, 2, 20),
+                  0.3f);
+  // Reached 6 with 5 unvisited: within the window, still ahead.
+  EXPECT_FLOAT_EQ(LapLeftFraction(10, VisitedString{"1111101000"}, 2, 20),
+                  0.3f);
+  // Reached 7 with 3 and 4 left behind: round the start (3 tiles), on to 4.
+  EXPECT_FLOAT_EQ(LapLeftFraction(10, VisitedString{"1110011100"}, 2, 20),
+                  0.7f);
+  // Every tile but the last: one to go.
+  EXPECT_FLOAT_EQ(LapLeftFraction(10, VisitedString{"1111111110"}, 2, 20),
+                  0.1f);
+  EXPECT_FLOAT_EQ(LapLeftFraction(0, VisitedString{""}, 2, 20), 0.0f);
 }
 
 // Drives seed 0 with `drive`, one frame per agent step, to the episode's
@@ -269,8 +288,8 @@ std::vector<ProtocolStepResult> Episode(double penalty, int max_charge,
 std::function<Action(const CarRacingSim&)> Driver(int lookahead) {
   auto env = MakeEnv(false);
   XG_CHECK(env->Reset(0).ok());
-  auto driver = std::make_shared<PurePursuit>(env->sim().track(), 90,
-                                              lookahead);
+  auto driver =
+      std::make_shared<PurePursuit>(env->sim().track(), 90, lookahead);
   auto track = env->sim().shared_track();  // keeps the track alive
   return [driver, track](const CarRacingSim& sim) {
     return driver->Act(sim.hull_x(), sim.hull_y(), sim.hull_angle(),
@@ -312,6 +331,37 @@ TEST(PaperProtocolTest, ChargesThePenaltyForEachTileLeftBehind) {
                 20.0 * std::min(on[i].tiles_skipped, 5), 1e-9);
   }
   EXPECT_EQ(counted, skipped_on);
+}
+
+TEST(LapLeftFractionTest, ShrinksOnACleanLapAndJumpsUpAtASkip) {
+  for (int lookahead : {0, 4}) {  // 4 cuts corners (49 tiles left behind)
+    auto env = MakeEnv(false);
+    ASSERT_TRUE(env->Reset(0).ok());
+    const int n = env->sim().tiles_total();
+    EXPECT_FLOAT_EQ(LapLeftFraction(env->sim()),
+                    static_cast<float>(n - 2) / static_cast<float>(n));
+    auto drive = Driver(lookahead);
+    float previous = LapLeftFraction(env->sim());
+    int rises = 0;
+    for (int i = 0; i < kMaxEpisodeSteps; ++i) {
+      StatusOr<StepResult> r = env->Step(drive(env->sim()), false);
+      ASSERT_TRUE(r.ok());
+      const float now = LapLeftFraction(env->sim());
+      ASSERT_GE(now, 0.0f);
+      ASSERT_LT(now, 1.0f);
+      const bool rose = now > previous;
+      // It rises only when a tile falls behind.
+      if (rose) ++rises;
+      if (rose) EXPECT_GT(TilesLeftBehind(env->sim()), 0) << "step " << i;
+      previous = now;
+      if (r->done()) break;
+    }
+    if (lookahead == 0) {
+      EXPECT_EQ(rises, 0);
+    } else {
+      EXPECT_GT(rises, 0);
+    }
+  }
 }
 
 TEST(TilesLeftBehindTest, MatchesTheCounterThatWatchedTheEpisode) {

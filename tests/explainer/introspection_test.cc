@@ -151,6 +151,24 @@ TEST(BuildExplanationTest, TilesLeftBehindAreStatedAndChangeNoProbability) {
             StatusCode::kInvalidArgument);
 }
 
+TEST(BuildExplanationTest, TheLapLeftIsReportedWhenKnown) {
+  RollingMinMax window(8);
+  ExplainInputs in = Inputs();
+  StatusOr<proto::Explanation> unknown = BuildExplanation(in, &window);
+  ASSERT_TRUE(unknown.ok()) << unknown.status();
+  EXPECT_FALSE(unknown->has_lap_left());
+  in.lap_left = 0.25f;
+  StatusOr<proto::Explanation> e = BuildExplanation(in, &window);
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_FLOAT_EQ(e->lap_left(), 0.25f);
+  for (float bad : {-0.5f, 1.5f, std::nanf("")}) {
+    in.lap_left = bad;
+    EXPECT_EQ(BuildExplanation(in, &window).status().code(),
+              StatusCode::kInvalidArgument)
+        << bad;
+  }
+}
+
 TEST(BuildExplanationTest, RejectsBadQuestions) {
   RollingMinMax window(8);
   ExplainInputs in = Inputs();

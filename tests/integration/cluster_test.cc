@@ -198,6 +198,28 @@ TEST(ClusterTest, SentEqualsStoredAndWeightsReachEveryActor) {
   EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
 }
 
+// The lap left travels from the actor's simulator through the replay to
+// the success network: a learner whose success network takes it (and
+// refuses items without it) keeps stepping.
+TEST(ClusterTest, TheLapLeftReachesTheSuccessNetwork) {
+  std::vector<std::string> sets = kSets;
+  sets.insert(
+      sets.end(),
+      {"learner.success_p.train=true", "learner.success_p.time_input=true",
+       "learner.success_p.lap_input=true", "learner.success_p.gamma=1"});
+  Cluster c("lap_left", sets);
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  Process* actor = c.StartActor(0);
+  std::string text;
+  ASSERT_TRUE(c.learner()->WaitFor("step [2-9][0-9], ", 120, &text)) << text;
+  EXPECT_EQ(actor->Stop(SIGTERM, 20), 0);
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
+  EXPECT_EQ(c.learner()->Log().find("update rejected"), std::string::npos)
+      << c.learner()->Log();
+  EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
+}
+
 // A learner stopped and resumed on the same ports continues its step count
 // and weights version; the actor, still running, gets the new versions.
 TEST(ClusterTest, LearnerResumeContinuesStepsAndWeights) {

@@ -77,7 +77,17 @@ TEST(BatchDecoderTest, RebuildsStacksAndScalars) {
     EXPECT_FLOAT_EQ(out.scalars.importance_weights[1], 1.25f);
     EXPECT_EQ(out.table_size, 42u);
     EXPECT_EQ(out.distinct_frames, 4);
+    // Absent lap fractions decode as -1 (the learner refuses them when
+    // learner.success_p.lap_input needs them).
+    EXPECT_EQ(out.scalars.lap_left, (std::vector<float>{-1.0f, -1.0f}));
   }
+  proto::SampleBatch with_lap = MakeBatch();
+  with_lap.mutable_items(1)->set_lap_left(0.25f);
+  with_lap.mutable_items(1)->set_next_lap_left(0.0f);
+  DecodedBatch out;
+  ASSERT_TRUE(BatchDecoder(2, kSize, 12).Decode(with_lap, &out).ok());
+  EXPECT_EQ(out.scalars.lap_left, (std::vector<float>{-1.0f, 0.25f}));
+  EXPECT_EQ(out.scalars.next_lap_left, (std::vector<float>{-1.0f, 0.0f}));
 }
 
 TEST(BatchDecoderTest, CachesFramesByHandleAndChecksTheirBytes) {
@@ -121,6 +131,9 @@ TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
   EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
   bad = MakeBatch();
   bad.mutable_items(1)->add_next_obs_frame_indices(0);  // stack of 3
+  EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
+  bad = MakeBatch();
+  bad.mutable_items(0)->set_lap_left(1.01f);
   EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
   bad = MakeBatch();
   bad.mutable_frames(2)->set_data("not a png");

@@ -153,6 +153,51 @@ TEST(UpdateCoreTest, SuccessNetworkTrainsConcurrentlyAndCheckpoints) {
   std::remove(path.c_str());
 }
 
+std::unique_ptr<UpdateCore> MakeLapAwareCore() {
+  proto::RunConfig run = testing::TestConfig();
+  proto::SuccessPConfig* sp = run.mutable_learner()->mutable_success_p();
+  sp->set_train(true);
+  sp->set_time_input(true);
+  sp->set_lap_input(true);
+  sp->set_gamma(1.0);
+  auto config = CoreConfigFromRunConfig(run);
+  EXPECT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->s_net.extra_inputs, 2);  // the time left, the lap left
+  auto core = UpdateCore::Create(*config, nullptr);
+  EXPECT_TRUE(core.ok()) << core.status();
+  return std::move(core).value();
+}
+
+// With lap_input the success network takes the lap left at s (and its
+// target the lap left at s'); items without it are refused before any
+// network moves.
+TEST(UpdateCoreTest, TheLapLeftIsTheSuccessNetworksSecondInput) {
+  auto a = MakeLapAwareCore();
+  auto b = MakeLapAwareCore();
+  DecodedBatch batch = SyntheticBatch(*a, 32);
+  for (int i = 0; i < 32; ++i) batch.scalars.steps[i] = 10 * i;
+
+  const auto q0 = Params(a->q());
+  const auto s0 = Params(a->s());
+  batch.scalars.lap_left[5] = 0.5f;  // one item lacks next_lap_left
+  auto refused = a->Step(batch, 32, 0, 32, nullptr);
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(Params(a->q()), q0);
+  EXPECT_EQ(Params(a->s()), s0);
+
+  DecodedBatch other = batch;
+  for (int i = 0; i < 32; ++i) {
+    batch.scalars.lap_left[i] = 0.9f - 0.02f * i;
+    batch.scalars.next_lap_left[i] = 0.88f - 0.02f * i;
+    other.scalars.lap_left[i] = 0.2f;
+    other.scalars.next_lap_left[i] = 0.2f;
+  }
+  ASSERT_TRUE(a->Step(batch, 32, 0, 32, nullptr).ok());
+  ASSERT_TRUE(b->Step(other, 32, 0, 32, nullptr).ok());
+  EXPECT_EQ(Params(a->q()), Params(b->q()));  // Q does not see it
+  EXPECT_NE(Params(a->s()), Params(b->s()));
+}
+
 TEST(UpdateCoreTest, CheckpointRoundTripContinuesBitwise) {
   const std::string path = ::testing::TempDir() + "/update_core_test_" +
                            std::to_string(::getpid()) + ".ckpt";

@@ -323,6 +323,44 @@ TEST(TableTest, BootstrapStepsSurviveSamplingAndCheckpoints) {
   std::remove(path.c_str());
 }
 
+TEST(TableTest, TheLapLeftSurvivesSamplingAndCheckpointsWhenSent) {
+  const std::string path = ::testing::TempDir() + "/replay_lap_left_test.ckpt";
+  Table table(SmallOptions(50));
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  proto::TransitionChunk chunk = actor.MakeChunk(10, 100);
+  for (int i = 0; i < 9; ++i) {  // transition 9 has none
+    chunk.mutable_transitions(i)->set_lap_left(0.1f * i);
+    chunk.mutable_transitions(i)->set_next_lap_left(0.1f * i + 0.05f);
+  }
+  ASSERT_TRUE(table.InsertChunk(chunk).ok());
+  auto check = [&](Table* t) {
+    auto batch = t->Sample(64);
+    ASSERT_TRUE(batch.ok());
+    for (const auto& item : batch->items()) {
+      if (item.key() == 9) {
+        EXPECT_FALSE(item.has_lap_left() || item.has_next_lap_left());
+      } else {
+        EXPECT_FLOAT_EQ(item.lap_left(), 0.1f * item.key());
+        EXPECT_FLOAT_EQ(item.next_lap_left(), 0.1f * item.key() + 0.05f);
+      }
+    }
+  };
+  check(&table);
+  ASSERT_TRUE(table.SaveCheckpoint(path).ok());
+  Table restored(SmallOptions(50));
+  ASSERT_TRUE(restored.RestoreCheckpoint(path).ok());
+  check(&restored);
+  for (float bad : {-0.1f, 1.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    proto::TransitionChunk c = actor.MakeChunk(2, 100);
+    c.mutable_transitions(1)->set_next_lap_left(bad);
+    EXPECT_EQ(table.InsertChunk(c).status().code(),
+              StatusCode::kInvalidArgument)
+        << bad;
+  }
+  EXPECT_EQ(table.size(), 10u);
+  std::remove(path.c_str());
+}
+
 // A finite but absurd reward (the poisoning probe: 3e38) is refused whole.
 TEST(TableTest, ImplausibleRewardsAreRefused) {
   Table table(SmallOptions(50));

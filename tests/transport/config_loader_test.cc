@@ -95,6 +95,15 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   EXPECT_TRUE(ValidateActorConfig(*d).ok());
   ASSERT_TRUE(ApplyConfigOverride("actor.chunk_transitions=101", &*d).ok());
   EXPECT_FALSE(ValidateActorConfig(*d).ok());
+  // The lap left is the success network's second input: the time first.
+  auto e = LoadRunConfigFile("orchestration/configs/solve.textproto");
+  ASSERT_TRUE(e.ok());
+  ASSERT_TRUE(
+      ApplyConfigOverride("learner.success_p.lap_input=true", &*e).ok());
+  EXPECT_TRUE(ValidateLearnerConfig(*e).ok());
+  ASSERT_TRUE(
+      ApplyConfigOverride("learner.success_p.time_input=false", &*e).ok());
+  EXPECT_FALSE(ValidateLearnerConfig(*e).ok());
 }
 
 }  // namespace
