@@ -20,6 +20,18 @@ set(XGDRL_SANITIZE "" CACHE STRING
 
 include(cmake/XgdrlHelpers.cmake)
 
+option(XGDRL_FUZZ "Build the libFuzzer targets in fuzz/ (clang; orchestration/fuzz.sh)" OFF)
+if(XGDRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "XGDRL_FUZZ needs clang (CXX=clang++-14)")
+  endif()
+  # Coverage for libFuzzer in every library; ASan and UBSan catch what a
+  # decoder does wrong before it crashes.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(XGDRL_SANITIZE)
   # Every finding stops the process (no recovery), so a test cannot pass past
   # one; frame pointers keep the reports' stacks whole.
@@ -45,7 +57,7 @@ if(XGDRL_BUILD_TESTS)
 endif()
 
 # Dependency order: common -> proto -> env, nn -> roles -> tools, tests.
-foreach(dir common proto transport monitoring env nn agent replay actor learner explainer eval orchestration bench)
+foreach(dir common proto transport monitoring env nn agent replay actor learner explainer eval orchestration bench fuzz)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

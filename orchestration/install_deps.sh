@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages xgdrl needs, only those that are missing.
 # Used by run_tests.sh and run_local_cluster.sh; safe to run repeatedly.
+# Extra package names as arguments are installed too (fuzz.sh: clang-14).
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libbox2d-dev libosmesa6-dev
   libgtest-dev zlib1g-dev
   python3-numpy python3-matplotlib
+  "$@"
 )
 
 missing=()
