@@ -6,3 +6,9 @@ add_test(NAME report_generation
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_report.sh
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_out)
 set_tests_properties(report_generation PROPERTIES LABELS unit TIMEOUT 120)
+
+# orchestration/report/lap_baseline.py on synthetic calibration pairs.
+add_test(NAME lap_baseline_report
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_lap_baseline.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_baseline_out)
+set_tests_properties(lap_baseline_report PROPERTIES LABELS unit TIMEOUT 60)
