@@ -38,10 +38,11 @@ done
 [ ${#TARGETS[@]} -gt 0 ] || { echo "fuzz.sh: no target named $ONLY" >&2; exit 2; }
 
 "$ROOT/orchestration/install_deps.sh" clang-14 libclang-rt-14-dev
+mkdir -p "$BUILD"
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DXGDRL_FUZZ=ON -DXGDRL_BUILD_TESTS=OFF \
-  -DXGDRL_NATIVE=OFF > "$BUILD.configure.log" 2>&1 ||
-  { cat "$BUILD.configure.log" >&2; exit 1; }
+  -DXGDRL_NATIVE=OFF > "$BUILD/configure.log" 2>&1 ||
+  { cat "$BUILD/configure.log" >&2; exit 1; }
 cmake --build "$BUILD" -j "$(nproc)" --target "${TARGETS[@]/%/_fuzz}"
 
 # Every target reads its input from memory but for the file decoders, which
