@@ -4,4 +4,4 @@
 xgdrl_add_library(xgdrl_agent
   SOURCES agent_env.cc policy.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_env xgdrl_nn xgdrl_nn_proto)
-target_compile_options(xgdrl_agent PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(xgdrl_agent PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -12,7 +12,7 @@ xgdrl_add_library(xgdrl_explainer
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_monitoring xgdrl_env
        xgdrl_image xgdrl_agent xgdrl_nn xgdrl_nn_proto
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)
-target_compile_options(xgdrl_explainer PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(xgdrl_explainer PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 xgdrl_add_binary(xgdrl-explainer SOURCES explainer_main.cc
   DEPS xgdrl_explainer)

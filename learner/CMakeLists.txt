@@ -6,7 +6,7 @@ xgdrl_add_library(xgdrl_learner
           replay_client.cc stats_server.cc weights_publisher.cc metrics.cc
           learner.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_nn xgdrl_nn_proto)
-target_compile_options(xgdrl_learner PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(xgdrl_learner PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 xgdrl_add_binary(xgdrl-learner SOURCES main.cc
   DEPS xgdrl_learner xgdrl_monitoring)

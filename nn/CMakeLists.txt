@@ -14,4 +14,4 @@ endif()
 
 # GCC 12 reports false -Wmaybe-uninitialized inside its own AVX-512
 # intrinsic headers when Eigen's packet code is inlined (-march=native).
-target_compile_options(xgdrl_nn PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(xgdrl_nn PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

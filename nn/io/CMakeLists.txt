@@ -4,4 +4,4 @@
 xgdrl_add_library(xgdrl_nn_proto
   SOURCES proto_convert.cc weights_file.cc learner_checkpoint_file.cc
   DEPS xgdrl_nn xgdrl_proto xgdrl_common)
-target_compile_options(xgdrl_nn_proto PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(xgdrl_nn_proto PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
