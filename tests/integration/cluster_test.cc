@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -217,6 +218,112 @@ TEST(ClusterTest, TheLapLeftReachesTheSuccessNetwork) {
   EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
   EXPECT_EQ(c.learner()->Log().find("update rejected"), std::string::npos)
       << c.learner()->Log();
+  EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
+}
+
+// The learner's latest "step N, ... updates/s" progress figure (0: none).
+uint64_t LatestLearnerStep(const std::string& log) {
+  const std::regex re("step ([0-9]+), [0-9.e+-]+ updates/s");
+  uint64_t step = 0;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), re);
+       it != std::sregex_iterator(); ++it) {
+    step = std::stoull((*it)[1]);
+  }
+  return step;
+}
+
+// Live-socket fuzzing: 1,500 random and mutated frames (from the committed
+// wire_envelope fuzz corpus, fixed seed) at the replay and at the learner's
+// stats endpoint while an actor trains. Each server then still answers a
+// valid request, the learner keeps stepping, and every process exits
+// cleanly.
+TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
+  std::vector<std::string> seeds;
+  for (const auto& entry :
+       std::filesystem::directory_iterator("fuzz/corpus/wire_envelope")) {
+    seeds.push_back(ReadFile(entry.path().string()));
+  }
+  ASSERT_FALSE(seeds.empty());
+  Cluster c("live_fuzz");
+  ASSERT_NO_FATAL_FAILURE(c.StartReplay());
+  ASSERT_NO_FATAL_FAILURE(c.StartLearner());
+  Process* actor = c.StartActor(0);
+  std::string text;
+  ASSERT_TRUE(c.learner()->WaitFor("step [1-9][0-9]*, ", 120, &text)) << text;
+
+  std::mt19937_64 rng(20261216);
+  auto pick = [&rng](size_t n) {
+    return static_cast<size_t>(rng() % std::max<size_t>(n, 1));
+  };
+  auto mutate = [&]() {
+    std::string m = seeds[pick(seeds.size())];
+    switch (rng() % 5) {
+      case 0:  // random bytes
+        m.assign(pick(300), '\0');
+        for (char& ch : m) ch = static_cast<char>(rng());
+        break;
+      case 1:  // bit flips
+        for (int k = 0, n = 1 + pick(8); k < n && !m.empty(); ++k) {
+          m[pick(m.size())] ^= static_cast<char>(1 << pick(8));
+        }
+        break;
+      case 2:  // truncation
+        m.resize(pick(m.size() + 1));
+        break;
+      case 3:  // insertion
+        m.insert(pick(m.size() + 1), std::string(1 + pick(16), '\x80'));
+        break;
+      default:  // splice of two seeds
+        m = m.substr(0, pick(m.size() + 1)) + seeds[pick(seeds.size())];
+    }
+    return m;
+  };
+  transport::Context context;
+  const uint64_t step_before = LatestLearnerStep(c.learner()->Log());
+  for (const std::string& endpoint :
+       {c.replay_endpoint(), c.stats_endpoint()}) {
+    auto socket =
+        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
+    for (int i = 0; i < 1500; ++i) ASSERT_TRUE(socket->Send(mutate()).ok());
+    // Still serving: the reply to a valid request arrives (after whatever
+    // the barrage was answered with; bounded in count and time).
+    proto::Envelope valid;
+    valid.set_request_id(777777);
+    if (endpoint == c.replay_endpoint()) {
+      valid.mutable_control()->set_command(proto::Control::STATS);
+    } else {
+      proto::EpisodeStats* e = valid.mutable_episode_stats();
+      e->set_actor_id(5);
+      e->set_length(1);
+      e->set_frames(3);
+      e->set_tiles_total(300);
+      e->set_epsilon(1.0);
+    }
+    ASSERT_TRUE(transport::SendEnvelope(&*socket, valid).ok());
+    bool answered = false;
+    for (int k = 0; k < 3000 && !answered; ++k) {
+      auto reply =
+          transport::ReceiveEnvelope(&*socket, milliseconds(20000), 64 << 20);
+      if (!reply.ok() &&
+          reply.status().code() == StatusCode::kDeadlineExceeded) {
+        break;
+      }
+      answered =
+          reply.ok() && reply->request_id() == 777777 && !reply->has_error();
+    }
+    EXPECT_TRUE(answered) << endpoint;
+  }
+  // Training goes on: the learner steps past where it was.
+  bool stepped = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!stepped && std::chrono::steady_clock::now() < end) {
+    stepped = LatestLearnerStep(c.learner()->Log()) > step_before + 5;
+    if (!stepped) std::this_thread::sleep_for(milliseconds(100));
+  }
+  EXPECT_TRUE(stepped) << c.learner()->Log();
+  EXPECT_EQ(actor->Stop(SIGTERM, 20), 0) << actor->Log();
+  EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
   EXPECT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
 }
 
