@@ -29,7 +29,7 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
    TARGET xgdrl-explainer AND TARGET xgdrl-explain)
   xgdrl_add_test(explainer_cluster_tests
     SOURCES explainer_cluster_test.cc
-    DEPS xgdrl_common
+    DEPS xgdrl_common xgdrl_transport
     LABELS integration
     TIMEOUT 300)
   target_compile_definitions(explainer_cluster_tests PRIVATE

@@ -9,11 +9,11 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include "tests/integration/frame_mutator.h"
 #include "tests/integration/process.h"
 #include "transport/envelope.h"
 #include "transport/socket.h"
@@ -238,12 +238,8 @@ uint64_t LatestLearnerStep(const std::string& log) {
 // valid request, the learner keeps stepping, and every process exits
 // cleanly.
 TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
-  std::vector<std::string> seeds;
-  for (const auto& entry :
-       std::filesystem::directory_iterator("fuzz/corpus/wire_envelope")) {
-    seeds.push_back(ReadFile(entry.path().string()));
-  }
-  ASSERT_FALSE(seeds.empty());
+  testing::FrameMutator mutator("fuzz/corpus/wire_envelope", 20261216);
+  ASSERT_FALSE(mutator.empty());
   Cluster c("live_fuzz");
   ASSERT_NO_FATAL_FAILURE(c.StartReplay());
   ASSERT_NO_FATAL_FAILURE(c.StartLearner());
@@ -251,33 +247,6 @@ TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
   std::string text;
   ASSERT_TRUE(c.learner()->WaitFor("step [1-9][0-9]*, ", 120, &text)) << text;
 
-  std::mt19937_64 rng(20261216);
-  auto pick = [&rng](size_t n) {
-    return static_cast<size_t>(rng() % std::max<size_t>(n, 1));
-  };
-  auto mutate = [&]() {
-    std::string m = seeds[pick(seeds.size())];
-    switch (rng() % 5) {
-      case 0:  // random bytes
-        m.assign(pick(300), '\0');
-        for (char& ch : m) ch = static_cast<char>(rng());
-        break;
-      case 1:  // bit flips
-        for (int k = 0, n = 1 + pick(8); k < n && !m.empty(); ++k) {
-          m[pick(m.size())] ^= static_cast<char>(1 << pick(8));
-        }
-        break;
-      case 2:  // truncation
-        m.resize(pick(m.size() + 1));
-        break;
-      case 3:  // insertion
-        m.insert(pick(m.size() + 1), std::string(1 + pick(16), '\x80'));
-        break;
-      default:  // splice of two seeds
-        m = m.substr(0, pick(m.size() + 1)) + seeds[pick(seeds.size())];
-    }
-    return m;
-  };
   transport::Context context;
   const uint64_t step_before = LatestLearnerStep(c.learner()->Log());
   for (const std::string& endpoint :
@@ -285,7 +254,9 @@ TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
     auto socket =
         transport::Socket::Create(&context, transport::SocketKind::kDealer);
     ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
-    for (int i = 0; i < 1500; ++i) ASSERT_TRUE(socket->Send(mutate()).ok());
+    for (int i = 0; i < 1500; ++i) {
+      ASSERT_TRUE(socket->Send(mutator.Next()).ok());
+    }
     // Still serving: the reply to a valid request arrives (after whatever
     // the barrage was answered with; bounded in count and time).
     proto::Envelope valid;

@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "tests/integration/frame_mutator.h"
 #include "tests/integration/process.h"
+#include "transport/socket.h"
 
 namespace xgdrl {
 namespace {
@@ -67,6 +69,28 @@ TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
   }
   ASSERT_EQ(rc, 0) << answer;
   EXPECT_EQ(CountMatches(answer, "\\{\"action\":[0-9]+,"), 12) << answer;
+  // The actor's state carries the lap left, which the frames do not show.
+  EXPECT_EQ(CountMatches(answer, "\"lap_left\":0\\.9[0-9]*"), 1) << answer;
+
+  // Live-socket fuzzing: 1,500 random and mutated explainer frames (fixed
+  // seed); the explainer still answers the same question afterwards.
+  {
+    testing::FrameMutator mutator("fuzz/corpus/explain_envelope", 16);
+    ASSERT_FALSE(mutator.empty());
+    transport::Context context;
+    auto socket =
+        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
+    for (int i = 0; i < 1500; ++i) {
+      ASSERT_TRUE(socket->Send(mutator.Next()).ok());
+    }
+    const std::string log = dir + "/why-after-fuzz.json";
+    Process why({XGDRL_EXPLAIN_BIN, "why", "--actor", "0", "--json",
+                 "--endpoint", endpoint, "--timeout", "20000"},
+                log);
+    EXPECT_EQ(why.Wait(60), 0) << ReadFile(log);
+    EXPECT_EQ(CountMatches(ReadFile(log), "\\{\"action\":[0-9]+,"), 12);
+  }
 
   // resources.csv: rows for the replay, the learner, both actors and the
   // explainer itself (role,role_index after the time column).

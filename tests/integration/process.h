@@ -83,7 +83,11 @@ inline bool WaitForFile(const std::string& path, double timeout_s) {
   return true;
 }
 
-// A child process; SIGKILLed and reaped on destruction if still running.
+// A child process in a process group of its own. On destruction (a test
+// that failed before stopping it), if still running, it gets SIGTERM and
+// 60 s to exit, as a cluster script needs to stop the roles it started in
+// their own sessions; then its whole group is SIGKILLed and it is reaped.
+// So a failed test leaves no process behind.
 class Process {
  public:
   Process(std::vector<std::string> args, const std::string& log_path)
@@ -93,21 +97,25 @@ class Process {
     posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
                                      O_WRONLY | O_CREAT | O_APPEND, 0644);
     posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);  // its own group, id = its pid
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    XG_CHECK(posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(),
+    XG_CHECK(posix_spawn(&pid_, argv[0], &actions, &attr, argv.data(),
                          environ) == 0)
         << "cannot start " << args[0];
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
   }
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
   ~Process() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
+    if (pid_ <= 0) return;
+    const pid_t group = pid_;  // Stop resets pid_
+    if (Stop(SIGTERM, 60) == -1) kill(-group, SIGKILL);
   }
 
   pid_t pid() const { return pid_; }
