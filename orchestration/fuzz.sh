@@ -11,7 +11,8 @@
 #   --merge       afterwards, merge what the fuzzers found into the committed
 #                 corpus fuzz/corpus/<target>/ (minimised: only inputs that
 #                 add coverage), which the normal test suite replays
-#                 (FuzzCorpus.* tests)
+#                 (FuzzCorpus.* tests). Large: 30 s per target adds about
+#                 3,000 files (14 MB); commit a finding's input, not all.
 # Build: clang-14 in build-fuzz/ (XGDRL_FUZZ=ON, no tests); the growing
 # working corpus lives in build-fuzz/corpus/<target>/.
 set -euo pipefail
