@@ -10,6 +10,7 @@
 
 #include "env/track.h"
 #include "env/track_io.h"
+#include "fuzz/fuzz_table.h"
 #include "monitoring/explain_wire.h"
 #include "nn/adam.h"
 #include "nn/io/learner_checkpoint_file.h"
@@ -61,17 +62,6 @@ std::unique_ptr<nn::Network> MakeNet(const nn::NetConfig& c, uint64_t seed) {
   return std::move(net).value();
 }
 
-replay::TableOptions TableFor() {
-  replay::TableOptions o;  // the shape the replay fuzz targets use
-  o.capacity = 64;
-  o.frame_stack = 2;
-  o.frame_size = 16;
-  o.min_size_to_sample = 1;
-  o.max_chunk_transitions = 32;
-  o.max_batch_size = 16;
-  return o;
-}
-
 int Main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: xgdrl-fuzz-seeds OUT_DIR\n";
@@ -89,7 +79,7 @@ int Main(int argc, char** argv) {
   chunk.mutable_transitions(1)->set_next_lap_left(0.49f);
   chunk.mutable_transitions(2)->set_bootstrap_steps(3);
   Write(out / "transition_chunk", "chunk", chunk.SerializeAsString());
-  replay::Table table(TableFor());
+  replay::Table table(FuzzTableOptions());
   Check(table.InsertChunk(chunk).status(), "insert");
   auto batch = table.Sample(4);
   Check(batch.status(), "sample");
