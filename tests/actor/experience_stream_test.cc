@@ -235,18 +235,20 @@ TEST_F(ExperienceStreamTest, RateLimitedInsertsWaitAndLoseNothing) {
   ExperienceStream stream(Options(), &socket, &log_);
   Episodes episodes(&stream);
   // Without samples the limiter stops inserts early: the stream fills up.
+  // (It can also be full for a moment while acks are slow, as under a
+  // sanitizer: step on until the limiter has said RETRY_LATER.)
   int steps = 0;
   const auto end = std::chrono::steady_clock::now() + milliseconds(10000);
-  while (!stream.full() && std::chrono::steady_clock::now() < end) {
-    episodes.Step(false);
-    ++steps;
+  while (!(stream.full() && stream.counters().retry_later > 0) &&
+         std::chrono::steady_clock::now() < end) {
+    if (!stream.full()) {
+      episodes.Step(false);
+      ++steps;
+    }
     Status pumped = stream.Pump(milliseconds(5));
     ASSERT_TRUE(pumped.ok()) << pumped;
   }
   ASSERT_TRUE(stream.full());
-  for (int i = 0; i < 10 && stream.counters().retry_later == 0; ++i) {
-    ASSERT_TRUE(stream.Pump(milliseconds(20)).ok());
-  }
   EXPECT_GT(stream.counters().retry_later, 0u);
   EXPECT_LT(stream.counters().transitions_acked, uint64_t(steps));
 
