@@ -265,6 +265,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   double sum_q = 0, sum_p = 0, sum_pi = 0;
   uint64_t q_steps = 0, p_steps = 0;
   agent::AgentStep step;
+  float lap_left = env::LapLeftFraction(env_->sim());  // of the state s
   while (true) {
     PollWeights();
     XG_ASSIGN_OR_RETURN(bool room, WaitForRoom(should_stop));
@@ -294,7 +295,6 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
     const uint32_t step_index =
         static_cast<uint32_t>(agent_env_->agent_steps());
-    const float lap_left = env::LapLeftFraction(env_->sim());
     XG_ASSIGN_OR_RETURN(step, agent_env_->Step(a));
     epsilon_.Step();
     ++summary_.agent_steps;
@@ -316,7 +316,8 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     t.set_episode(episode);
     t.set_step(step_index);
     t.set_lap_left(lap_left);
-    t.set_next_lap_left(env::LapLeftFraction(env_->sim()));
+    lap_left = env::LapLeftFraction(env_->sim());  // s' now, s next step
+    t.set_next_lap_left(lap_left);
     ready_.clear();
     n_step_.Add(t, &ready_);
     for (size_t i = 0; i < ready_.size(); ++i) {
