@@ -236,6 +236,25 @@ uint64_t LatestLearnerStep(const std::string& log) {
 // wire_envelope fuzz corpus, fixed seed) at the replay and at the learner's
 // stats endpoint while an actor trains. Each server then still answers a
 // valid request, the learner keeps stepping, and every process exits
+// A request each server answers without an error: STATS to the replay, a
+// one-step EpisodeStats to the learner's stats endpoint.
+proto::Envelope ValidRequest(bool replay, uint64_t request_id,
+                             uint32_t actor_id) {
+  proto::Envelope e;
+  e.set_request_id(request_id);
+  if (replay) {
+    e.mutable_control()->set_command(proto::Control::STATS);
+  } else {
+    proto::EpisodeStats* stats = e.mutable_episode_stats();
+    stats->set_actor_id(actor_id);
+    stats->set_length(1);
+    stats->set_frames(3);
+    stats->set_tiles_total(300);
+    stats->set_epsilon(1.0);
+  }
+  return e;
+}
+
 // cleanly.
 TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
   testing::FrameMutator mutator("fuzz/corpus/wire_envelope", 20261216);
@@ -259,18 +278,8 @@ TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
     }
     // Still serving: the reply to a valid request arrives (after whatever
     // the barrage was answered with; bounded in count and time).
-    proto::Envelope valid;
-    valid.set_request_id(777777);
-    if (endpoint == c.replay_endpoint()) {
-      valid.mutable_control()->set_command(proto::Control::STATS);
-    } else {
-      proto::EpisodeStats* e = valid.mutable_episode_stats();
-      e->set_actor_id(5);
-      e->set_length(1);
-      e->set_frames(3);
-      e->set_tiles_total(300);
-      e->set_epsilon(1.0);
-    }
+    const proto::Envelope valid =
+        ValidRequest(endpoint == c.replay_endpoint(), 777777, /*actor_id=*/5);
     ASSERT_TRUE(transport::SendEnvelope(&*socket, valid).ok());
     bool answered = false;
     for (int k = 0; k < 3000 && !answered; ++k) {
@@ -377,18 +386,8 @@ TEST(ClusterTest, MalformedAndWrongVersionMessagesAreRejected) {
       EXPECT_EQ(reply->error().code(), "INVALID_ARGUMENT");
     }
     // Still serving: a valid request is answered.
-    proto::Envelope ok;
-    ok.set_request_id(3);
-    if (endpoint == c.replay_endpoint()) {
-      ok.mutable_control()->set_command(proto::Control::STATS);
-    } else {
-      proto::EpisodeStats* e = ok.mutable_episode_stats();
-      e->set_actor_id(0);
-      e->set_length(1);
-      e->set_frames(3);
-      e->set_tiles_total(300);
-      e->set_epsilon(1.0);
-    }
+    const proto::Envelope ok =
+        ValidRequest(endpoint == c.replay_endpoint(), 3, /*actor_id=*/0);
     ASSERT_TRUE(transport::SendEnvelope(&*socket, ok).ok());
     auto reply =
         transport::ReceiveEnvelope(&*socket, milliseconds(20000), 64 << 20);
