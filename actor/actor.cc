@@ -35,16 +35,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   XG_CHECK(options.log != nullptr);
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   XG_RETURN_IF_ERROR(transport::ValidateActorConfig(config));
-  if (config.env().frame_size() != env::kStateWidth) {
-    return InvalidArgumentError("env.frame_size must be " +
-                                std::to_string(env::kStateWidth) +
-                                " (the renderer's state size) for the actor");
-  }
-  if (config.env().num_actions() != env::kNumDiscreteActions) {
-    return InvalidArgumentError("env.num_actions must be " +
-                                std::to_string(env::kNumDiscreteActions) +
-                                " (env/action.h)");
-  }
+  const StateSpec spec = transport::StateSpecOf(config);
   const proto::Endpoints& ep = config.endpoints();
   if (ep.replay().empty() || ep.weights().empty() ||
       ep.learner_stats().empty()) {
@@ -87,9 +78,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
 
   std::unique_ptr<Actor> actor(new Actor(config, options, std::move(replay),
                                          std::move(weights), std::move(stats)));
-  env::EnvOptions env_options;
-  env_options.frame_stack_depth = static_cast<int>(config.env().frame_stack());
-  XG_ASSIGN_OR_RETURN(actor->env_, env::CarRacingEnv::Create(env_options));
+  XG_ASSIGN_OR_RETURN(actor->env_, agent::CreateEnv(spec));
   actor->agent_env_ =
       std::make_unique<agent::AgentEnv>(actor->env_.get(), config.env());
 
@@ -99,7 +88,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   so.chunk_transitions = config.actor().chunk_transitions();
   so.max_unacked_chunks = config.actor().max_unacked_chunks();
   so.ack_timeout = milliseconds(config.actor().ack_timeout_ms());
-  so.frame_size = config.env().frame_size();
+  so.frame_size = static_cast<uint32_t>(spec.frame_size);
   so.encoding = config.actor().frame_encoding() == proto::ENCODE_RAW
                     ? proto::FRAME_RAW_GRAY8
                     : proto::FRAME_PNG_GRAY8;
@@ -131,7 +120,7 @@ void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
     const uint8_t* begin = stack_pixels_.data() + f * frames.frame_size();
     data.frames.emplace_back(begin, begin + frames.frame_size());
   }
-  data.frame_size = config_.env().frame_size();
+  data.frame_size = static_cast<uint32_t>(policy_.spec().frame_size);
   data.track_seed = track_seed;
   data.actions = episode_actions_;
   data.env = config_.env();
@@ -153,9 +142,7 @@ Actor::Actor(const proto::RunConfig& config, const ActorOptions& options,
       replay_(std::move(replay)),
       weights_(std::move(weights)),
       stats_(std::move(stats)),
-      policy_(int64_t{config.env().frame_stack()} * config.env().frame_size() *
-                  config.env().frame_size(),
-              static_cast<int>(config.env().num_actions())),
+      policy_(transport::StateSpecOf(config)),
       epsilon_(config.actor().epsilon(), options.actor_id,
                std::max(1u, config.actor().num_actors())),
       n_step_(config.learner().n_step(), config.learner().gamma()),
@@ -258,10 +245,10 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   PublishState(track_seed, episode);
   n_step_.Clear();
   // At the start the stack repeats the first frame (proto/wire.proto).
-  std::deque<uint64_t> ids(config_.env().frame_stack(), first);
+  std::deque<uint64_t> ids(policy_.spec().frame_stack, first);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<int> any_action(
-      0, static_cast<int>(config_.env().num_actions()) - 1);
+  std::uniform_int_distribution<int> any_action(0,
+                                                policy_.spec().num_actions - 1);
   double sum_q = 0, sum_p = 0, sum_pi = 0;
   uint64_t q_steps = 0, p_steps = 0;
   agent::AgentStep step;
@@ -334,7 +321,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   XG_ASSIGN_OR_RETURN(bool room, WaitForRoom(should_stop));
   if (room) stream_->Flush();
 
-  const double num_actions = config_.env().num_actions();
+  const double num_actions = policy_.spec().num_actions;
   proto::EpisodeStats stats;
   stats.set_actor_id(options_.actor_id);
   stats.set_incarnation(options_.incarnation);

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "proto/wire.pb.h"
 #include "transport/socket.h"
@@ -51,7 +52,8 @@ struct StreamOptions {
   uint32_t chunk_transitions = 50;
   uint32_t max_unacked_chunks = 8;
   std::chrono::milliseconds ack_timeout{2000};
-  uint32_t frame_size = 96;  // frames are frame_size x frame_size gray
+  // Frames are frame_size x frame_size gray (the StateSpec's).
+  uint32_t frame_size = StateSpec{}.frame_size;
   proto::FrameEncoding encoding = proto::FRAME_PNG_GRAY8;
   int png_level = 6;
   size_t max_reply_bytes = 1 << 20;

@@ -1,5 +1,9 @@
 #include "agent/agent_env.h"
 
+#include <string>
+
+#include "env/action.h"
+
 namespace xgdrl::agent {
 namespace {
 
@@ -24,6 +28,25 @@ env::ProtocolOptions OptionsOf(const proto::EnvConfig& config) {
 }
 
 }  // namespace
+
+StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
+                                                       bool render) {
+  XG_RETURN_IF_ERROR(ValidateStateSpec(spec, "env."));
+  if (spec.frame_size != env::kStateWidth) {
+    return InvalidArgumentError(
+        "env.frame_size must be " + std::to_string(env::kStateWidth) +
+        " (the renderer's state size), got " + std::to_string(spec.frame_size));
+  }
+  if (spec.num_actions != env::kNumDiscreteActions) {
+    return InvalidArgumentError(
+        "env.num_actions must be " + std::to_string(env::kNumDiscreteActions) +
+        " (env/action.h), got " + std::to_string(spec.num_actions));
+  }
+  env::EnvOptions options;
+  options.render = render;
+  options.frame_stack_depth = spec.frame_stack;
+  return env::CarRacingEnv::Create(options);
+}
 
 AgentEnv::AgentEnv(env::CarRacingEnv* env, const proto::EnvConfig& config)
     : env_(env), protocol_(env, OptionsOf(config)) {}

@@ -23,7 +23,9 @@
 #define XGDRL_AGENT_AGENT_ENV_H_
 
 #include <cstdint>
+#include <memory>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "env/env_wrappers.h"
@@ -40,6 +42,13 @@ struct AgentStep {
   int env_frames = 0;  // env steps executed, 1..frame_skip
   bool done() const { return terminal || truncated; }
 };
+
+// The env for agents of `spec`: frame_stack frames in its state stack,
+// rendering unless render is false. InvalidArgument unless spec.frame_size
+// is the renderer's (env::kStateWidth) and spec.num_actions the discrete
+// action set's (env::kNumDiscreteActions); renderer errors pass through.
+StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
+                                                       bool render = true);
 
 class AgentEnv {
  public:

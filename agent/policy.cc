@@ -10,39 +10,36 @@ namespace {
 
 StatusOr<std::unique_ptr<nn::Network>> ParseNetwork(const std::string& bytes,
                                                     const char* what,
-                                                    int64_t input_size,
-                                                    int num_actions) {
+                                                    const StateSpec& spec) {
   proto::NnWeights weights;
   if (!weights.ParseFromString(bytes)) {
     return DataLossError(std::string(what) + ": not a serialized NnWeights");
   }
   StatusOr<std::unique_ptr<nn::Network>> net = nn::NetworkFromProto(weights);
   if (!net.ok()) return net.status().WithContext(what);
-  if ((*net)->input_size() != input_size ||
-      (*net)->num_actions() != num_actions) {
-    return FailedPreconditionError(
-        std::string(what) + ": network " + (*net)->config().ToString() +
-        " does not take " + std::to_string(input_size) + " inputs and give " +
-        std::to_string(num_actions) + " actions");
+  const nn::NetConfig& c = (*net)->config();
+  if (c.in_channels != spec.frame_stack || c.in_size != spec.frame_size ||
+      c.num_actions != spec.num_actions) {
+    return FailedPreconditionError(std::string(what) + ": network " +
+                                   c.ToString() + " does not take states of " +
+                                   spec.ToString());
   }
   return net;
 }
 
 }  // namespace
 
-LocalPolicy::LocalPolicy(int64_t input_size, int num_actions)
-    : input_size_(input_size), num_actions_(num_actions) {}
+LocalPolicy::LocalPolicy(const StateSpec& spec) : spec_(spec) {}
 
 StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
   if (update.version() == version_) return false;
-  XG_ASSIGN_OR_RETURN(std::unique_ptr<nn::Network> q,
-                      ParseNetwork(update.network(), "WeightsUpdate.network",
-                                   input_size_, num_actions_));
+  XG_ASSIGN_OR_RETURN(
+      std::unique_ptr<nn::Network> q,
+      ParseNetwork(update.network(), "WeightsUpdate.network", spec_));
   std::unique_ptr<nn::Network> p;
   if (!update.p_network().empty()) {
     XG_ASSIGN_OR_RETURN(
-        p, ParseNetwork(update.p_network(), "WeightsUpdate.p_network",
-                        input_size_, num_actions_));
+        p, ParseNetwork(update.p_network(), "WeightsUpdate.p_network", spec_));
   }
   if (q->config().extra_inputs > 0 ||
       (p != nullptr && p->config().extra_inputs > 0)) {
@@ -51,9 +48,9 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
   }
   std::unique_ptr<nn::Network> success;
   if (!update.p_success_network().empty()) {
-    XG_ASSIGN_OR_RETURN(success, ParseNetwork(update.p_success_network(),
-                                              "WeightsUpdate.p_success_network",
-                                              input_size_, num_actions_));
+    XG_ASSIGN_OR_RETURN(success,
+                        ParseNetwork(update.p_success_network(),
+                                     "WeightsUpdate.p_success_network", spec_));
     if (success->config().extra_inputs > 2) {
       return InvalidArgumentError(
           "WeightsUpdate.p_success_network takes " +
@@ -73,14 +70,14 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
 const std::vector<float>& LocalPolicy::Q(const float* state) {
   XG_CHECK(q_ != nullptr) << "no Q-network yet";
   auto out = q_->Forward(state, 1);
-  out_.assign(out.data(), out.data() + num_actions_);
+  out_.assign(out.data(), out.data() + spec_.num_actions);
   return out_;
 }
 
 const std::vector<float>& LocalPolicy::P(const float* state) {
   XG_CHECK(p_ != nullptr) << "no P-network yet";
   auto out = p_->Forward(state, 1);
-  out_.assign(out.data(), out.data() + num_actions_);
+  out_.assign(out.data(), out.data() + spec_.num_actions);
   return out_;
 }
 
@@ -89,7 +86,7 @@ const std::vector<float>& LocalPolicy::S(const float* state, float time_left,
   XG_CHECK(s_ != nullptr) << "no success network yet";
   const float side[2] = {time_left, lap_left};
   auto out = s_->Forward(state, 1, s_time_aware() ? side : nullptr);
-  out_.assign(out.data(), out.data() + num_actions_);
+  out_.assign(out.data(), out.data() + spec_.num_actions);
   return out_;
 }
 

@@ -16,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "nn/network.h"
 #include "proto/wire.pb.h"
@@ -24,8 +25,9 @@ namespace xgdrl::agent {
 
 class LocalPolicy {
  public:
-  // Networks must take input_size floats and give num_actions outputs.
-  LocalPolicy(int64_t input_size, int num_actions);
+  // Networks must take states of `spec` (frame_stack channels of
+  // frame_size^2) and give spec.num_actions outputs.
+  explicit LocalPolicy(const StateSpec& spec);
 
   // Installs update unless its version is the one held (the learner
   // republishes; a resumed learner may reuse lower versions, so any other
@@ -50,8 +52,10 @@ class LocalPolicy {
   uint64_t learner_step() const { return learner_step_; }
   uint64_t env_frames() const { return env_frames_; }
 
-  // Q (or P) values of one state (input_size floats). REQUIRES: has_q()
-  // (has_p()). The result is valid until the next call.
+  const StateSpec& spec() const { return spec_; }
+
+  // Q (or P) values of one state (spec().input_size() floats). REQUIRES:
+  // has_q() (has_p()). The result is valid until the next call.
   const std::vector<float>& Q(const float* state);
   const std::vector<float>& P(const float* state);
   // S values of one state with time_left and lap_left (nn::TimeLeftFraction,
@@ -61,8 +65,7 @@ class LocalPolicy {
                               float lap_left);
 
  private:
-  int64_t input_size_;
-  int num_actions_;
+  StateSpec spec_;
   std::unique_ptr<nn::Network> q_;
   std::unique_ptr<nn::Network> p_;
   std::unique_ptr<nn::Network> s_;

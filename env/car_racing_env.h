@@ -34,7 +34,9 @@ namespace xgdrl::env {
 struct EnvOptions {
   bool render = true;  // draw the 96x96 state every (rendered) step
   RenderOptions render_options;
-  int frame_stack_depth = 3;
+  // Frames the state stack keeps (env/image/frame_stack.h). 1 is the plain
+  // env; the roles pass their StateSpec's frame_stack (agent::CreateEnv).
+  int frame_stack_depth = 1;
   GrayWeights gray_weights = GrayWeights::kPaper;
 };
 

@@ -5,6 +5,7 @@
 #include "nn/io/learner_checkpoint_file.h"
 #include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
+#include "transport/config_loader.h"
 
 namespace xgdrl::eval {
 namespace {
@@ -23,18 +24,17 @@ Status CheckStateAndActions(const proto::RunConfig& config,
   XG_ASSIGN_OR_RETURN(
       const nn::NetConfig q,
       nn::ArchitectureFromProto(file.q.online.weights().architecture()));
-  const proto::EnvConfig& e = config.env();
-  if (q.in_channels != static_cast<int>(e.frame_stack()) ||
-      q.in_size != static_cast<int>(e.frame_size()) ||
-      q.num_actions != static_cast<int>(e.num_actions())) {
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  const StateSpec spec = transport::StateSpecOf(config);
+  if (q.in_channels != spec.frame_stack || q.in_size != spec.frame_size ||
+      q.num_actions != spec.num_actions) {
+    StateSpec of_q;
+    of_q.frame_stack = q.in_channels;
+    of_q.frame_size = q.in_size;
+    of_q.num_actions = q.num_actions;
     return FailedPreconditionError(
-        "checkpoint " + path + " has a Q-network for " +
-        std::to_string(q.in_channels) + " frames of " +
-        std::to_string(q.in_size) + "x" + std::to_string(q.in_size) +
-        " and " + std::to_string(q.num_actions) +
-        " actions; the config says " + std::to_string(e.frame_stack()) +
-        " frames of " + std::to_string(e.frame_size()) + " and " +
-        std::to_string(e.num_actions()) + " actions");
+        "checkpoint " + path + " has a Q-network for states of " +
+        of_q.ToString() + "; the config says " + spec.ToString());
   }
   return Status::Ok();
 }

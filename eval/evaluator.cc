@@ -20,6 +20,7 @@
 #include "explainer/state_input.h"
 #include "nn/net_config.h"
 #include "proto/explain.pb.h"
+#include "transport/config_loader.h"
 
 namespace xgdrl::eval {
 namespace {
@@ -71,20 +72,11 @@ Status ValidateOptions(const EvalOptions& o) {
 
 StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
                             const proto::WeightsUpdate& weights) {
-  const proto::EnvConfig& e = config.env();
-  env::EnvOptions env_options;
-  env_options.frame_stack_depth = static_cast<int>(e.frame_stack());
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  const StateSpec spec = transport::StateSpecOf(config);
   Worker w;
-  XG_ASSIGN_OR_RETURN(w.env, env::CarRacingEnv::Create(env_options));
-  const int64_t input_size =
-      int64_t{e.frame_stack()} * e.frame_size() * e.frame_size();
-  if (input_size !=
-      int64_t{e.frame_stack()} * env::kStateWidth * env::kStateHeight) {
-    return InvalidArgumentError("env.frame_size must be the env's " +
-                                std::to_string(env::kStateWidth) + " pixels");
-  }
-  w.policy = std::make_unique<agent::LocalPolicy>(
-      input_size, static_cast<int>(e.num_actions()));
+  XG_ASSIGN_OR_RETURN(w.env, agent::CreateEnv(spec));
+  w.policy = std::make_unique<agent::LocalPolicy>(spec);
   StatusOr<bool> installed = w.policy->Install(weights);
   if (!installed.ok()) {
     return InvalidArgumentError(installed.status().message())
@@ -101,7 +93,7 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
   XG_RETURN_IF_ERROR(agent.Reset(seed));
   std::mt19937_64 rng(DeriveSeed(
       o.seed_base, {kEpisodeStream, static_cast<uint64_t>(episode)}));
-  const uint64_t num_actions = env_config.num_actions();
+  const uint64_t num_actions = w->policy->spec().num_actions;
   std::vector<float> state(w->env->frames().size());
   agent::AgentStep step;
   actions->clear();
@@ -137,10 +129,8 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
                           const std::vector<uint32_t>& actions, Worker* w,
                           std::vector<StateRecord>* records,
                           uint64_t* rollout_steps) {
-  const explainer::SnapshotLimits limits{
-      static_cast<int>(env_config.num_actions()),
-      static_cast<int>(env_config.frame_stack()),
-      static_cast<int>(env_config.frame_size())};
+  explainer::SnapshotLimits limits;
+  limits.state = w->policy->spec();
   for (size_t t = o.calibration_interval; t < actions.size();
        t += o.calibration_interval) {
     proto::EpisodeSnapshot snapshot;
@@ -178,7 +168,7 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
     gt.epsilon = o.calibration_epsilon;
     gt.horizon_steps = o.horizon_steps;
     gt.max_agent_steps = o.max_rollout_agent_steps;
-    gt.num_actions = static_cast<int>(env_config.num_actions());
+    gt.state = w->policy->spec();
     if (o.calibration_greedy_only) gt.first_actions = {agent::ArgMax(r.q)};
     XG_ASSIGN_OR_RETURN(
         explainer::GroundTruthResult result,

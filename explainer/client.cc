@@ -41,10 +41,10 @@ StatusOr<proto::ExplainEnvelope> ExplainClient::Call(
     if (frames.status().code() == StatusCode::kDeadlineExceeded) break;
     XG_RETURN_IF_ERROR(frames.status());
     if (frames->size() != 1) continue;
-    XG_ASSIGN_OR_RETURN(
-        proto::ExplainEnvelope reply,
-        monitoring::DecodeExplainEnvelope(
-            (*frames)[0].data(), (*frames)[0].size(), size_t{256} << 20));
+    XG_ASSIGN_OR_RETURN(proto::ExplainEnvelope reply,
+                        monitoring::DecodeExplainEnvelope(
+                            (*frames)[0].data(), (*frames)[0].size(),
+                            transport::kMaxExplainReplyBytes));
     if (reply.request_id() != id) continue;  // a late reply to an old call
     if (reply.body_case() == proto::ExplainEnvelope::kError) {
       return transport::StatusFromErrorReply(reply.error());

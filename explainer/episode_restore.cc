@@ -48,10 +48,11 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
         "GYMNASIUM");
   }
   if (config.frame_stack() != 0 &&
-      config.frame_stack() != static_cast<uint32_t>(limits.frame_stack)) {
-    return InvalidArgumentError(
-        "snapshot frame_stack " + std::to_string(config.frame_stack()) +
-        " differs from the explainer's " + std::to_string(limits.frame_stack));
+      config.frame_stack() != static_cast<uint32_t>(limits.state.frame_stack)) {
+    return InvalidArgumentError("snapshot frame_stack " +
+                                std::to_string(config.frame_stack()) +
+                                " differs from the explainer's " +
+                                std::to_string(limits.state.frame_stack));
   }
   if (config.max_frames() == 0 ||
       config.max_frames() > static_cast<uint32_t>(env::kMaxEpisodeSteps)) {
@@ -83,10 +84,10 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
   }
   for (int i = 0; i < snapshot.actions_size(); ++i) {
     const uint32_t a = snapshot.actions(i);
-    if (a >= static_cast<uint32_t>(limits.num_actions)) {
+    if (a >= static_cast<uint32_t>(limits.state.num_actions)) {
       return InvalidArgumentError("snapshot action " + std::to_string(i) +
                                   " is " + std::to_string(a) + ", not < " +
-                                  std::to_string(limits.num_actions));
+                                  std::to_string(limits.state.num_actions));
     }
     XG_ASSIGN_OR_RETURN(env::Action action,
                         env::DiscreteAction(static_cast<int>(a)));
@@ -98,9 +99,8 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
           std::to_string(i) + " of " + std::to_string(snapshot.actions_size()));
     }
   }
-  if (!env->frames_valid() || env->frames().size() != limits.frame_stack *
-                                                          limits.frame_size *
-                                                          limits.frame_size) {
+  if (!env->frames_valid() ||
+      env->frames().size() != limits.state.input_size()) {
     return InvalidArgumentError(
         "the env's frame stack does not match the "
         "explainer's state shape");

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "agent/agent_env.h"
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "proto/explain.pb.h"
@@ -24,9 +25,7 @@
 namespace xgdrl::explainer {
 
 struct SnapshotLimits {
-  int num_actions = 12;
-  int frame_stack = 3;
-  int frame_size = 96;
+  StateSpec state;  // the explainer's: snapshots must match it
   // Where EpisodeSnapshot.track_file names may be read (explainer.track_dir);
   // empty: track_file is refused (PERMISSION_DENIED).
   std::string track_dir;

@@ -153,8 +153,9 @@ int RunExplainCli(const std::vector<std::string>& args, std::ostream& out,
   }
   if (endpoint.empty()) endpoint = config.endpoints().explainer();
   if (endpoint.empty()) endpoint = "tcp://127.0.0.1:5553";
-  const int frame_size =
-      config.env().frame_size() > 0 ? int(config.env().frame_size()) : 96;
+  const int frame_size = config.env().frame_size() > 0
+                             ? int(config.env().frame_size())
+                             : StateSpec{}.frame_size;
 
   // The state a why / why-not / ground-truth request is about.
   proto::StateSource state;
@@ -196,9 +197,10 @@ int RunExplainCli(const std::vector<std::string>& args, std::ostream& out,
         env.set_protocol(proto::EnvConfig::PAPER);  // the paper's defaults
         env.set_frame_skip(3);
         env.set_max_frames(1000);
-        env.set_frame_stack(3);
-        env.set_frame_size(96);
-        env.set_num_actions(12);
+        const StateSpec paper;
+        env.set_frame_stack(static_cast<uint32_t>(paper.frame_stack));
+        env.set_frame_size(static_cast<uint32_t>(paper.frame_size));
+        env.set_num_actions(static_cast<uint32_t>(paper.num_actions));
         env.set_gas_reward_scale(1.5);
         env.set_negative_streak_limit(25);
         env.set_negative_streak_after_steps(100);

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "agent/agent_env.h"
 #include "common/least_recent.h"
 #include "env/car_racing_env.h"
 #include "env/env_wrappers.h"
@@ -15,6 +16,7 @@
 #include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
 #include "proto/nn.pb.h"
+#include "transport/config_loader.h"
 #include "transport/envelope.h"
 #include "transport/wire_limits.h"
 
@@ -63,20 +65,11 @@ StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config) {
     s.max_request_bytes = c.max_request_bytes();
   }
   s.max_actor_state_age_s = c.max_actor_state_age_s();
-  const proto::EnvConfig& env = config.env();
-  if (env.frame_stack() > 0)
-    s.frame_stack = static_cast<int>(env.frame_stack());
-  if (env.frame_size() > 0) s.frame_size = static_cast<int>(env.frame_size());
-  if (env.num_actions() > 0)
-    s.num_actions = static_cast<int>(env.num_actions());
-  if (env.frame_skip() > 0) s.frame_skip = env.frame_skip();
-  if (env.max_frames() > 0) s.max_frames = env.max_frames();
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  s.state = transport::StateSpecOf(config);
+  s.frame_skip = config.env().frame_skip();
+  s.max_frames = config.env().max_frames();
   s.track_dir = config.explainer().track_dir();
-  if (s.frame_stack > 16 || s.frame_size > 512 || s.num_actions > 64) {
-    return InvalidArgumentError(
-        "env frame_stack/frame_size/num_actions "
-        "out of range for the explainer");
-  }
   return s;
 }
 
@@ -141,9 +134,7 @@ ExplainerService::ExplainerService(const ExplainerOptions& options,
                                    const ExplainerSettings& settings)
     : options_(options),
       settings_(settings),
-      policy_(int64_t{settings.frame_stack} * settings.frame_size *
-                  settings.frame_size,
-              settings.num_actions),
+      policy_(settings.state),
       window_(settings.normalization_window) {}
 
 ExplainerService::~ExplainerService() {
@@ -350,8 +341,8 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
     XG_ASSIGN_OR_RETURN(const LiveActor* live, FindActor(r.state().actor_id()));
     actor_state = &live->state;
     XG_RETURN_IF_ERROR(DecodeFrames(actor_state->frames(),
-                                    settings_.frame_stack, settings_.frame_size,
-                                    &pixels));
+                                    settings_.state.frame_stack,
+                                    settings_.state.frame_size, &pixels));
     const std::string what = "actor " + std::to_string(r.state().actor_id()) +
                              "'s episode " +
                              std::to_string(actor_state->episode()) +
@@ -375,8 +366,8 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
         std::chrono::duration<double>(Clock::now() - live->received).count());
   } else {
     const proto::FrameSet& set = r.state().frames();
-    XG_RETURN_IF_ERROR(DecodeFrames(set.frames(), settings_.frame_stack,
-                                    settings_.frame_size, &pixels));
+    XG_RETURN_IF_ERROR(DecodeFrames(set.frames(), settings_.state.frame_stack,
+                                    settings_.state.frame_size, &pixels));
     XG_ASSIGN_OR_RETURN(goal,
                         Goal(set.has_running_return(), set.running_return(),
                              "the client's "
@@ -413,8 +404,8 @@ StatusOr<proto::Explanation> ExplainerService::ExplainInline(
     if (actor_state != nullptr) {
       *e.mutable_frames() = actor_state->frames();
     } else {
-      XG_RETURN_IF_ERROR(AppendPngFrames(pixels, settings_.frame_stack,
-                                         settings_.frame_size,
+      XG_RETURN_IF_ERROR(AppendPngFrames(pixels, settings_.state.frame_stack,
+                                         settings_.state.frame_size,
                                          e.mutable_frames()));
     }
   }
@@ -461,8 +452,8 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
     case proto::ExplainEnvelope::kActorState: {
       const proto::ActorState& state = request.actor_state();
       std::vector<uint8_t> pixels;
-      Status s = DecodeFrames(state.frames(), settings_.frame_stack,
-                              settings_.frame_size, &pixels);
+      Status s = DecodeFrames(state.frames(), settings_.state.frame_stack,
+                              settings_.state.frame_size, &pixels);
       if (s.ok()) {
         ++actor_states_;
         if (actors_.size() >= kMaxLiveActors &&
@@ -583,12 +574,6 @@ void ExplainerService::WorkerLoop() {
   }
 }
 
-env::EnvOptions ExplainerService::EnvOptions() const {
-  env::EnvOptions o;
-  o.frame_stack_depth = settings_.frame_stack;
-  return o;
-}
-
 float ExplainerService::TimeLeft(uint32_t agent_step,
                                  const proto::EnvConfig* episode_env) const {
   uint32_t skip = settings_.frame_skip, frames = settings_.max_frames;
@@ -616,15 +601,12 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   };
   if (env == nullptr) {
     StatusOr<std::unique_ptr<env::CarRacingEnv>> created =
-        env::CarRacingEnv::Create(EnvOptions());
+        agent::CreateEnv(settings_.state);
     if (!created.ok()) return fail(created.status());
     env = std::move(created).value();
   }
   if (policy == nullptr) {
-    policy = std::make_unique<agent::LocalPolicy>(
-        int64_t{settings_.frame_stack} * settings_.frame_size *
-            settings_.frame_size,
-        settings_.num_actions);
+    policy = std::make_unique<agent::LocalPolicy>(settings_.state);
   }
   StatusOr<bool> installed = policy->Install(*job.weights);
   if (!installed.ok()) return fail(installed.status());
@@ -641,8 +623,9 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
           ? "actor " + std::to_string(job.actor->actor_id()) + "'s episode " +
                 std::to_string(job.actor->episode())
           : std::string("the snapshot's episode");
-  SnapshotLimits limits{settings_.num_actions, settings_.frame_stack,
-                        settings_.frame_size, settings_.track_dir};
+  SnapshotLimits limits;
+  limits.state = settings_.state;
+  limits.track_dir = settings_.track_dir;
   StatusOr<RestoredEpisode> restored =
       RestoredEpisode::Restore(snapshot, limits, env.get());
   if (!restored.ok()) return fail(restored.status().WithContext("snapshot"));
@@ -686,8 +669,9 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
     if (!e.ok()) return fail(e.status());
     *e->mutable_state() = info;
     if (r.include_frames()) {
-      Status s = AppendPngFrames(restored->pixels(), settings_.frame_stack,
-                                 settings_.frame_size, e->mutable_frames());
+      Status s =
+          AppendPngFrames(restored->pixels(), settings_.state.frame_stack,
+                          settings_.state.frame_size, e->mutable_frames());
       if (!s.ok()) return fail(s);
     }
     *reply.mutable_explanation() = std::move(e).value();
@@ -703,7 +687,7 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
                         : (job.actor.has_value() ? job.actor->epsilon() : 0.0);
   options.horizon_steps = static_cast<int>(r.horizon_steps());
   options.max_agent_steps = settings_.max_rollout_agent_steps;
-  options.num_actions = settings_.num_actions;
+  options.state = settings_.state;
   StatusOr<proto::Explanation> e =
       Explain(proto::WHY, std::nullopt, q, p, success, *goal, policy->version(),
               tiles_left_behind, lap_left);
@@ -723,15 +707,15 @@ proto::ExplainEnvelope ExplainerService::RunJob(const Job& job) {
   // One env per concurrent rollout, each restored from the same snapshot
   // (a Box2D world cannot be copied).
   const size_t width =
-      std::min<size_t>(settings_.rollout_envs,
-                       size_t{r.rollouts_per_action()} * settings_.num_actions);
+      std::min<size_t>(settings_.rollout_envs, size_t{r.rollouts_per_action()} *
+                                                   settings_.state.num_actions);
   std::vector<RestoredEpisode> extra;
   extra.reserve(width);
   std::vector<RestoredEpisode*> starts = {&*restored};
   for (size_t i = 1; i < width; ++i) {
     if (rollout_envs.size() < i) {
       StatusOr<std::unique_ptr<env::CarRacingEnv>> created =
-          env::CarRacingEnv::Create(EnvOptions());
+          agent::CreateEnv(settings_.state);
       if (!created.ok()) return fail(created.status());
       rollout_envs.push_back(std::move(created).value());
     }

@@ -43,6 +43,7 @@
 #include <thread>
 
 #include "agent/policy.h"
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "explainer/calibration.h"
@@ -89,9 +90,7 @@ struct ExplainerSettings {
   size_t rollout_envs = 1;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
-  int frame_stack = 3;
-  int frame_size = 96;
-  int num_actions = 12;
+  StateSpec state;
   // The time-aware success network's input: env frames per agent step and
   // per episode.
   uint32_t frame_skip = 3;
@@ -157,7 +156,6 @@ class ExplainerService {
                             const std::string& what) const;
   // Thread-safe (window mutex): shared by the serving and worker threads.
   // The env of the worker: the configured frame stack.
-  env::EnvOptions EnvOptions() const;
   // The success network's side input at an agent step of an episode whose
   // env section is episode_env (null: the configured env).
   float TimeLeft(uint32_t agent_step,

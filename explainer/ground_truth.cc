@@ -29,7 +29,7 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
     per_rollout = std::min(per_rollout, options.horizon_steps);
   }
   const int actions = options.first_actions.empty()
-                          ? options.num_actions
+                          ? options.state.num_actions
                           : static_cast<int>(options.first_actions.size());
   const int simulated = options.epsilon == 0 ? 1 : options.rollouts_per_action;
   return uint64_t(std::max(0, simulated)) * uint64_t(std::max(0, actions)) *
@@ -57,11 +57,11 @@ Status CheckRequest(const RestoredEpisode& start,
   if (!(options.epsilon >= 0 && options.epsilon <= 1)) {
     return InvalidArgumentError("epsilon must be in [0, 1]");
   }
-  if (options.horizon_steps < 0 || options.num_actions < 1) {
+  if (options.horizon_steps < 0 || options.state.num_actions < 1) {
     return InvalidArgumentError("bad horizon or action count");
   }
   for (int a : options.first_actions) {
-    if (a < 0 || a >= options.num_actions) {
+    if (a < 0 || a >= options.state.num_actions) {
       return InvalidArgumentError("first action " + std::to_string(a) +
                                   " out of range");
     }
@@ -71,7 +71,7 @@ Status CheckRequest(const RestoredEpisode& start,
     return OutOfRangeError(
         std::to_string(options.rollouts_per_action) + " rollouts x " +
         std::to_string(options.first_actions.empty()
-                           ? options.num_actions
+                           ? options.state.num_actions
                            : static_cast<int>(options.first_actions.size())) +
         " actions: up to " + std::to_string(cost) +
         " agent steps exceeds the budget of " +
@@ -104,7 +104,7 @@ StatusOr<GroundTruthResult> RunLockstep(
     const GroundTruthOptions& options) {
   std::vector<int> first = options.first_actions;
   if (first.empty()) {
-    for (int a = 0; a < options.num_actions; ++a) first.push_back(a);
+    for (int a = 0; a < options.state.num_actions; ++a) first.push_back(a);
   }
   // Deterministic rollouts (epsilon 0) are simulated once per action.
   const int k_per_action =
@@ -148,8 +148,8 @@ StatusOr<GroundTruthResult> RunLockstep(
       if (s.rollout < 0 || s.steps == 0) continue;
       const double u = static_cast<double>(s.rng() >> 11) * 0x1.0p-53;
       if (u < options.epsilon) {
-        s.action = static_cast<int>(s.rng() %
-                                    static_cast<uint64_t>(options.num_actions));
+        s.action = static_cast<int>(
+            s.rng() % static_cast<uint64_t>(options.state.num_actions));
       } else {
         s.start->env()->frames().WriteFloat(states.data() +
                                             greedy_slots.size() * input);
@@ -231,13 +231,17 @@ StatusOr<GroundTruthResult> RunGroundTruthLockstep(
   XG_RETURN_IF_ERROR(CheckRequest(*starts[0], options));
   if (q == nullptr) return FailedPreconditionError("no Q-network weights yet");
   const int64_t input = static_cast<int64_t>(starts[0]->env()->frames().size());
-  if (q->input_size() != input || q->num_actions() != options.num_actions) {
+  const nn::NetConfig& c = q->config();
+  if (input != options.state.input_size() ||
+      c.in_channels != options.state.frame_stack ||
+      c.in_size != options.state.frame_size ||
+      c.num_actions != options.state.num_actions) {
     return InvalidArgumentError(
-        "the Q-network " + q->config().ToString() +
-        " does not fit the state of " + std::to_string(input) + " floats and " +
-        std::to_string(options.num_actions) + " actions");
+        "the Q-network " + c.ToString() + " does not fit the env's " +
+        std::to_string(input) + "-float states or states of " +
+        options.state.ToString());
   }
-  const int num_actions = options.num_actions;
+  const int num_actions = options.state.num_actions;
   GreedyFn greedy = [q, num_actions](const float* states, int n, int* out) {
     // num_actions x n, one column per state.
     const nn::ConstMatrixMapT<float> values = q->Forward(states, n);

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "agent/policy.h"
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "explainer/episode_restore.h"
 #include "nn/network.h"
@@ -58,8 +59,8 @@ struct GroundTruthOptions {
   double epsilon = 0;                 // in [0, 1]
   int horizon_steps = 0;              // 0: until the episode ends
   uint64_t max_agent_steps = 300000;  // see ExplainerSettings
-  int num_actions = 12;
-  std::vector<int> first_actions;  // empty: every action
+  StateSpec state;                    // of the start states and the policy
+  std::vector<int> first_actions;     // empty: every action
 };
 
 struct ActionOutcome {

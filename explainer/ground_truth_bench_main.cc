@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/agent_env.h"
 #include "agent/policy.h"
 #include "common/flags.h"
 #include "env/car_racing_env.h"
@@ -98,6 +99,8 @@ Status Main(int argc, char** argv) {
   }
   XG_ASSIGN_OR_RETURN(proto::RunConfig config,
                       transport::LoadRunConfigFile(config_path));
+  XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
+  const StateSpec spec = transport::StateSpecOf(config);
   proto::EpisodeSnapshot snapshot;
   snapshot.set_track_seed(static_cast<uint64_t>(track_seed));
   for (int i = 0; i < start_steps; ++i) {
@@ -105,14 +108,21 @@ Status Main(int argc, char** argv) {
   }
   *snapshot.mutable_env() = config.env();
 
-  XG_ASSIGN_OR_RETURN(auto q, nn::Network::Create(nn::PaperQConfig(), seed));
+  nn::NetConfig q_config = nn::PaperQConfig();  // sized for the config's state
+  q_config.in_channels = spec.frame_stack;
+  q_config.in_size = spec.frame_size;
+  q_config.num_actions = spec.num_actions;
+  XG_ASSIGN_OR_RETURN(auto q, nn::Network::Create(q_config, seed));
   proto::WeightsUpdate update;
   update.set_version(1);
   update.set_network(nn::WeightsToProto(*q).SerializeAsString());
-  agent::LocalPolicy policy(q->input_size(), q->num_actions());
+  agent::LocalPolicy policy(spec);
   XG_RETURN_IF_ERROR(policy.Install(update).status());
 
+  SnapshotLimits limits;
+  limits.state = spec;
   GroundTruthOptions options;
+  options.state = spec;
   options.rollouts_per_action = static_cast<int>(rollouts);
   options.seed = static_cast<uint64_t>(seed);
   options.epsilon = epsilon;
@@ -126,9 +136,9 @@ Status Main(int argc, char** argv) {
   restored.reserve(n_envs);
   const auto restore_begin = Clock::now();
   for (int i = 0; i < n_envs; ++i) {
-    XG_ASSIGN_OR_RETURN(auto env, env::CarRacingEnv::Create({}));
+    XG_ASSIGN_OR_RETURN(auto env, agent::CreateEnv(spec));
     XG_ASSIGN_OR_RETURN(RestoredEpisode r,
-                        RestoredEpisode::Restore(snapshot, {}, env.get()));
+                        RestoredEpisode::Restore(snapshot, limits, env.get()));
     env_pool.push_back(std::move(env));
     restored.push_back(std::move(r));
   }

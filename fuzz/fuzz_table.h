@@ -10,8 +10,8 @@ namespace xgdrl::fuzz {
 inline replay::TableOptions FuzzTableOptions() {
   replay::TableOptions o;
   o.capacity = 64;
-  o.frame_stack = 2;
-  o.frame_size = 16;
+  o.state.frame_stack = 2;
+  o.state.frame_size = 16;
   o.min_size_to_sample = 1;
   o.max_chunk_transitions = 32;
   o.max_batch_size = 16;

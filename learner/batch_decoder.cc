@@ -16,15 +16,14 @@ void ToFloat(const uint8_t* pixels, int64_t count, float* out) {
 
 }  // namespace
 
-BatchDecoder::BatchDecoder(uint32_t frame_stack, uint32_t frame_size,
-                           int num_actions, nn::ThreadPool* pool,
+BatchDecoder::BatchDecoder(const StateSpec& spec, nn::ThreadPool* pool,
                            int cache_frames)
-    : stack_(frame_stack),
-      size_(frame_size),
-      num_actions_(num_actions),
+    : stack_(static_cast<uint32_t>(spec.frame_stack)),
+      size_(static_cast<uint32_t>(spec.frame_size)),
+      num_actions_(spec.num_actions),
       pool_(pool),
-      frame_floats_(int64_t{frame_size} * frame_size),
-      state_floats_(int64_t{frame_stack} * frame_size * frame_size) {
+      frame_floats_(spec.frame_pixels()),
+      state_floats_(spec.input_size()) {
   const int threads = pool_ != nullptr ? pool_->num_threads() : 1;
   thread_status_.resize(threads);
   slots_.resize(std::max(1, cache_frames));

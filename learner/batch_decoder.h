@@ -28,6 +28,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "learner/targets.h"
 #include "nn/thread_pool.h"
@@ -48,8 +49,9 @@ class BatchDecoder {
  public:
   // cache_frames: decoded frames kept (grown to twice a batch's frames if
   // a batch needs more).
-  BatchDecoder(uint32_t frame_stack, uint32_t frame_size, int num_actions,
-               nn::ThreadPool* pool = nullptr, int cache_frames = 8192);
+  // Batches of states of `spec` (ValidateStateSpec ok).
+  explicit BatchDecoder(const StateSpec& spec, nn::ThreadPool* pool = nullptr,
+                        int cache_frames = 8192);
 
   Status Decode(const proto::SampleBatch& batch, DecodedBatch* out);
 

@@ -144,8 +144,7 @@ Status Main(int argc, char** argv) {
   XG_ASSIGN_OR_RETURN(CoreConfig core_config, CoreConfigFromRunConfig(config));
   XG_ASSIGN_OR_RETURN(auto core, UpdateCore::Create(core_config, &pool));
   BatchDecoder decoder(
-      config.env().frame_stack(), config.env().frame_size(),
-      static_cast<int>(config.env().num_actions()), &pool,
+      transport::StateSpecOf(config), &pool,
       static_cast<int>(config.replay().capacity() * 9 / 8 +
                        4 * config.env().frame_stack() * l.batch_size()));
   BenchReplay replay(config,

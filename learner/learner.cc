@@ -67,10 +67,9 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
   XG_ASSIGN_OR_RETURN(CoreConfig core_config, CoreConfigFromRunConfig(config));
   XG_ASSIGN_OR_RETURN(l->core_,
                       UpdateCore::Create(core_config, l->pool_.get()));
-  l->decoder_ = std::make_unique<BatchDecoder>(
-      config.env().frame_stack(), config.env().frame_size(),
-      static_cast<int>(config.env().num_actions()), l->pool_.get(),
-      DecoderCacheFrames(config));
+  l->decoder_ = std::make_unique<BatchDecoder>(transport::StateSpecOf(config),
+                                               l->pool_.get(),
+                                               DecoderCacheFrames(config));
   l->prioritized_ =
       config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
   l->request_items_ =

@@ -5,6 +5,7 @@
 #include "common/seed.h"
 #include "nn/loss.h"
 #include "nn/net_config.h"
+#include "transport/config_loader.h"
 
 namespace xgdrl::learner {
 namespace {
@@ -34,9 +35,10 @@ nn::NetConfig NetConfigFor(proto::NetworkChoice choice,
     c.convs = {{16, 8, 4, false}, {32, 4, 2, false}};
     c.hidden = 256;
   }
-  c.in_channels = static_cast<int>(run.env().frame_stack());
-  c.in_size = static_cast<int>(run.env().frame_size());
-  c.num_actions = static_cast<int>(run.env().num_actions());
+  const StateSpec spec = transport::StateSpecOf(run);
+  c.in_channels = spec.frame_stack;
+  c.in_size = spec.frame_size;
+  c.num_actions = spec.num_actions;
   return c;
 }
 

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "monitoring/report_sender.h"
 #include "proto/config.pb.h"
@@ -38,7 +39,7 @@ namespace xgdrl::monitoring {
 struct ActorStateData {
   // The state's gray frames, oldest first, each frame_size x frame_size.
   std::vector<std::vector<uint8_t>> frames;
-  uint32_t frame_size = 96;
+  uint32_t frame_size = StateSpec{}.frame_size;
   // The episode's track: a reset seed, or a track file when non-empty.
   uint64_t track_seed = 0;
   std::string track_file;

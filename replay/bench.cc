@@ -215,8 +215,9 @@ Status Main(int argc, char** argv) {
   options.capacity = capacity;
   options.prioritized = prioritized;
   options.min_size_to_sample = 1;
-  options.frame_stack = stack;
-  options.frame_size = size;
+  options.state.frame_stack = static_cast<int>(stack);
+  options.state.frame_size = static_cast<int>(size);
+  XG_RETURN_IF_ERROR(ValidateStateSpec(options.state, "--"));
   options.max_chunk_transitions = chunk;
   options.max_batch_size = batch;
   options.png_level = png_level;

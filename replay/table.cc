@@ -15,6 +15,7 @@
 
 #include "common/least_recent.h"
 #include "common/seed.h"
+#include "transport/config_loader.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::replay {
@@ -48,9 +49,7 @@ TableOptions TableOptions::FromConfig(const proto::RunConfig& config) {
   o.min_size_to_sample = r.min_size_to_sample();
   o.samples_per_insert = r.samples_per_insert();
   o.samples_per_insert_tolerance = r.samples_per_insert_tolerance();
-  o.frame_stack = config.env().frame_stack();
-  o.frame_size = config.env().frame_size();
-  o.num_actions = config.env().num_actions();
+  o.state = transport::StateSpecOf(config);
   o.compress_frames = r.compress_frames();
   o.png_level = static_cast<int>(config.actor().png_compression());
   o.max_chunk_transitions = r.max_chunk_transitions();
@@ -61,6 +60,9 @@ TableOptions TableOptions::FromConfig(const proto::RunConfig& config) {
 
 Table::Table(const TableOptions& options)
     : options_(options),
+      frame_stack_(static_cast<uint32_t>(options.state.frame_stack)),
+      frame_size_(static_cast<uint32_t>(options.state.frame_size)),
+      num_actions_(static_cast<uint32_t>(options.state.num_actions)),
       sampler_(options.prioritized
                    ? MakePrioritizedSampler(options.capacity,
                                             options.priority_exponent)
@@ -69,7 +71,7 @@ Table::Table(const TableOptions& options)
                     options.samples_per_insert_tolerance),
       items_(options.capacity),
       rng_(options.seed) {
-  XG_CHECK(options.capacity >= 1 && options.frame_stack >= 1)
+  XG_CHECK(options.capacity >= 1 && ValidateStateSpec(options.state).ok())
       << "bad table options";
 }
 
@@ -92,7 +94,7 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
         " transitions can never pass the rate limiter (max " +
         std::to_string(rate_limiter_.MaxInsertBatch()) + ")");
   }
-  const size_t max_frames = size_t{2} * options_.frame_stack * n;
+  const size_t max_frames = size_t{2} * frame_stack_ * n;
   if (static_cast<size_t>(chunk.frames_size()) > max_frames) {
     return InvalidArgumentError(
         Describe(chunk) + ": " + std::to_string(chunk.frames_size()) +
@@ -107,8 +109,7 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
     }
     // An incompressible frame is at most the raw bytes plus PNG overhead;
     // more is hostile (a 64 MB frame was stored once).
-    const size_t max_bytes =
-        2 * size_t{options_.frame_size} * options_.frame_size + 1024;
+    const size_t max_bytes = 2 * size_t{frame_size_} * frame_size_ + 1024;
     if (f.data().size() > max_bytes) {
       return InvalidArgumentError(Describe(chunk) + ": frame " +
                                   std::to_string(f.frame_id()) + " has " +
@@ -117,27 +118,25 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
     // Decoded whole, not only its header: a PNG whose data is garbage would
     // otherwise be stored and fail every batch that samples it.
     if (f.encoding() == proto::FRAME_PNG_GRAY8) {
-      XG_RETURN_IF_ERROR(transport::DecodeGrayFrame(f, options_.frame_size,
-                                                    options_.frame_size,
-                                                    &decoded)
-                             .WithContext(Describe(chunk)));
+      XG_RETURN_IF_ERROR(
+          transport::DecodeGrayFrame(f, frame_size_, frame_size_, &decoded)
+              .WithContext(Describe(chunk)));
     } else {
-      XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(f, options_.frame_size,
-                                                        options_.frame_size)
-                             .WithContext(Describe(chunk)));
+      XG_RETURN_IF_ERROR(
+          transport::ValidateFrameHeader(f, frame_size_, frame_size_)
+              .WithContext(Describe(chunk)));
     }
   }
   for (int i = 0; i < n; ++i) {
     const proto::Transition& t = chunk.transitions(i);
     const std::string where =
         Describe(chunk) + " transition " + std::to_string(i);
-    if (static_cast<uint32_t>(t.obs_frame_ids_size()) != options_.frame_stack ||
-        static_cast<uint32_t>(t.next_obs_frame_ids_size()) !=
-            options_.frame_stack) {
+    if (static_cast<uint32_t>(t.obs_frame_ids_size()) != frame_stack_ ||
+        static_cast<uint32_t>(t.next_obs_frame_ids_size()) != frame_stack_) {
       return InvalidArgumentError(
           where + ": stacks of " + std::to_string(t.obs_frame_ids_size()) +
           " and " + std::to_string(t.next_obs_frame_ids_size()) +
-          " frames, expected " + std::to_string(options_.frame_stack));
+          " frames, expected " + std::to_string(frame_stack_));
     }
     for (uint64_t id : t.obs_frame_ids()) {
       if (!ids.count(id)) {
@@ -151,10 +150,10 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
                                     " not in the chunk");
       }
     }
-    if (t.action() >= options_.num_actions) {
-      return InvalidArgumentError(
-          where + ": action " + std::to_string(t.action()) +
-          " >= " + std::to_string(options_.num_actions));
+    if (t.action() >= num_actions_) {
+      return InvalidArgumentError(where + ": action " +
+                                  std::to_string(t.action()) +
+                                  " >= " + std::to_string(num_actions_));
     }
     if (!std::isfinite(t.reward()) || !std::isfinite(t.priority()) ||
         t.priority() < 0) {
@@ -235,7 +234,7 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
     for (const proto::Transition& t : chunk.transitions()) {
       if (size() == options_.capacity) EvictOldest();
       Item item;
-      item.frames.reserve(2 * options_.frame_stack);
+      item.frames.reserve(2 * frame_stack_);
       for (uint64_t id : t.obs_frame_ids()) {
         const uint64_t h = handle_for(id);
         frames_.Ref(h);
@@ -343,7 +342,7 @@ StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
     ++item.times_sampled;
     proto::SampledItem* out = batch.add_items();
     out->set_key(item.key);
-    const uint32_t stack = options_.frame_stack;
+    const uint32_t stack = frame_stack_;
     for (uint32_t j = 0; j < stack; ++j) {
       out->add_obs_frame_indices(index_of(item.frames[j]));
     }
@@ -407,7 +406,7 @@ StatusOr<proto::PriorityUpdateAck> Table::UpdatePriorities(
 double Table::BytesPerTransition() const {
   if (size() == 0) return 0;
   const uint64_t per_item =
-      sizeof(Item) + 2 * options_.frame_stack * sizeof(uint64_t) + 16;
+      sizeof(Item) + 2 * frame_stack_ * sizeof(uint64_t) + 16;
   return static_cast<double>(frames_.stored_bytes() + size() * per_item) /
          static_cast<double>(size());
 }
@@ -459,7 +458,7 @@ Status Table::SaveCheckpoint(const std::string& path) const {
     proto::ReplayCheckpointHeader header;
     header.set_format_version(kCheckpointFormat);
     header.set_capacity(options_.capacity);
-    header.set_frame_stack(options_.frame_stack);
+    header.set_frame_stack(frame_stack_);
     header.set_num_frames(frames_.size());
     header.set_num_items(size());
     header.set_next_key(next_key_);
@@ -490,10 +489,9 @@ Status Table::SaveCheckpoint(const std::string& path) const {
       const Item& item = items_[key % options_.capacity];
       proto::ReplayCheckpointItem record;
       record.set_key(item.key);
-      for (uint32_t j = 0; j < options_.frame_stack; ++j) {
+      for (uint32_t j = 0; j < frame_stack_; ++j) {
         record.add_obs_frame_handles(item.frames[j]);
-        record.add_next_obs_frame_handles(
-            item.frames[options_.frame_stack + j]);
+        record.add_next_obs_frame_handles(item.frames[frame_stack_ + j]);
       }
       record.set_action(item.action);
       record.set_reward(item.reward);
@@ -547,10 +545,10 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     return FailedPreconditionError(path + ": format version " +
                                    std::to_string(header.format_version()));
   }
-  if (header.frame_stack() != options_.frame_stack) {
+  if (header.frame_stack() != frame_stack_) {
     return FailedPreconditionError(
         path + ": frame_stack " + std::to_string(header.frame_stack()) +
-        " != configured " + std::to_string(options_.frame_stack));
+        " != configured " + std::to_string(frame_stack_));
   }
   if (header.num_items() > options_.capacity ||
       header.num_items() > header.next_key()) {
@@ -567,10 +565,9 @@ Status Table::RestoreCheckpoint(const std::string& path) {
       return DataLossError(path + ": bad frame handle " +
                            std::to_string(record.handle()));
     }
-    XG_RETURN_IF_ERROR(transport::ValidateFrameHeader(record.frame(),
-                                                      options_.frame_size,
-                                                      options_.frame_size)
-                           .WithContext(path));
+    XG_RETURN_IF_ERROR(
+        transport::ValidateFrameHeader(record.frame(), frame_size_, frame_size_)
+            .WithContext(path));
     frames_.InsertWithHandle(record.handle(),
                              {record.actor_id(), record.incarnation()},
                              record.frame());
@@ -583,11 +580,11 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     }
     if (record.key() != next_key_ ||
         static_cast<uint32_t>(record.obs_frame_handles_size()) !=
-            options_.frame_stack ||
+            frame_stack_ ||
         static_cast<uint32_t>(record.next_obs_frame_handles_size()) !=
-            options_.frame_stack ||
-        record.action() >= options_.num_actions ||
-        !std::isfinite(record.priority()) || record.priority() < 0) {
+            frame_stack_ ||
+        record.action() >= num_actions_ || !std::isfinite(record.priority()) ||
+        record.priority() < 0) {
       return DataLossError(path + ": inconsistent item " + std::to_string(i));
     }
     Item item;

@@ -23,6 +23,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
@@ -44,9 +45,7 @@ struct TableOptions {
   uint64_t min_size_to_sample = 1;
   double samples_per_insert = 0;  // 0: no ratio
   double samples_per_insert_tolerance = 1;
-  uint32_t frame_stack = 3;
-  uint32_t frame_size = 96;  // frames are frame_size x frame_size gray
-  uint32_t num_actions = 12;
+  StateSpec state;  // frame stack and size of s and s', the action range
   bool compress_frames = true;
   int png_level = 6;
   uint32_t max_chunk_transitions = 1000;
@@ -116,7 +115,7 @@ class Table {
   // atomically (path.tmp, fsync, rename). Format: proto/wire.proto.
   Status SaveCheckpoint(const std::string& path) const;
   // Loads a checkpoint into this table. REQUIRES: the table is empty.
-  // FailedPrecondition if frame_stack differs or the items do not fit;
+  // FailedPrecondition if state.frame_stack differs or the items do not fit;
   // DataLoss on a truncated or inconsistent file.
   Status RestoreCheckpoint(const std::string& path);
 
@@ -156,6 +155,8 @@ class Table {
   void Append(Item item);
 
   TableOptions options_;
+  // options_.state as the unsigned values of the wire's fields.
+  const uint32_t frame_stack_, frame_size_, num_actions_;
   std::unique_ptr<Sampler> sampler_;
   RateLimiter rate_limiter_;
   FrameStore frames_;

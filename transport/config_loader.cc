@@ -153,12 +153,8 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
                              "env.frame_skip must be in [1, 16]"));
   XG_RETURN_IF_ERROR(
       Require(e.max_frames() >= 1, "env.max_frames must be >= 1"));
-  XG_RETURN_IF_ERROR(Require(e.frame_stack() >= 1 && e.frame_stack() <= 16,
-                             "env.frame_stack must be in [1, 16]"));
-  XG_RETURN_IF_ERROR(Require(e.frame_size() >= 8 && e.frame_size() <= 1024,
-                             "env.frame_size must be in [8, 1024]"));
-  XG_RETURN_IF_ERROR(Require(e.num_actions() >= 1 && e.num_actions() <= 256,
-                             "env.num_actions must be in [1, 256]"));
+  // A uint32 above INT_MAX converts to a negative int, which is rejected.
+  XG_RETURN_IF_ERROR(ValidateStateSpec(StateSpecOf(config), "env."));
   XG_RETURN_IF_ERROR(
       Require(e.lap_complete_fraction() > 0 && e.lap_complete_fraction() <= 1,
               "env.lap_complete_fraction must be in (0, 1]"));
@@ -168,6 +164,15 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(Require(e.skipped_tile_window() <= 50,
                              "env.skipped_tile_window must be in [0, 50]"));
   return Status::Ok();
+}
+
+StateSpec StateSpecOf(const proto::RunConfig& config) {
+  const proto::EnvConfig& e = config.env();
+  StateSpec spec;
+  spec.frame_stack = static_cast<int>(e.frame_stack());
+  spec.frame_size = static_cast<int>(e.frame_size());
+  spec.num_actions = static_cast<int>(e.num_actions());
+  return spec;
 }
 
 Status ValidateActorConfig(const proto::RunConfig& config) {

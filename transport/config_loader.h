@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/flags.h"
+#include "common/state_spec.h"
 #include "common/status.h"
 #include "proto/config.pb.h"
 
@@ -49,6 +50,11 @@ Status ValidateReplayConfig(const proto::RunConfig& config);
 Status ValidateLearnerConfig(const proto::RunConfig& config);
 // All of the above.
 Status ValidateRunConfig(const proto::RunConfig& config);
+
+// The state shape of env.frame_stack, env.frame_size and env.num_actions:
+// the one conversion every role uses. REQUIRES: ValidateEnvConfig(config)
+// is ok (so the spec is valid).
+StateSpec StateSpecOf(const proto::RunConfig& config);
 
 }  // namespace xgdrl::transport
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "agent/agent_env.h"
 #include "actor/epsilon.h"
+#include "agent/agent_env.h"
 #include "agent/policy.h"
 #include "nn/io/proto_convert.h"
 #include "tests/actor/replay_thread.h"
@@ -134,7 +134,7 @@ TEST(EpsilonScheduleTest, ApexFloorsSpreadOverActors) {
 class AgentEnvTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto env = env::CarRacingEnv::Create({});
+    auto env = agent::CreateEnv(StateSpec{});  // the paper's 3 frames
     ASSERT_TRUE(env.ok()) << env.status();
     env_ = std::move(*env);
     config_ = testing::SmokeConfig().env();
@@ -142,6 +142,36 @@ class AgentEnvTest : public ::testing::Test {
   std::unique_ptr<env::CarRacingEnv> env_;
   proto::EnvConfig config_;
 };
+
+// The env every role steps is made from the one state spec: its stack depth
+// is the spec's, and shapes the renderer or the action set cannot give are
+// refused with the field named.
+TEST(CreateEnvTest, FollowsTheStateSpecAndRefusesWhatTheEnvCannotGive) {
+  StateSpec four;
+  four.frame_stack = 4;
+  auto env = agent::CreateEnv(four, /*render=*/false);
+  ASSERT_TRUE(env.ok()) << env.status();
+  EXPECT_EQ((*env)->frames().depth(), 4);
+
+  StateSpec small = four;
+  small.frame_size = 84;
+  EXPECT_NE(agent::CreateEnv(small, false)
+                .status()
+                .message()
+                .find("env.frame_size must be 96"),
+            std::string::npos);
+  StateSpec five = four;
+  five.num_actions = 5;
+  EXPECT_NE(agent::CreateEnv(five, false)
+                .status()
+                .message()
+                .find("env.num_actions must be 12"),
+            std::string::npos);
+  StateSpec none = four;
+  none.frame_stack = 0;
+  EXPECT_EQ(agent::CreateEnv(none, false).status().code(),
+            StatusCode::kInvalidArgument);
+}
 
 TEST_F(AgentEnvTest, TimeLimitInEnvFramesTruncates) {
   config_.set_protocol(proto::EnvConfig::GYMNASIUM);
@@ -192,7 +222,7 @@ TEST_F(AgentEnvTest, PaperShapesFullGasAndEndsOnANegativeStreak) {
 TEST(LocalPolicyTest, InstallsNewerWeightsAndKeepsThemOnABadUpdate) {
   auto net = nn::Network::Create(nn::PaperQConfig(), 11);
   ASSERT_TRUE(net.ok());
-  LocalPolicy policy((*net)->input_size(), 12);
+  LocalPolicy policy(StateSpec{});
   EXPECT_FALSE(policy.has_q());
   proto::WeightsUpdate update;
   update.set_version(3);

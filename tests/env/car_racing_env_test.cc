@@ -18,6 +18,7 @@ namespace {
 std::unique_ptr<CarRacingEnv> MakeEnv(bool render = true) {
   EnvOptions options;
   options.render = render;
+  options.frame_stack_depth = 3;
   StatusOr<std::unique_ptr<CarRacingEnv>> env = CarRacingEnv::Create(options);
   XG_CHECK(env.ok()) << env.status();
   return std::move(env).value();

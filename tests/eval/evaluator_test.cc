@@ -234,7 +234,9 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
   const StatusOr<CheckpointWeights> w4 = LoadCheckpointWeights(
       stack4, WriteCheckpoint(*config_, "eval_test_stack3.ckpt"));
   ASSERT_EQ(w4.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(w4.status().message().find("3 frames"), std::string::npos)
+  EXPECT_NE(w4.status().message().find("states of 3x96x96, 12 actions; the "
+                                       "config says 4x96x96"),
+            std::string::npos)
       << w4.status();
 }
 

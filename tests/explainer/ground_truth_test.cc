@@ -32,6 +32,7 @@
 #include "nn/net_config.h"
 #include "proto/nn.pb.h"
 #include "tests/explainer/test_util.h"
+#include "transport/config_loader.h"
 #include "transport/envelope.h"
 
 namespace xgdrl::explainer {
@@ -59,7 +60,7 @@ struct Direct {
 Direct DirectCount(const proto::EpisodeSnapshot& snapshot,
                    agent::LocalPolicy* policy, int action, int k_rollouts,
                    uint64_t seed, double epsilon, int horizon) {
-  auto env = env::CarRacingEnv::Create({});
+  auto env = agent::CreateEnv(StateSpec{});
   XG_CHECK(env.ok());
   Direct d;
   std::vector<float> state(3 * 96 * 96);
@@ -125,7 +126,7 @@ TEST(GroundTruthTest, ServiceMatchesADirectRolloutCount) {
   EXPECT_EQ(gt->start_step(), 40u);
   EXPECT_EQ(gt->weights_version(), 1u);
 
-  agent::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(weights).ok());
   for (int a : {0, 4, 7, 11}) {
     const proto::ActionGroundTruth& got = gt->actions(a);
@@ -215,11 +216,12 @@ TEST(GroundTruthTest, StackFourSnapshotsWithSuccessNetworkAndCalibration) {
   // The success network saw 40 agent steps x 3 frames of 1000 gone.
   std::vector<float> input(4 * 96 * 96);
   {
-    env::EnvOptions env_options;
-    env_options.frame_stack_depth = 4;
-    auto env = env::CarRacingEnv::Create(env_options);
+    SnapshotLimits limits;
+    limits.state = transport::StateSpecOf(config);
+    ASSERT_EQ(limits.state.frame_stack, 4);
+    auto env = agent::CreateEnv(limits.state);
     ASSERT_TRUE(env.ok());
-    auto restored = RestoredEpisode::Restore(snapshot, {12, 4, 96}, env->get());
+    auto restored = RestoredEpisode::Restore(snapshot, limits, env->get());
     ASSERT_TRUE(restored.ok()) << restored.status();
     const std::vector<float> in = ToNetworkInput(restored->pixels());
     const float time_left = 1.0f - 40 * 3 / 1000.0f;
@@ -242,7 +244,7 @@ TEST(GroundTruthTest, StackFourSnapshotsWithSuccessNetworkAndCalibration) {
 }
 
 TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
-  auto env = env::CarRacingEnv::Create({});
+  auto env = agent::CreateEnv(StateSpec{});
   ASSERT_TRUE(env.ok());
   const proto::EpisodeSnapshot snapshot = FixedSnapshot();
   auto restored = RestoredEpisode::Restore(snapshot, {}, env->get());
@@ -250,7 +252,7 @@ TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
   EXPECT_EQ(restored->agent_steps(), 40);
   EXPECT_EQ(restored->remaining_agent_steps(), (1000 - 120) / 3 + 1);
   // A second env, stepped by hand, sees the same frames and return.
-  auto other = env::CarRacingEnv::Create({});
+  auto other = agent::CreateEnv(StateSpec{});
   ASSERT_TRUE(other.ok());
   agent::AgentEnv agent(other->get(), snapshot.env());
   ASSERT_TRUE(agent.Reset(3).ok());
@@ -279,7 +281,7 @@ TEST(GroundTruthTest, RestoredEpisodeMatchesTheReplayedState) {
 // A peer names track files only inside explainer.track_dir, by plain name,
 // and never blocks the worker; or it sends the file's bytes.
 TEST(GroundTruthTest, SnapshotTrackFilesComeFromTheTrackDirOrInline) {
-  auto env = env::CarRacingEnv::Create({});
+  auto env = agent::CreateEnv(StateSpec{});
   ASSERT_TRUE(env.ok());
   const std::string dir =
       ::testing::TempDir() + "/gt_track_dir_" + std::to_string(::getpid());
@@ -333,7 +335,7 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   std::vector<RestoredEpisode> restored;
   restored.reserve(kEnvs);
   for (int i = 0; i < kEnvs; ++i) {
-    auto env = env::CarRacingEnv::Create({});
+    auto env = agent::CreateEnv(StateSpec{});
     ASSERT_TRUE(env.ok());
     envs.push_back(std::move(env).value());
     auto r = RestoredEpisode::Restore(FixedSnapshot(), {}, envs.back().get());
@@ -341,7 +343,7 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
     restored.push_back(std::move(r).value());
   }
   const proto::WeightsUpdate weights = testing::MakeWeights(1, 7);
-  agent::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(weights).ok());
   proto::NnWeights net_proto;
   ASSERT_TRUE(net_proto.ParseFromString(weights.network()));
@@ -385,7 +387,7 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   // A network that does not fit the state is refused.
   auto q12 = nn::Network::Create(nn::PaperQConfig(), 1);
   ASSERT_TRUE(q12.ok());
-  o.num_actions = 5;
+  o.state.num_actions = 5;
   EXPECT_EQ(
       RunGroundTruthLockstep({&restored[0]}, q12->get(), o).status().code(),
       StatusCode::kInvalidArgument);
@@ -395,11 +397,11 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
 // those actions; with epsilon 0 the one simulated rollout per action
 // counts K times and equals K independently simulated ones.
 TEST(GroundTruthTest, SubsetsAndDeterministicRolloutsMatchTheFullRun) {
-  auto env = env::CarRacingEnv::Create({});
+  auto env = agent::CreateEnv(StateSpec{});
   ASSERT_TRUE(env.ok());
   auto restored = RestoredEpisode::Restore(FixedSnapshot(), {}, env->get());
   ASSERT_TRUE(restored.ok());
-  agent::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(testing::MakeWeights(1, 7)).ok());
   GroundTruthOptions o;
   o.rollouts_per_action = 3;
@@ -441,11 +443,11 @@ TEST(GroundTruthTest, SubsetsAndDeterministicRolloutsMatchTheFullRun) {
 }
 
 TEST(GroundTruthTest, OverBudgetIsRefusedUpFront) {
-  auto env = env::CarRacingEnv::Create({});
+  auto env = agent::CreateEnv(StateSpec{});
   ASSERT_TRUE(env.ok());
   auto restored = RestoredEpisode::Restore(FixedSnapshot(), {}, env->get());
   ASSERT_TRUE(restored.ok());
-  agent::LocalPolicy policy(3 * 96 * 96, 12);
+  agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(testing::MakeWeights(1, 1)).ok());
   GroundTruthOptions o;
   o.rollouts_per_action = 64;

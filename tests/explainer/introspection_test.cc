@@ -203,7 +203,7 @@ TEST(WilsonTest, HandComputedIntervals) {
 TEST(GroundTruthCostTest, BoundsWorstCase) {
   GroundTruthOptions o;
   o.rollouts_per_action = 64;
-  o.num_actions = 12;
+  o.state.num_actions = 12;
   o.epsilon = 0.1;
   EXPECT_EQ(GroundTruthCost(o, 300), 64u * 12 * 300);
   o.horizon_steps = 20;

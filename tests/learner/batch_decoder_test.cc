@@ -11,6 +11,15 @@ namespace {
 
 constexpr uint32_t kSize = 8;
 
+// States of 2 frames of size x size, 12 actions.
+StateSpec Spec(uint32_t size) {
+  StateSpec spec;
+  spec.frame_stack = 2;
+  spec.frame_size = static_cast<int>(size);
+  spec.num_actions = 12;
+  return spec;
+}
+
 std::vector<uint8_t> Pixels(int seed) {
   std::vector<uint8_t> p(kSize * kSize);
   for (size_t i = 0; i < p.size(); ++i)
@@ -59,7 +68,7 @@ void ExpectFrame(const float* got, int frame) {
 TEST(BatchDecoderTest, RebuildsStacksAndScalars) {
   for (int threads : {1, 2}) {
     nn::ThreadPool pool(threads);
-    BatchDecoder decoder(2, kSize, 12, &pool);
+    BatchDecoder decoder(Spec(kSize), &pool);
     DecodedBatch out;
     ASSERT_TRUE(decoder.Decode(MakeBatch(), &out).ok());
     const int64_t f = kSize * kSize;
@@ -85,13 +94,13 @@ TEST(BatchDecoderTest, RebuildsStacksAndScalars) {
   with_lap.mutable_items(1)->set_lap_left(0.25f);
   with_lap.mutable_items(1)->set_next_lap_left(0.0f);
   DecodedBatch out;
-  ASSERT_TRUE(BatchDecoder(2, kSize, 12).Decode(with_lap, &out).ok());
+  ASSERT_TRUE(BatchDecoder(Spec(kSize)).Decode(with_lap, &out).ok());
   EXPECT_EQ(out.scalars.lap_left, (std::vector<float>{-1.0f, 0.25f}));
   EXPECT_EQ(out.scalars.next_lap_left, (std::vector<float>{-1.0f, 0.0f}));
 }
 
 TEST(BatchDecoderTest, CachesFramesByHandleAndChecksTheirBytes) {
-  BatchDecoder decoder(2, kSize, 12, nullptr, 4);
+  BatchDecoder decoder(Spec(kSize), nullptr, 4);
   DecodedBatch out;
   proto::SampleBatch batch = MakeBatch();
   for (int f = 0; f < 4; ++f) batch.mutable_frames(f)->set_frame_id(10 + f);
@@ -121,7 +130,7 @@ TEST(BatchDecoderTest, CachesFramesByHandleAndChecksTheirBytes) {
 }
 
 TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
-  BatchDecoder decoder(2, kSize, 12);
+  BatchDecoder decoder(Spec(kSize));
   DecodedBatch out;
   proto::SampleBatch bad = MakeBatch();
   bad.mutable_items(0)->set_obs_frame_indices(1, 9);
@@ -138,7 +147,7 @@ TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
   bad = MakeBatch();
   bad.mutable_frames(2)->set_data("not a png");
   EXPECT_EQ(decoder.Decode(bad, &out).code(), StatusCode::kInvalidArgument);
-  BatchDecoder wrong_size(2, kSize * 2, 12);
+  BatchDecoder wrong_size(Spec(kSize * 2));
   EXPECT_EQ(wrong_size.Decode(MakeBatch(), &out).code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(decoder.Decode(proto::SampleBatch(), &out).code(),

@@ -108,8 +108,8 @@ TEST(ChunkLogTest, ACheckpointPlusItsLogRestoresEveryStoredChunk) {
   const std::string path = TempPath("table.wal");
   TableOptions o;
   o.capacity = 100;
-  o.frame_stack = kStack;
-  o.frame_size = kSize;
+  o.state.frame_stack = kStack;
+  o.state.frame_size = kSize;
   o.min_size_to_sample = 1;
   o.max_chunk_transitions = 100;
   o.max_batch_size = 64;

@@ -21,8 +21,8 @@ constexpr uint32_t kSize = 16;  // small frames keep the tests fast
 TableOptions SmallOptions(uint64_t capacity) {
   TableOptions o;
   o.capacity = capacity;
-  o.frame_stack = kStack;
-  o.frame_size = kSize;
+  o.state.frame_stack = kStack;
+  o.state.frame_size = kSize;
   o.min_size_to_sample = 1;
   o.max_chunk_transitions = 100;
   o.max_batch_size = 256;
@@ -453,7 +453,7 @@ TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
   Table cut(o);
   EXPECT_EQ(cut.RestoreCheckpoint(path + ".cut").code(), StatusCode::kDataLoss);
   TableOptions other = o;
-  other.frame_stack = 4;
+  other.state.frame_stack = 4;
   Table wrong(other);
   EXPECT_EQ(wrong.RestoreCheckpoint(path).code(),
             StatusCode::kFailedPrecondition);

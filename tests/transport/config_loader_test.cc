@@ -106,5 +106,28 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   EXPECT_FALSE(ValidateLearnerConfig(*e).ok());
 }
 
+// The state shape is read in one place, and a value that does not fit an
+// int is refused rather than wrapped into range.
+TEST(ConfigLoaderTest, StateSpecOfIsTheEnvSectionsShape) {
+  auto c = LoadRunConfigFile("orchestration/configs/solve.textproto");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(ValidateEnvConfig(*c).ok());
+  const StateSpec spec = StateSpecOf(*c);
+  EXPECT_EQ(spec.frame_stack, 4);
+  EXPECT_EQ(spec.frame_size, 96);
+  EXPECT_EQ(spec.num_actions, 12);
+
+  ASSERT_TRUE(ApplyConfigOverride("env.frame_stack=2147483652", &*c).ok());
+  const Status s = ValidateEnvConfig(*c);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("env.frame_stack must be in [1, 16]"),
+            std::string::npos)
+      << s;
+  ASSERT_TRUE(ApplyConfigOverride("env.frame_stack=4", &*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.num_actions=300", &*c).ok());
+  EXPECT_NE(ValidateEnvConfig(*c).message().find("env.num_actions"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace xgdrl::transport
