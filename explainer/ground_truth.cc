@@ -141,6 +141,10 @@ StatusOr<GroundTruthResult> RunLockstep(
   std::vector<float> states(slots.size() * input);
   std::vector<int> greedy_slots, greedy_actions;
   while (live > 0) {
+    if (options.cancel != nullptr &&
+        options.cancel->load(std::memory_order_relaxed)) {
+      return CancelledError("ground truth cancelled (the explainer stops)");
+    }
     // Actions: epsilon draws per rollout, then one batch for the greedy.
     greedy_slots.clear();
     for (size_t i = 0; i < slots.size(); ++i) {

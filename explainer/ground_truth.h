@@ -42,6 +42,7 @@
 #ifndef XGDRL_EXPLAINER_GROUND_TRUTH_H_
 #define XGDRL_EXPLAINER_GROUND_TRUTH_H_
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct GroundTruthOptions {
   uint64_t max_agent_steps = 300000;  // see ExplainerSettings
   StateSpec state;                    // of the start states and the policy
   std::vector<int> first_actions;     // empty: every action
+  // Checked before every lockstep agent step: once it reads true the run
+  // stops with Cancelled (null: never). Borrowed.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct ActionOutcome {
@@ -93,7 +97,8 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
 
 // All K rollouts of every action, one at a time on start's env (batch-1
 // inference). InvalidArgument for bad options, OutOfRange over budget,
-// FailedPrecondition without a Q-network.
+// FailedPrecondition without a Q-network, Cancelled once options.cancel is
+// set.
 StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
                                            agent::LocalPolicy* policy,
                                            const GroundTruthOptions& options);

@@ -26,6 +26,8 @@
 #include "explainer/calibration.h"
 #include "explainer/client.h"
 #include "explainer/episode_restore.h"
+#include "explainer/episode_worker.h"
+#include "explainer/explainer_core.h"
 #include "explainer/explanation.h"
 #include "explainer/state_input.h"
 #include "nn/io/proto_convert.h"
@@ -455,6 +457,55 @@ TEST(GroundTruthTest, OverBudgetIsRefusedUpFront) {
   auto r = RunGroundTruth(&*restored, &policy, o);
   EXPECT_EQ(r.status().code(), StatusCode::kOutOfRange);
   EXPECT_NE(r.status().message().find("budget"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace xgdrl::explainer
+
+namespace xgdrl::explainer {
+namespace {
+
+// A cancelled worker answers CANCELLED before its first rollout step (the
+// service cancels at shutdown, which so never waits for a ground truth to
+// finish), and the same worker then answers the next job in full.
+TEST(EpisodeWorkerTest, CancelStopsGroundTruthAndTheWorkerServesOn) {
+  const proto::RunConfig config = testing::TestConfig();
+  StatusOr<ExplainerSettings> settings = ResolveSettings(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  ExplainerCore core(*settings, CalibrationSet());
+  EpisodeWorker worker(&core);
+
+  EpisodeJob job;
+  job.request_id = 7;
+  proto::GroundTruthRequest* r = job.request.mutable_ground_truth_request();
+  *r->mutable_state()->mutable_snapshot() = FixedSnapshot();
+  r->set_rollouts_per_action(2);
+  r->set_seed(99);
+  r->set_epsilon(0.1);
+  r->set_horizon_steps(5);
+  job.weights =
+      std::make_shared<const proto::WeightsUpdate>(testing::MakeWeights(1, 5));
+
+  std::atomic<bool> cancel{true};
+  const proto::ExplainEnvelope cancelled = worker.Answer(job, &cancel);
+  EXPECT_EQ(cancelled.request_id(), 7u);
+  ASSERT_EQ(cancelled.body_case(), proto::ExplainEnvelope::kError);
+  EXPECT_EQ(cancelled.error().code(), "CANCELLED")
+      << cancelled.error().message();
+
+  cancel = false;
+  const proto::ExplainEnvelope done = worker.Answer(job, &cancel);
+  ASSERT_EQ(done.body_case(), proto::ExplainEnvelope::kGroundTruth)
+      << done.error().message();
+  const proto::GroundTruthReply& gt = done.ground_truth();
+  ASSERT_EQ(gt.actions_size(), 12);
+  for (const proto::ActionGroundTruth& a : gt.actions()) {
+    EXPECT_EQ(a.rollouts(), 2);
+    // Every rollout is cut by the 5-step horizon (the lap takes longer).
+    EXPECT_EQ(a.cut_by_horizon(), 2) << a.action();
+  }
+  // 12 actions x 2 rollouts x 5 steps.
+  EXPECT_EQ(gt.agent_steps(), 120u);
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ class RunningService {
 
  private:
   transport::Context context_;
-  std::ostringstream log_;  // written by the serving thread only
+  std::ostringstream log_;  // written through the service's LogSink
   std::unique_ptr<ExplainerService> service_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
