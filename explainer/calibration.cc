@@ -8,6 +8,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "common/atomic_file.h"
 #include "nn/io/weights_file.h"
 
 namespace xgdrl::explainer {
@@ -256,7 +257,7 @@ Status SaveCalibrationFile(const std::string& path,
     return InternalError("cannot print the calibration file: " +
                          std::string(printed.message()));
   }
-  return nn::WriteFileAtomically(path, json);
+  return WriteFileAtomically(path, json);
 }
 
 }  // namespace xgdrl::explainer

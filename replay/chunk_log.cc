@@ -3,11 +3,12 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <cstring>
 #include <vector>
+
+#include "common/atomic_file.h"
 
 namespace xgdrl::replay {
 namespace {
@@ -22,10 +23,7 @@ Status Errno(const std::string& what, const std::string& path) {
   return InternalError(what + " " + path + ": " + std::strerror(errno));
 }
 
-uint32_t Crc(const char* data, size_t n) {
-  return static_cast<uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(n)));
-}
+uint32_t Crc(const char* data, size_t n) { return Crc32(data, n); }
 
 void PutU32(char* p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<char>((v >> (8 * i)) & 0xFF);

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <google/protobuf/io/zero_copy_stream_impl.h>
 #include <google/protobuf/util/delimited_message_util.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <tuple>
 #include <unordered_set>
 
+#include "common/atomic_file.h"
 #include "common/least_recent.h"
 #include "common/seed.h"
 #include "transport/config_loader.h"
@@ -22,7 +24,80 @@ namespace xgdrl::replay {
 namespace {
 
 constexpr char kCheckpointMagic[8] = {'X', 'G', 'R', 'P', 'C', 'K', 'P', '1'};
-constexpr uint32_t kCheckpointFormat = 1;
+// Format 2 ends with a trailer: "XGRPEND1" and the CRC-32 (little-endian)
+// of every byte before the trailer.
+constexpr uint32_t kCheckpointFormat = 2;
+constexpr char kTrailerMagic[8] = {'X', 'G', 'R', 'P', 'E', 'N', 'D', '1'};
+constexpr size_t kTrailerBytes = sizeof(kTrailerMagic) + 4;
+
+// Protobuf output into an AtomicFile (which keeps the running CRC); the
+// first error is kept in *error.
+class AppendStream : public google::protobuf::io::CopyingOutputStream {
+ public:
+  AppendStream(AtomicFile* file, Status* error) : file_(file), error_(error) {}
+  bool Write(const void* buffer, int size) override {
+    if (!error_->ok()) return false;
+    *error_ = file_->Append(buffer, static_cast<size_t>(size));
+    return error_->ok();
+  }
+
+ private:
+  AtomicFile* file_;
+  Status* error_;
+};
+
+// DataLoss unless the file at `path` ends with a trailer whose CRC matches
+// the bytes before it (a torn or bit-flipped checkpoint is refused whole,
+// before any of it is restored).
+Status CheckCheckpointCrc(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return NotFoundError("cannot open checkpoint " + path);
+  struct stat st;
+  if (::fstat(fd, &st) != 0 ||
+      st.st_size <
+          static_cast<off_t>(sizeof(kCheckpointMagic) + kTrailerBytes)) {
+    ::close(fd);
+    return DataLossError(path + ": too short for a replay checkpoint");
+  }
+  const uint64_t body = static_cast<uint64_t>(st.st_size) - kTrailerBytes;
+  std::vector<char> buffer(1 << 20);
+  uint32_t crc = 0;
+  uint64_t done = 0;
+  while (done < body) {
+    const size_t want =
+        static_cast<size_t>(std::min<uint64_t>(buffer.size(), body - done));
+    const ssize_t n = ::read(fd, buffer.data(), want);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      return DataLossError(path + ": read error at byte " +
+                           std::to_string(done));
+    }
+    crc = Crc32(buffer.data(), static_cast<size_t>(n), crc);
+    done += static_cast<uint64_t>(n);
+  }
+  char trailer[kTrailerBytes];
+  size_t got = 0;
+  while (got < kTrailerBytes) {
+    const ssize_t n = ::read(fd, trailer + got, kTrailerBytes - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  uint32_t stored = 0;
+  std::memcpy(&stored, trailer + sizeof(kTrailerMagic), 4);
+  if (got != kTrailerBytes ||
+      std::memcmp(trailer, kTrailerMagic, sizeof(kTrailerMagic)) != 0) {
+    return DataLossError(path +
+                         ": no checksum trailer (truncated, or written by an "
+                         "older replay)");
+  }
+  if (stored != crc) {
+    return DataLossError(path + ": checksum mismatch (corrupt checkpoint)");
+  }
+  return Status::Ok();
+}
 
 // Transition.lap_left's range (NaN fails it).
 bool IsLapFraction(float v) { return v >= 0.0f && v <= 1.0f; }
@@ -442,19 +517,25 @@ proto::ReplayStats Table::Stats() const {
   return s;
 }
 
+std::string SealCheckpointBody(const std::string& body) {
+  const uint32_t crc = Crc32(body);
+  std::string out = body;
+  out.append(kTrailerMagic, sizeof(kTrailerMagic));
+  out.append(reinterpret_cast<const char*>(&crc), 4);
+  return out;
+}
+
 Status Table::SaveCheckpoint(const std::string& path) const {
   namespace pbio = google::protobuf::io;
   using google::protobuf::util::SerializeDelimitedToZeroCopyStream;
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) {
-    return UnavailableError("cannot write " + tmp + ": " +
-                            std::strerror(errno));
-  }
-  bool ok = ::write(fd, kCheckpointMagic, sizeof(kCheckpointMagic)) ==
-            static_cast<ssize_t>(sizeof(kCheckpointMagic));
+  XG_ASSIGN_OR_RETURN(std::unique_ptr<AtomicFile> file,
+                      AtomicFile::Create(path));
+  XG_RETURN_IF_ERROR(file->Append(kCheckpointMagic, sizeof(kCheckpointMagic)));
+  Status write_error = Status::Ok();
+  bool ok = true;
   {
-    pbio::FileOutputStream out(fd);
+    AppendStream sink(file.get(), &write_error);
+    pbio::CopyingOutputStreamAdaptor out(&sink);
     proto::ReplayCheckpointHeader header;
     header.set_format_version(kCheckpointFormat);
     header.set_capacity(options_.capacity);
@@ -510,20 +591,22 @@ Status Table::SaveCheckpoint(const std::string& path) const {
     }
     ok = out.Flush() && ok;
   }
-  ok = ::fsync(fd) == 0 && ok;
-  ok = ::close(fd) == 0 && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return UnavailableError("writing checkpoint " + path +
-                            " failed: " + std::strerror(errno));
-  }
-  return Status::Ok();
+  XG_RETURN_IF_ERROR(write_error);
+  if (!ok) return InternalError("serializing checkpoint " + path + " failed");
+  // The trailer: every byte before it is covered by its CRC.
+  char trailer[kTrailerBytes];
+  std::memcpy(trailer, kTrailerMagic, sizeof(kTrailerMagic));
+  const uint32_t crc = file->crc();
+  std::memcpy(trailer + sizeof(kTrailerMagic), &crc, 4);
+  XG_RETURN_IF_ERROR(file->Append(trailer, sizeof(trailer)));
+  return file->Commit();
 }
 
 Status Table::RestoreCheckpoint(const std::string& path) {
   namespace pbio = google::protobuf::io;
   using google::protobuf::util::ParseDelimitedFromZeroCopyStream;
   XG_CHECK(size() == 0 && frames_.size() == 0) << "restore into a used table";
+  XG_RETURN_IF_ERROR(CheckCheckpointCrc(path));
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) return NotFoundError("cannot open checkpoint " + path);
   char magic[sizeof(kCheckpointMagic)];

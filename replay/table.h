@@ -56,6 +56,11 @@ struct TableOptions {
   static TableOptions FromConfig(const proto::RunConfig& config);
 };
 
+// `body` with the checksum trailer a checkpoint ends with appended, so that
+// tests and the fuzzer can hand RestoreCheckpoint any body, corrupt ones
+// included, past its checksum.
+std::string SealCheckpointBody(const std::string& body);
+
 class Table {
  public:
   explicit Table(const TableOptions& options);
@@ -112,11 +117,15 @@ class Table {
   double BytesPerTransition() const;
 
   // Writes every item, frame, stream state and counter to `path`
-  // atomically (path.tmp, fsync, rename). Format: proto/wire.proto.
+  // atomically (common/atomic_file.h). Format: a magic, delimited
+  // proto/wire.proto records, and a trailer with the CRC-32 of all bytes
+  // before it.
   Status SaveCheckpoint(const std::string& path) const;
   // Loads a checkpoint into this table. REQUIRES: the table is empty.
+  // DataLoss, before anything is restored, when the checksum does not
+  // match (a torn or corrupt file, or one without a trailer);
   // FailedPrecondition if state.frame_stack differs or the items do not fit;
-  // DataLoss on a truncated or inconsistent file.
+  // DataLoss on an inconsistent file.
   Status RestoreCheckpoint(const std::string& path);
 
  private:

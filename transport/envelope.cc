@@ -1,6 +1,6 @@
 #include "transport/envelope.h"
 
-#include <limits>
+#include "transport/versioned_envelope.h"
 
 namespace xgdrl::transport {
 
@@ -11,37 +11,12 @@ std::string EncodeEnvelope(proto::Envelope envelope) {
 
 StatusOr<proto::Envelope> DecodeEnvelope(const void* data, size_t size,
                                          size_t max_bytes) {
-  if (size > max_bytes) {
-    return InvalidArgumentError("envelope of " + std::to_string(size) +
-                                " bytes exceeds the limit of " +
-                                std::to_string(max_bytes));
-  }
-  if (size > static_cast<size_t>(std::numeric_limits<int>::max())) {
-    return InvalidArgumentError("envelope too large for protobuf");
-  }
-  proto::Envelope envelope;
-  if (!envelope.ParseFromArray(data, static_cast<int>(size))) {
-    return InvalidArgumentError("malformed envelope (" + std::to_string(size) +
-                                " bytes do not parse)");
-  }
-  if (envelope.protocol_version() != kProtocolVersion) {
-    return InvalidArgumentError(
-        "protocol version " + std::to_string(envelope.protocol_version()) +
-        ", expected " + std::to_string(kProtocolVersion));
-  }
-  if (envelope.body_case() == proto::Envelope::BODY_NOT_SET) {
-    return InvalidArgumentError("envelope without a body");
-  }
-  return envelope;
+  return DecodeVersionedEnvelope<proto::Envelope>(data, size, max_bytes,
+                                                  kProtocolVersion);
 }
 
 proto::Envelope MakeErrorEnvelope(uint64_t request_id, const Status& status) {
-  XG_CHECK(!status.ok()) << "error envelope for an OK status";
-  proto::Envelope envelope;
-  envelope.set_request_id(request_id);
-  envelope.mutable_error()->set_code(StatusCodeName(status.code()));
-  envelope.mutable_error()->set_message(status.message());
-  return envelope;
+  return MakeErrorReplyEnvelope<proto::Envelope>(request_id, status);
 }
 
 Status StatusFromErrorReply(const proto::ErrorReply& error) {

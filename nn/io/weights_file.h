@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "common/atomic_file.h"
 #include "common/status.h"
 #include "nn/adam.h"
 #include "nn/network.h"
@@ -27,13 +28,12 @@ namespace xgdrl::nn {
 
 enum class PayloadKind : uint32_t { kWeights = 1, kCheckpoint = 2 };
 
-// Framing helpers (exposed for tests and other file kinds).
-Status WriteFileAtomically(const std::string& path, const std::string& bytes);
+// Framing helpers (exposed for tests and other file kinds; the atomic
+// write and the CRC are common/atomic_file.h's).
 StatusOr<std::string> ReadFramedFile(const std::string& path,
                                      PayloadKind expected_kind);
 Status WriteFramedFile(const std::string& path, PayloadKind kind,
                        const std::string& payload);
-uint32_t Crc32(const std::string& bytes);
 
 // NotFound if the file is missing; DataLoss if truncated, corrupt or of the
 // wrong kind; the conversion errors of nn/io/proto_convert.h otherwise.

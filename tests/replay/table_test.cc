@@ -452,6 +452,30 @@ TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
   }
   Table cut(o);
   EXPECT_EQ(cut.RestoreCheckpoint(path + ".cut").code(), StatusCode::kDataLoss);
+  // One flipped bit anywhere is refused by the checksum before anything is
+  // restored; the same body sealed with a fresh checksum restores again.
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_GT(bytes.size(), 100u);
+    std::string body = bytes.substr(0, bytes.size() - 12);
+    body[body.size() / 2] ^= 0x10;
+    std::ofstream(path + ".flip", std::ios::binary)
+        << body << bytes.substr(bytes.size() - 12);
+    std::ofstream(path + ".resealed", std::ios::binary)
+        << SealCheckpointBody(bytes.substr(0, bytes.size() - 12));
+  }
+  Table flipped(o);
+  const Status flip = flipped.RestoreCheckpoint(path + ".flip");
+  EXPECT_EQ(flip.code(), StatusCode::kDataLoss);
+  EXPECT_NE(flip.message().find("checksum mismatch"), std::string::npos)
+      << flip;
+  EXPECT_EQ(flipped.size(), 0u);
+  Table resealed(o);
+  EXPECT_TRUE(resealed.RestoreCheckpoint(path + ".resealed").ok());
+  EXPECT_EQ(resealed.size(), table.size());
+  std::remove((path + ".flip").c_str());
+  std::remove((path + ".resealed").c_str());
   TableOptions other = o;
   other.state.frame_stack = 4;
   Table wrong(other);
