@@ -24,7 +24,6 @@ constexpr uint64_t kTrackStream = 0x7EAC4;
 
 // Replies the actor reads are acks and weights; weights of two paper-sized
 // networks are well under this.
-constexpr size_t kMaxWeightsBytes = transport::kMaxWeightsMessageBytes;
 constexpr size_t kMaxAckBytes = 1 << 20;
 
 }  // namespace
@@ -57,14 +56,9 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
                                 replay_options));
   XG_RETURN_IF_ERROR(replay.Connect(ep.replay()));
 
-  transport::SocketOptions weights_options;
-  weights_options.max_message_bytes = kMaxWeightsBytes;
-  weights_options.conflate = true;
   XG_ASSIGN_OR_RETURN(
-      transport::Socket weights,
-      transport::Socket::Create(context, transport::SocketKind::kSub,
-                                weights_options));
-  XG_RETURN_IF_ERROR(weights.Connect(ep.weights()));
+      transport::WeightsSubscriber weights,
+      transport::WeightsSubscriber::Connect(context, ep.weights()));
 
   transport::SocketOptions stats_options;
   stats_options.max_message_bytes = kMaxAckBytes;
@@ -135,7 +129,7 @@ void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
 }
 
 Actor::Actor(const proto::RunConfig& config, const ActorOptions& options,
-             transport::Socket replay, transport::Socket weights,
+             transport::Socket replay, transport::WeightsSubscriber weights,
              transport::Socket stats)
     : config_(config),
       options_(options),
@@ -155,35 +149,24 @@ std::ostream& Actor::Log() {
 }
 
 void Actor::PollWeights() {
-  StatusOr<std::vector<zmq::message_t>> msg = weights_.Receive(milliseconds(0));
-  if (!msg.ok()) {
-    if (msg.status().code() != StatusCode::kDeadlineExceeded &&
-        msg.status().code() != StatusCode::kCancelled) {
-      Log() << "weights socket: " << msg.status() << std::endl;
+  StatusOr<std::optional<proto::WeightsUpdate>> update = weights_.Poll();
+  if (update.status().code() == StatusCode::kInvalidArgument) {
+    ++summary_.weights_rejected;
+    Log() << "rejected a weights message: " << update.status() << std::endl;
+    return;
+  }
+  if (!update.ok()) {
+    if (update.status().code() != StatusCode::kCancelled) {
+      Log() << "weights socket: " << update.status() << std::endl;
     }
     return;
   }
-  if (msg->size() != 1) {
-    ++summary_.weights_rejected;
-    Log() << "rejected a weights message of " << msg->size() << " frames"
-          << std::endl;
-    return;
-  }
-  StatusOr<proto::Envelope> envelope = transport::DecodeEnvelope(
-      (*msg)[0].data(), (*msg)[0].size(), kMaxWeightsBytes);
-  if (!envelope.ok() || !envelope->has_weights()) {
-    ++summary_.weights_rejected;
-    Log() << "rejected a weights message: "
-          << (envelope.ok() ? "no WeightsUpdate body"
-                            : envelope.status().ToString())
-          << std::endl;
-    return;
-  }
-  StatusOr<bool> installed = policy_.Install(envelope->weights());
+  if (!update->has_value()) return;
+  StatusOr<bool> installed = policy_.Install(**update);
   if (!installed.ok()) {
     ++summary_.weights_rejected;
-    Log() << "rejected weights version " << envelope->weights().version()
-          << ": " << installed.status() << std::endl;
+    Log() << "rejected weights version " << (*update)->version() << ": "
+          << installed.status() << std::endl;
     return;
   }
   if (*installed) {

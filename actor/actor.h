@@ -39,10 +39,10 @@
 #include <string>
 #include <vector>
 
-#include "agent/agent_env.h"
 #include "actor/epsilon.h"
 #include "actor/experience_stream.h"
 #include "actor/n_step.h"
+#include "agent/agent_env.h"
 #include "agent/policy.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
@@ -51,6 +51,7 @@
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
 #include "transport/socket.h"
+#include "transport/weights_subscriber.h"
 
 namespace xgdrl::actor {
 
@@ -95,7 +96,7 @@ class Actor {
 
  private:
   Actor(const proto::RunConfig& config, const ActorOptions& options,
-        transport::Socket replay, transport::Socket weights,
+        transport::Socket replay, transport::WeightsSubscriber weights,
         transport::Socket stats);
   // Returns false if should_stop cut the episode.
   StatusOr<bool> RunEpisode(const std::function<bool()>& should_stop);
@@ -112,7 +113,7 @@ class Actor {
   proto::RunConfig config_;
   ActorOptions options_;
   transport::Socket replay_;
-  transport::Socket weights_;
+  transport::WeightsSubscriber weights_;
   transport::Socket stats_;
   std::unique_ptr<env::CarRacingEnv> env_;
   std::unique_ptr<agent::AgentEnv> agent_env_;

@@ -51,13 +51,9 @@ StatusOr<std::unique_ptr<ExplainerService>> ExplainerService::Create(
   service->socket_.emplace(std::move(socket));
 
   if (!options.weights_endpoint.empty()) {
-    transport::SocketOptions sub;
-    sub.conflate = true;
-    sub.max_message_bytes = transport::kMaxWeightsMessageBytes;
-    XG_ASSIGN_OR_RETURN(
-        transport::Socket weights,
-        transport::Socket::Create(context, transport::SocketKind::kSub, sub));
-    XG_RETURN_IF_ERROR(weights.Connect(options.weights_endpoint));
+    XG_ASSIGN_OR_RETURN(transport::WeightsSubscriber weights,
+                        transport::WeightsSubscriber::Connect(
+                            context, options.weights_endpoint));
     service->weights_.emplace(std::move(weights));
   }
 
@@ -111,7 +107,7 @@ Status ExplainerService::Run(const std::function<bool()>& should_stop) {
 
 Status ExplainerService::ServeOnce(milliseconds max_wait) {
   std::vector<transport::Socket*> sockets = {&*socket_, &*done_};
-  if (weights_) sockets.push_back(&*weights_);
+  if (weights_) sockets.push_back(weights_->socket());
   std::vector<bool> ready;
   XG_RETURN_IF_ERROR(transport::PollReadable(sockets, max_wait, &ready));
   if (ready.size() > 2 && ready[2]) PollWeights();
@@ -138,21 +134,12 @@ Status ExplainerService::ServeOnce(milliseconds max_wait) {
 
 void ExplainerService::PollWeights() {
   for (;;) {
-    StatusOr<std::vector<zmq::message_t>> frames =
-        weights_->Receive(milliseconds(0));
-    if (!frames.ok()) return;
-    if (frames->size() != 1) continue;
-    StatusOr<proto::Envelope> envelope = transport::DecodeEnvelope(
-        (*frames)[0].data(), (*frames)[0].size(),
-        static_cast<size_t>(transport::kMaxWeightsMessageBytes));
-    Status s = envelope.status();
-    if (s.ok() && envelope->body_case() != proto::Envelope::kWeights) {
-      s = InvalidArgumentError("weights socket: not a WeightsUpdate");
-    }
-    if (s.ok()) s = InstallWeights(envelope->weights());
-    if (!s.ok()) {
-      log_.Line() << "weights rejected: " << s;
-    }
+    StatusOr<std::optional<proto::WeightsUpdate>> update = weights_->Poll();
+    const bool bad_message =
+        update.status().code() == StatusCode::kInvalidArgument;
+    if (!bad_message && (!update.ok() || !update->has_value())) return;
+    const Status s = bad_message ? update.status() : InstallWeights(**update);
+    if (!s.ok()) log_.Line() << "weights rejected: " << s;
   }
 }
 

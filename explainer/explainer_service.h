@@ -54,6 +54,7 @@
 #include "proto/explain.pb.h"
 #include "proto/wire.pb.h"
 #include "transport/socket.h"
+#include "transport/weights_subscriber.h"
 
 namespace xgdrl::explainer {
 
@@ -122,7 +123,7 @@ class ExplainerService {
   std::unique_ptr<ExplainerCore> core_;
   std::string endpoint_;
   std::optional<transport::Socket> socket_;
-  std::optional<transport::Socket> weights_;
+  std::optional<transport::WeightsSubscriber> weights_;
   std::optional<transport::Socket> done_;  // PULL from the worker
   std::string done_endpoint_;
   transport::Context* context_ = nullptr;

@@ -2,6 +2,6 @@
 # config loader and the shutdown-signal helper shared by every process.
 xgdrl_add_library(xgdrl_transport
   SOURCES socket.cc envelope.cc frame_codec.cc config_loader.cc shutdown.cc
-          control_auth.cc
+          control_auth.cc weights_subscriber.cc
   DEPS xgdrl_common xgdrl_proto PkgConfig::ZMQ
   PRIVATE_DEPS opencv_core opencv_imgcodecs)
