@@ -11,11 +11,12 @@
 #ifndef XGDRL_COMMON_LOG_SINK_H_
 #define XGDRL_COMMON_LOG_SINK_H_
 
-#include <mutex>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <utility>
+
+#include "common/mutex.h"
 
 namespace xgdrl {
 
@@ -47,13 +48,13 @@ class LogSink {
   LineWriter Line() { return LineWriter(this); }
   // One line: prefix, text, newline, flush.
   void Write(const std::string& text) {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     *out_ << prefix_ << text << std::endl;
   }
 
  private:
-  std::mutex mu_;
-  std::ostream* const out_;
+  Mutex mu_;
+  std::ostream* const out_ XG_PT_GUARDED_BY(mu_);
   const std::string prefix_;
 };
 

@@ -4,12 +4,12 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
-#include <mutex>
 #include <random>
 #include <thread>
 
 #include "agent/agent_env.h"
 #include "agent/policy.h"
+#include "common/mutex.h"
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/car_racing_env.h"
@@ -278,13 +278,13 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
   Status setup_error = Status::Ok();
-  std::mutex mu;  // guards done, setup_error and the progress callback
+  Mutex mu;  // guards done, setup_error and the progress callback
   int done = 0;
 
   auto work = [&]() {
     StatusOr<Worker> worker = MakeWorker(config, weights);
     if (!worker.ok()) {
-      std::lock_guard<std::mutex> lock(mu);
+      MutexLock lock(&mu);
       if (setup_error.ok()) setup_error = worker.status();
       failed = true;
       return;
@@ -304,7 +304,7 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
         failed = true;
         break;
       }
-      std::lock_guard<std::mutex> lock(mu);
+      MutexLock lock(&mu);
       ++done;
       if (progress) progress(done, n);
     }

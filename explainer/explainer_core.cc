@@ -149,7 +149,7 @@ StatusOr<proto::Explanation> ExplainerCore::ExplainState(
   inputs.goal = goal;
   inputs.sigma = settings_.sigma;
   inputs.weights_version = policy->version();
-  std::lock_guard<std::mutex> lock(window_mutex_);
+  MutexLock lock(&window_mutex_);
   return BuildExplanation(inputs, &window_);
 }
 

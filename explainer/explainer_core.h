@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "agent/policy.h"
+#include "common/mutex.h"
 #include "common/state_spec.h"
 #include "common/status.h"
 #include "explainer/calibration.h"
@@ -153,8 +153,8 @@ class ExplainerCore {
 
   const ExplainerSettings settings_;
   const CalibrationSet calibration_;
-  std::mutex window_mutex_;
-  RollingMinMax window_;  // guarded by window_mutex_
+  Mutex window_mutex_;
+  RollingMinMax window_ XG_GUARDED_BY(window_mutex_);
 };
 
 // The request's action, if it names one.

@@ -89,10 +89,10 @@ ExplainerService::ExplainerService(const ExplainerOptions& options,
 ExplainerService::~ExplainerService() {
   cancel_ = true;
   {
-    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    MutexLock lock(&jobs_mutex_);
     stop_ = true;
   }
-  jobs_cv_.notify_all();
+  jobs_cv_.SignalAll();
   if (worker_thread_.joinable()) worker_thread_.join();
 }
 
@@ -212,7 +212,7 @@ Status ExplainerService::Enqueue(QueuedJob queued) {
   }
   queued.job.weights = latest_weights_;
   {
-    std::lock_guard<std::mutex> lock(jobs_mutex_);
+    MutexLock lock(&jobs_mutex_);
     if (jobs_.size() >= kMaxQueuedJobs) {
       return UnavailableError(
           "busy: " + std::to_string(jobs_.size()) +
@@ -220,7 +220,7 @@ Status ExplainerService::Enqueue(QueuedJob queued) {
     }
     jobs_.push_back(std::move(queued));
   }
-  jobs_cv_.notify_one();
+  jobs_cv_.Signal();
   return Status::Ok();
 }
 
@@ -333,8 +333,8 @@ void ExplainerService::WorkerLoop() {
   for (;;) {
     QueuedJob queued;
     {
-      std::unique_lock<std::mutex> lock(jobs_mutex_);
-      jobs_cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+      MutexLock lock(&jobs_mutex_);
+      while (!stop_ && jobs_.empty()) jobs_cv_.Wait(&jobs_mutex_);
       if (stop_) return;
       queued = std::move(jobs_.front());
       jobs_.pop_front();

@@ -33,12 +33,10 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -46,6 +44,7 @@
 
 #include "agent/policy.h"
 #include "common/log_sink.h"
+#include "common/mutex.h"
 #include "common/status.h"
 #include "explainer/episode_worker.h"
 #include "explainer/explainer_core.h"
@@ -138,10 +137,10 @@ class ExplainerService {
   uint64_t reports_ = 0;
   uint64_t actor_states_ = 0;
 
-  std::mutex jobs_mutex_;
-  std::condition_variable jobs_cv_;
-  std::deque<QueuedJob> jobs_;       // guarded by jobs_mutex_
-  bool stop_ = false;                // guarded by jobs_mutex_
+  Mutex jobs_mutex_;
+  CondVar jobs_cv_;
+  std::deque<QueuedJob> jobs_ XG_GUARDED_BY(jobs_mutex_);
+  bool stop_ XG_GUARDED_BY(jobs_mutex_) = false;
   std::atomic<bool> cancel_{false};  // set once, at destruction
   EpisodeWorker worker_;             // used by worker_thread_ only
   std::thread worker_thread_;

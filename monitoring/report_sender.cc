@@ -40,10 +40,10 @@ ReportSender::ReportSender(const ReportSenderOptions& options,
 
 ReportSender::~ReportSender() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(&mutex_);
     stop_ = true;
   }
-  wake_.notify_one();
+  wake_.Signal();
   thread_.join();
 }
 
@@ -55,14 +55,14 @@ bool ReportSender::Enqueue(proto::ExplainEnvelope envelope) {
 
 bool ReportSender::EnqueueBuilder(Builder builder) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(&mutex_);
     if (queue_.size() >= options_.max_queue) {
       dropped_.fetch_add(1);
       return false;
     }
     queue_.push_back(std::move(builder));
   }
-  wake_.notify_one();
+  wake_.Signal();
   return true;
 }
 
@@ -70,8 +70,8 @@ void ReportSender::Loop() {
   for (;;) {
     Builder builder;
     {
-      std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      MutexLock lock(&mutex_);
+      while (!stop_ && queue_.empty()) wake_.Wait(&mutex_);
       if (stop_) return;
       builder = std::move(queue_.front());
       queue_.pop_front();

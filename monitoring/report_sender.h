@@ -15,15 +15,14 @@
 #define XGDRL_MONITORING_REPORT_SENDER_H_
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 
+#include "common/mutex.h"
 #include "common/status.h"
 #include "proto/explain.pb.h"
 #include "transport/socket.h"
@@ -67,10 +66,10 @@ class ReportSender {
   ReportSenderOptions options_;
   std::unique_ptr<transport::Context> context_;
   transport::Socket socket_;  // used by the thread only
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<Builder> queue_;  // guarded by mutex_
-  bool stop_ = false;          // guarded by mutex_
+  Mutex mutex_;
+  CondVar wake_;
+  std::deque<Builder> queue_ XG_GUARDED_BY(mutex_);
+  bool stop_ XG_GUARDED_BY(mutex_) = false;
   std::atomic<uint64_t> sent_{0};
   std::atomic<uint64_t> dropped_{0};
   std::thread thread_;

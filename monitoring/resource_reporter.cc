@@ -29,15 +29,15 @@ ResourceReporter::ResourceReporter(const ResourceReporterOptions& options,
 
 ResourceReporter::~ResourceReporter() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(&mutex_);
     stop_ = true;
   }
-  wake_.notify_all();
+  wake_.SignalAll();
   if (thread_.joinable()) thread_.join();
 }
 
 void ResourceReporter::Start() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(&mutex_);
   if (thread_.joinable()) return;
   thread_ = std::thread([this] { Loop(); });
 }
@@ -60,7 +60,7 @@ proto::ResourceReport ResourceReporter::ToReport(const ResourceUsage& usage,
 Status ResourceReporter::ReportNow() {
   proto::ExplainEnvelope envelope;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(&mutex_);
     XG_ASSIGN_OR_RETURN(ResourceUsage usage, sampler_.Sample());
     *envelope.mutable_resource_report() =
         ToReport(usage, options_.role, options_.role_index);
@@ -74,7 +74,7 @@ Status ResourceReporter::ReportNow() {
 
 Status ResourceReporter::MaybeReport() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(&mutex_);
     const auto period = std::chrono::duration<double>(options_.period_s);
     if (has_reported_ && Clock::now() - last_ < period) return Status::Ok();
   }
@@ -82,7 +82,7 @@ Status ResourceReporter::MaybeReport() {
 }
 
 uint64_t ResourceReporter::reports() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(&mutex_);
   return reports_;
 }
 
@@ -93,8 +93,12 @@ void ResourceReporter::Loop() {
     // A failed /proc read is retried at the next period; the process keeps
     // running either way.
     (void)ReportNow();
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (wake_.wait_for(lock, period, [this] { return stop_; })) return;
+    MutexLock lock(&mutex_);
+    const Clock::time_point next = Clock::now() + period;
+    while (!stop_ && Clock::now() < next) {
+      wake_.WaitFor(&mutex_, next - Clock::now());
+    }
+    if (stop_) return;
   }
 }
 

@@ -18,13 +18,12 @@
 #define XGDRL_MONITORING_RESOURCE_REPORTER_H_
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 
+#include "common/mutex.h"
 #include "common/resource_usage.h"
 #include "common/status.h"
 #include "monitoring/report_sender.h"
@@ -77,13 +76,13 @@ class ResourceReporter {
 
   ResourceReporterOptions options_;
   std::unique_ptr<ReportSender> sender_;
-  mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  ResourceSampler sampler_;    // guarded by mutex_
-  bool has_reported_ = false;  // guarded by mutex_
-  Clock::time_point last_;     // guarded by mutex_
-  uint64_t reports_ = 0;       // guarded by mutex_
-  bool stop_ = false;          // guarded by mutex_
+  mutable Mutex mutex_;
+  CondVar wake_;
+  ResourceSampler sampler_ XG_GUARDED_BY(mutex_);
+  bool has_reported_ XG_GUARDED_BY(mutex_) = false;
+  Clock::time_point last_ XG_GUARDED_BY(mutex_);
+  uint64_t reports_ XG_GUARDED_BY(mutex_) = 0;
+  bool stop_ XG_GUARDED_BY(mutex_) = false;
   std::thread thread_;
 };
 

@@ -13,10 +13,10 @@ ThreadPool::ThreadPool(int num_threads) : num_threads_(num_threads) {
 
 ThreadPool::~ThreadPool() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     stop_ = true;
   }
-  start_cv_.notify_all();
+  start_cv_.SignalAll();
   for (std::thread& w : workers_) w.join();
 }
 
@@ -28,35 +28,35 @@ void ThreadPool::RunShare(int thread) {
 
 void ThreadPool::Run(int count, RangeFn fn, void* ctx) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     job_fn_ = fn;
     job_ctx_ = ctx;
     job_count_ = count;
     pending_ = num_threads_ - 1;
     ++generation_;
   }
-  start_cv_.notify_all();
+  start_cv_.SignalAll();
   RunShare(0);
-  std::unique_lock<std::mutex> lock(mu_);
-  done_cv_.wait(lock, [this] { return pending_ == 0; });
+  MutexLock lock(&mu_);
+  while (pending_ != 0) done_cv_.Wait(&mu_);
 }
 
 void ThreadPool::WorkerLoop(int thread) {
   uint64_t seen = 0;
   for (;;) {
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      MutexLock lock(&mu_);
+      while (!stop_ && generation_ == seen) start_cv_.Wait(&mu_);
       if (stop_) return;
       seen = generation_;
     }
     RunShare(thread);
     bool last;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      MutexLock lock(&mu_);
       last = --pending_ == 0;
     }
-    if (last) done_cv_.notify_one();
+    if (last) done_cv_.Signal();
   }
 }
 

@@ -14,11 +14,11 @@
 #ifndef XGDRL_NN_THREAD_POOL_H_
 #define XGDRL_NN_THREAD_POOL_H_
 
-#include <condition_variable>
 #include <cstdint>
-#include <mutex>
 #include <thread>
 #include <vector>
+
+#include "common/mutex.h"
 
 namespace xgdrl::nn {
 
@@ -55,13 +55,14 @@ class ThreadPool {
 
   const int num_threads_;
   std::vector<std::thread> workers_;
-  std::mutex mu_;
-  std::condition_variable start_cv_;
-  std::condition_variable done_cv_;
-  uint64_t generation_ = 0;  // guarded by mu_; bumped per job
-  int pending_ = 0;          // guarded by mu_; workers still running the job
-  bool stop_ = false;        // guarded by mu_
-  // The current job; written under mu_ before generation_ is bumped.
+  Mutex mu_;
+  CondVar start_cv_;
+  CondVar done_cv_;
+  uint64_t generation_ XG_GUARDED_BY(mu_) = 0;  // bumped per job
+  int pending_ XG_GUARDED_BY(mu_) = 0;          // workers still running the job
+  bool stop_ XG_GUARDED_BY(mu_) = false;
+  // The current job; written under mu_ before generation_ is bumped, read
+  // by workers after they saw the new generation (so not annotated).
   RangeFn job_fn_ = nullptr;
   void* job_ctx_ = nullptr;
   int job_count_ = 0;

@@ -22,6 +22,9 @@ if [ "${1:-}" = "--sanitize" ]; then
   esac
 fi
 
+# clang-14 for the thread-safety analysis test (tests/thread_safety).
+"$ROOT/orchestration/install_deps.sh" clang-14
+
 if [ -z "$SANITIZE" ]; then
   BUILD_DIR="${XGDRL_BUILD_DIR:-$ROOT/build}"
   XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh"
