@@ -13,6 +13,8 @@
 #include "monitoring/actor_state_publisher.h"
 #include "monitoring/explain_wire.h"
 #include "monitoring/resource_reporter.h"
+#include "nn/net_config.h"
+#include "nn/network.h"
 #include "tests/explainer/test_util.h"
 #include "transport/envelope.h"
 
@@ -114,7 +116,7 @@ TEST(ExplainerServiceTest, AnswersWithAdvancingWeightsVersion) {
   EXPECT_NE(second->actions(0).q(), first->actions(0).q());
 }
 
-TEST(ExplainerServiceTest, PNetworkOutputsStayInUnitIntervalForExtremeStates) {
+TEST(ExplainerServiceTest, PLearningIsThePNetworksOutputEvenForExtremeStates) {
   transport::Context context;
   FakeLearner pub(&context);
   RunningService with_weights(TestConfig(), pub.endpoint());
@@ -135,7 +137,16 @@ TEST(ExplainerServiceTest, PNetworkOutputsStayInUnitIntervalForExtremeStates) {
     r.set_question(proto::WHY);
     auto e = (*c2)->Explain(r, kTimeout);
     ASSERT_TRUE(e.ok()) << e.status();
-    for (const auto& a : e->actions()) {
+    // The served P is the P-network's own output on the state, computed
+    // here without the service (MakeWeights draws P from seed + 1000).
+    auto p_net = nn::Network::Create(nn::PaperPConfig(), 5 + 1000);
+    ASSERT_TRUE(p_net.ok());
+    const std::vector<float> input(3 * 96 * 96, value / 255.0f);
+    const auto expected = (*p_net)->Forward(input.data(), 1);
+    ASSERT_EQ(e->actions_size(), 12);
+    for (int i = 0; i < 12; ++i) {
+      const auto& a = e->actions(i);
+      EXPECT_FLOAT_EQ(a.p_learning(), expected(i, 0)) << int(value) << " " << i;
       EXPECT_GE(a.p_learning(), 0.0f);
       EXPECT_LE(a.p_learning(), 1.0f);
     }

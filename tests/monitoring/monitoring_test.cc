@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <thread>
 
 #include "monitoring/actor_state_publisher.h"
 #include "monitoring/explain_wire.h"
@@ -30,7 +31,17 @@ TEST(ReportSenderTest, NeverBlocksAndBoundsWhatItHoldsWhenThePeerIsDown) {
   EXPECT_GT((*sender)->dropped(), 0u);
   // ZeroMQ holds at most the pipe's high-water mark for the absent peer.
   EXPECT_LE((*sender)->sent(), 2u * options.send_hwm);
-  EXPECT_LE(accepted, 2000);
+  // Every message is accounted for: the refused ones are dropped at once,
+  // the accepted ones are sent or dropped by the thread within a bounded
+  // wait (it never blocks on the absent peer).
+  EXPECT_GE((*sender)->dropped(), uint64_t(2000 - accepted));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((*sender)->sent() + (*sender)->dropped() < 2000 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ((*sender)->sent() + (*sender)->dropped(), 2000u);
   sender->reset();  // joins without waiting for the peer
 }
 
