@@ -93,8 +93,9 @@ Status AtomicFile::Commit() {
   const int fd = fd_;
   fd_ = -1;
   if (::close(fd) != 0 && errno != EINTR) {
+    Status s = ErrnoError("cannot close", tmp_);
     ::unlink(tmp_.c_str());
-    return ErrnoError("cannot close", tmp_);
+    return s;
   }
   if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
     Status s = ErrnoError("cannot rename onto", path_);

@@ -9,7 +9,9 @@
 // over `path` and fsyncs the directory, so after a crash at any point the
 // path holds the old file or the new one. Writes retry short writes and
 // EINTR. A file destroyed before Commit is removed, and `path` is left as
-// it was. Errors are Unavailable and name the file and errno.
+// it was. I/O errors are Unavailable and name the file and errno; calls
+// after Commit or after an error are FailedPrecondition. One writer per
+// path at a time in a process (the temporary's name is path + pid).
 // Thread-compatible (one writer per AtomicFile).
 #ifndef XGDRL_COMMON_ATOMIC_FILE_H_
 #define XGDRL_COMMON_ATOMIC_FILE_H_

@@ -1,7 +1,7 @@
 // Mutex, MutexLock and CondVar: std::mutex and std::condition_variable with
 // the clang thread-safety annotations (common/thread_annotations.h), so
 // that fields marked XG_GUARDED_BY are checked at compile time by the
-// -Wthread-safety build (orchestration/check_thread_safety.sh).
+// -Wthread-safety build (orchestration/check_thread_safety.py).
 //
 //   Mutex mu_;
 //   CondVar cv_;

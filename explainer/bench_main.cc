@@ -19,6 +19,7 @@
 #include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
 #include "nn/network.h"
+#include "transport/config_loader.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::explainer {
@@ -30,12 +31,15 @@ Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-explainer-bench",
                 "Why-query latency under concurrent clients.");
   int64_t clients = 4, queries = 250, seed = 1;
-  std::string endpoint;
+  std::string endpoint, config_path = "orchestration/configs/paper.textproto";
   flags.AddInt("clients", &clients, "concurrent client threads");
   flags.AddInt("queries", &queries, "why queries per client");
   flags.AddInt("seed", &seed, "network seed (in-process service)");
   flags.AddString("endpoint", &endpoint,
                   "query a running explainer instead of an in-process one");
+  flags.AddString("config", &config_path,
+                  "in-process service: its run configuration (a paper-shaped "
+                  "state: 3 frames of 96x96, 12 actions)");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -51,6 +55,8 @@ Status Main(int argc, char** argv) {
   std::thread server;
   if (endpoint.empty()) {
     ExplainerOptions options;
+    XG_ASSIGN_OR_RETURN(options.config,
+                        transport::LoadRunConfigFile(config_path));
     options.endpoint = "tcp://127.0.0.1:*";
     options.log = &log;
     XG_ASSIGN_OR_RETURN(service, ExplainerService::Create(options, &context));

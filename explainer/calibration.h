@@ -65,7 +65,7 @@ class CalibrationSet {
   std::map<std::string, proto::MethodCalibration> maps_;
 };
 
-// Writes file as protobuf JSON (atomically: path.tmp, rename).
+// Writes file as protobuf JSON (atomically: common/atomic_file.h).
 Status SaveCalibrationFile(const std::string& path,
                            const proto::CalibrationFile& file);
 

@@ -83,8 +83,7 @@ ExplainerService::ExplainerService(const ExplainerOptions& options,
       log_(options.log, "xgdrl-explainer: "),
       core_(std::move(core)),
       policy_(core_->settings().state),
-      actors_(core_->settings().max_actor_state_age_s),
-      worker_(core_.get()) {}
+      actors_(core_->settings().max_actor_state_age_s) {}
 
 ExplainerService::~ExplainerService() {
   cancel_ = true;
@@ -330,6 +329,8 @@ void ExplainerService::WorkerLoop() {
     Status s = out->Connect(done_endpoint_);
     if (!s.ok()) out = s;
   }
+  // Made and destroyed on this thread: its envs hold OSMesa contexts.
+  EpisodeWorker worker(core_.get());
   for (;;) {
     QueuedJob queued;
     {
@@ -341,7 +342,7 @@ void ExplainerService::WorkerLoop() {
     }
     proto::ExplainEnvelope reply =
         out.ok()
-            ? worker_.Answer(queued.job, &cancel_)
+            ? worker.Answer(queued.job, &cancel_)
             : monitoring::MakeExplainError(queued.job.request_id, out.status());
     if (!out.ok()) continue;  // no way back to the serving thread
     std::vector<zmq::message_t> frames;

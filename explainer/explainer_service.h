@@ -16,7 +16,8 @@
 // with its own env and network copies) through a bounded queue
 // (kMaxQueuedJobs; beyond it the reply is UNAVAILABLE "busy"), so a long
 // Monte-Carlo run never delays other clients' answers. Destruction cancels
-// a running ground truth (the worker stops within one rollout step). Both
+// a running ground truth (the rollouts stop within one agent step; an
+// episode replay in progress, at most max_frames steps, runs to its end). Both
 // threads log through one LogSink: whole lines, never interleaved.
 //
 // Errors: every malformed, oversized (> explainer.max_request_bytes),
@@ -58,9 +59,9 @@
 namespace xgdrl::explainer {
 
 struct ExplainerOptions {
-  // env.frame_stack / frame_size / num_actions give the state shape;
-  // explainer.* the limits and introspection settings (0 fields take the
-  // defaults documented in proto/config.proto).
+  // A valid env section (transport::ValidateEnvConfig) gives the state
+  // shape; explainer.* the limits and introspection settings (0 fields take
+  // the defaults documented in proto/config.proto).
   proto::RunConfig config;
   std::string endpoint;          // ROUTER to bind, e.g. tcp://127.0.0.1:5553
   std::string weights_endpoint;  // learner PUB to subscribe; empty: none
@@ -142,7 +143,6 @@ class ExplainerService {
   std::deque<QueuedJob> jobs_ XG_GUARDED_BY(jobs_mutex_);
   bool stop_ XG_GUARDED_BY(jobs_mutex_) = false;
   std::atomic<bool> cancel_{false};  // set once, at destruction
-  EpisodeWorker worker_;             // used by worker_thread_ only
   std::thread worker_thread_;
 };
 

@@ -98,7 +98,8 @@ uint64_t GroundTruthCost(const GroundTruthOptions& options,
 // All K rollouts of every action, one at a time on start's env (batch-1
 // inference). InvalidArgument for bad options, OutOfRange over budget,
 // FailedPrecondition without a Q-network, Cancelled once options.cancel is
-// set.
+// set. After an error (Cancelled included) the envs are wherever the
+// rollouts left them: restore the snapshot again before reusing them.
 StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
                                            agent::LocalPolicy* policy,
                                            const GroundTruthOptions& options);

@@ -46,57 +46,70 @@ class AppendStream : public google::protobuf::io::CopyingOutputStream {
   Status* error_;
 };
 
-// DataLoss unless the file at `path` ends with a trailer whose CRC matches
-// the bytes before it (a torn or bit-flipped checkpoint is refused whole,
-// before any of it is restored).
-Status CheckCheckpointCrc(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return NotFoundError("cannot open checkpoint " + path);
+void PutU32LE(uint32_t v, char* out) {
+  for (int i = 0; i < 4; ++i) out[i] = static_cast<char>((v >> (8 * i)) & 0xFF);
+}
+uint32_t GetU32LE(const char* in) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i)
+    v |= uint32_t{static_cast<uint8_t>(in[i])} << (8 * i);
+  return v;
+}
+
+// What a scan of a checkpoint file found: the bytes the records may use
+// (after the magic, before any trailer) and whether a trailer sealed them.
+struct CheckpointExtent {
+  uint64_t record_bytes = 0;
+  bool sealed = false;
+};
+
+// Reads the whole file from `fd` (left at offset 0). A file that ends with
+// the trailer must match its CRC (DataLoss "checksum mismatch" otherwise,
+// before anything is restored); a file without one is reported unsealed,
+// which only format 1 may be.
+StatusOr<CheckpointExtent> ScanCheckpoint(int fd, const std::string& path) {
   struct stat st;
   if (::fstat(fd, &st) != 0 ||
-      st.st_size <
-          static_cast<off_t>(sizeof(kCheckpointMagic) + kTrailerBytes)) {
-    ::close(fd);
+      st.st_size < static_cast<off_t>(sizeof(kCheckpointMagic))) {
     return DataLossError(path + ": too short for a replay checkpoint");
   }
-  const uint64_t body = static_cast<uint64_t>(st.st_size) - kTrailerBytes;
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
   std::vector<char> buffer(1 << 20);
-  uint32_t crc = 0;
+  uint32_t crc = 0;  // of the bytes before the last kTrailerBytes
   uint64_t done = 0;
-  while (done < body) {
+  char tail[kTrailerBytes] = {};
+  const uint64_t body = size >= kTrailerBytes ? size - kTrailerBytes : 0;
+  while (done < size) {
     const size_t want =
-        static_cast<size_t>(std::min<uint64_t>(buffer.size(), body - done));
+        static_cast<size_t>(std::min<uint64_t>(buffer.size(), size - done));
     const ssize_t n = ::read(fd, buffer.data(), want);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      ::close(fd);
       return DataLossError(path + ": read error at byte " +
                            std::to_string(done));
     }
-    crc = Crc32(buffer.data(), static_cast<size_t>(n), crc);
+    for (ssize_t i = 0; i < n; ++i) {  // the last 12 bytes, as they pass
+      const uint64_t at = done + static_cast<uint64_t>(i);
+      if (at >= body) tail[at - body] = buffer[static_cast<size_t>(i)];
+    }
+    if (done < body) {
+      crc = Crc32(buffer.data(),
+                  static_cast<size_t>(std::min<uint64_t>(n, body - done)), crc);
+    }
     done += static_cast<uint64_t>(n);
   }
-  char trailer[kTrailerBytes];
-  size_t got = 0;
-  while (got < kTrailerBytes) {
-    const ssize_t n = ::read(fd, trailer + got, kTrailerBytes - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    got += static_cast<size_t>(n);
+  if (::lseek(fd, 0, SEEK_SET) != 0) {
+    return DataLossError(path + ": cannot seek back");
   }
-  ::close(fd);
-  uint32_t stored = 0;
-  std::memcpy(&stored, trailer + sizeof(kTrailerMagic), 4);
-  if (got != kTrailerBytes ||
-      std::memcmp(trailer, kTrailerMagic, sizeof(kTrailerMagic)) != 0) {
-    return DataLossError(path +
-                         ": no checksum trailer (truncated, or written by an "
-                         "older replay)");
-  }
-  if (stored != crc) {
+  CheckpointExtent extent;
+  extent.sealed = size >= sizeof(kCheckpointMagic) + kTrailerBytes &&
+                  std::memcmp(tail, kTrailerMagic, sizeof(kTrailerMagic)) == 0;
+  if (extent.sealed && GetU32LE(tail + sizeof(kTrailerMagic)) != crc) {
     return DataLossError(path + ": checksum mismatch (corrupt checkpoint)");
   }
-  return Status::Ok();
+  extent.record_bytes =
+      (extent.sealed ? body : size) - sizeof(kCheckpointMagic);
+  return extent;
 }
 
 // Transition.lap_left's range (NaN fails it).
@@ -518,10 +531,11 @@ proto::ReplayStats Table::Stats() const {
 }
 
 std::string SealCheckpointBody(const std::string& body) {
-  const uint32_t crc = Crc32(body);
+  char crc[4];
+  PutU32LE(Crc32(body), crc);
   std::string out = body;
   out.append(kTrailerMagic, sizeof(kTrailerMagic));
-  out.append(reinterpret_cast<const char*>(&crc), 4);
+  out.append(crc, 4);
   return out;
 }
 
@@ -596,8 +610,7 @@ Status Table::SaveCheckpoint(const std::string& path) const {
   // The trailer: every byte before it is covered by its CRC.
   char trailer[kTrailerBytes];
   std::memcpy(trailer, kTrailerMagic, sizeof(kTrailerMagic));
-  const uint32_t crc = file->crc();
-  std::memcpy(trailer + sizeof(kTrailerMagic), &crc, 4);
+  PutU32LE(file->crc(), trailer + sizeof(kTrailerMagic));
   XG_RETURN_IF_ERROR(file->Append(trailer, sizeof(trailer)));
   return file->Commit();
 }
@@ -606,16 +619,20 @@ Status Table::RestoreCheckpoint(const std::string& path) {
   namespace pbio = google::protobuf::io;
   using google::protobuf::util::ParseDelimitedFromZeroCopyStream;
   XG_CHECK(size() == 0 && frames_.size() == 0) << "restore into a used table";
-  XG_RETURN_IF_ERROR(CheckCheckpointCrc(path));
-  const int fd = ::open(path.c_str(), O_RDONLY);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return NotFoundError("cannot open checkpoint " + path);
+  pbio::FileInputStream file(fd);
+  file.SetCloseOnDelete(true);
+  XG_ASSIGN_OR_RETURN(const CheckpointExtent extent, ScanCheckpoint(fd, path));
   char magic[sizeof(kCheckpointMagic)];
   const bool magic_ok =
       ::read(fd, magic, sizeof(magic)) == static_cast<ssize_t>(sizeof(magic)) &&
       std::memcmp(magic, kCheckpointMagic, sizeof(magic)) == 0;
-  pbio::FileInputStream in(fd);
-  in.SetCloseOnDelete(true);
   if (!magic_ok) return DataLossError(path + " is not a replay checkpoint");
+  // The records may use exactly the bytes between the magic and the
+  // trailer.
+  pbio::LimitingInputStream in(&file,
+                               static_cast<int64_t>(extent.record_bytes));
   auto truncated = [&](const std::string& what) {
     return DataLossError(path + ": truncated or corrupt at " + what);
   };
@@ -623,6 +640,13 @@ Status Table::RestoreCheckpoint(const std::string& path) {
   bool eof = false;
   if (!ParseDelimitedFromZeroCopyStream(&header, &in, &eof)) {
     return truncated("the header");
+  }
+  // Format 1 (before the trailer) is still read; format 2 must be sealed.
+  if (header.format_version() == 1 && !extent.sealed) {
+    header.set_format_version(kCheckpointFormat);
+  } else if (header.format_version() == kCheckpointFormat && !extent.sealed) {
+    return DataLossError(path +
+                         ": no checksum trailer (a truncated checkpoint)");
   }
   if (header.format_version() != kCheckpointFormat) {
     return FailedPreconditionError(path + ": format version " +
@@ -702,6 +726,13 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     item.priority = record.priority();
     item.times_sampled = record.times_sampled();
     Append(std::move(item));
+  }
+  if (in.ByteCount() != static_cast<int64_t>(extent.record_bytes)) {
+    return DataLossError(
+        path + ": " +
+        std::to_string(static_cast<int64_t>(extent.record_bytes) -
+                       in.ByteCount()) +
+        " bytes after the last item");
   }
   // Frames no restored item refers to are dropped.
   std::vector<uint64_t> unreferenced;

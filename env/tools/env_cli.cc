@@ -289,6 +289,7 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
   }
 
   EnvOptions env_options;
+  env_options.frame_stack_depth = 3;  // the paper's state, as measured before
   XG_ASSIGN_OR_RETURN(std::unique_ptr<CarRacingEnv> env,
                       CarRacingEnv::Create(env_options));
   // Physics + the 96x96 state image every step.

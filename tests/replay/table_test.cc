@@ -453,17 +453,28 @@ TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
   Table cut(o);
   EXPECT_EQ(cut.RestoreCheckpoint(path + ".cut").code(), StatusCode::kDataLoss);
   // One flipped bit anywhere is refused by the checksum before anything is
-  // restored; the same body sealed with a fresh checksum restores again.
+  // restored; bytes the records do not use are refused even under a valid
+  // checksum; a format 2 file without its trailer is a truncated one; a
+  // format 1 file (written before the trailer) still restores.
+  std::string body;
   {
     std::ifstream in(path, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), {});
     ASSERT_GT(bytes.size(), 100u);
-    std::string body = bytes.substr(0, bytes.size() - 12);
-    body[body.size() / 2] ^= 0x10;
+    body = bytes.substr(0, bytes.size() - 12);
+    std::string flipped = body;
+    flipped[flipped.size() / 2] ^= 0x10;
     std::ofstream(path + ".flip", std::ios::binary)
-        << body << bytes.substr(bytes.size() - 12);
-    std::ofstream(path + ".resealed", std::ios::binary)
-        << SealCheckpointBody(bytes.substr(0, bytes.size() - 12));
+        << flipped << bytes.substr(bytes.size() - 12);
+    std::ofstream(path + ".junk", std::ios::binary)
+        << SealCheckpointBody(body + "junk");
+    std::ofstream(path + ".bare", std::ios::binary) << body;
+    // Format 1: the header's first field (tag 0x08) says 1, no trailer.
+    std::string v1 = body;
+    const size_t at = v1.find(std::string("\x08\x02", 2), 8);
+    ASSERT_LT(at, 12u);
+    v1[at + 1] = 0x01;
+    std::ofstream(path + ".v1", std::ios::binary) << v1;
   }
   Table flipped(o);
   const Status flip = flipped.RestoreCheckpoint(path + ".flip");
@@ -471,11 +482,22 @@ TEST(TableTest, CheckpointRoundTripRestoresItemsFramesStreamsAndCounters) {
   EXPECT_NE(flip.message().find("checksum mismatch"), std::string::npos)
       << flip;
   EXPECT_EQ(flipped.size(), 0u);
-  Table resealed(o);
-  EXPECT_TRUE(resealed.RestoreCheckpoint(path + ".resealed").ok());
-  EXPECT_EQ(resealed.size(), table.size());
-  std::remove((path + ".flip").c_str());
-  std::remove((path + ".resealed").c_str());
+  Table junk(o);
+  const Status extra = junk.RestoreCheckpoint(path + ".junk");
+  EXPECT_EQ(extra.code(), StatusCode::kDataLoss);
+  EXPECT_NE(extra.message().find("4 bytes after the last item"),
+            std::string::npos)
+      << extra;
+  Table bare(o);
+  const Status no_trailer = bare.RestoreCheckpoint(path + ".bare");
+  EXPECT_NE(no_trailer.message().find("no checksum trailer"), std::string::npos)
+      << no_trailer;
+  Table v1(o);
+  ASSERT_TRUE(v1.RestoreCheckpoint(path + ".v1").ok());
+  EXPECT_EQ(v1.size(), table.size());
+  for (const char* ext : {".flip", ".junk", ".bare", ".v1"}) {
+    std::remove((path + ext).c_str());
+  }
   TableOptions other = o;
   other.state.frame_stack = 4;
   Table wrong(other);
