@@ -153,24 +153,20 @@ TEST(CreateEnvTest, FollowsTheStateSpecAndRefusesWhatTheEnvCannotGive) {
   ASSERT_TRUE(env.ok()) << env.status();
   EXPECT_EQ((*env)->frames().depth(), 4);
 
-  StateSpec small = four;
-  small.frame_size = 84;
-  EXPECT_NE(agent::CreateEnv(small, false)
-                .status()
-                .message()
-                .find("env.frame_size must be 96"),
-            std::string::npos);
-  StateSpec five = four;
-  five.num_actions = 5;
-  EXPECT_NE(agent::CreateEnv(five, false)
-                .status()
-                .message()
-                .find("env.num_actions must be 12"),
-            std::string::npos);
-  StateSpec none = four;
-  none.frame_stack = 0;
-  EXPECT_EQ(agent::CreateEnv(none, false).status().code(),
-            StatusCode::kInvalidArgument);
+  struct Case {
+    StateSpec spec;
+    const char* message;
+  };
+  const Case refused[] = {
+      {{4, 84, 12}, "env.frame_size must be 96"},
+      {{4, 96, 5}, "env.num_actions must be 12"},
+      {{0, 96, 12}, "env.frame_stack must be in [1, 16]"},
+  };
+  for (const Case& c : refused) {
+    const Status s = agent::CreateEnv(c.spec, false).status();
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << c.message;
+    EXPECT_NE(s.message().find(c.message), std::string::npos) << s;
+  }
 }
 
 TEST_F(AgentEnvTest, TimeLimitInEnvFramesTruncates) {
