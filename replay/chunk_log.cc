@@ -23,8 +23,6 @@ Status Errno(const std::string& what, const std::string& path) {
   return InternalError(what + " " + path + ": " + std::strerror(errno));
 }
 
-uint32_t Crc(const char* data, size_t n) { return Crc32(data, n); }
-
 void PutU32(char* p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<char>((v >> (8 * i)) & 0xFF);
 }
@@ -99,7 +97,7 @@ StatusOr<std::unique_ptr<ChunkLog>> ChunkLog::Open(
       if (n > kMaxRecordBytes) break;
       payload.resize(n);
       XG_ASSIGN_OR_RETURN(whole, ReadExactly(fd, payload.data(), n, path));
-      if (!whole || Crc(payload.data(), n) != GetU32(header + 4)) break;
+      if (!whole || Crc32(payload.data(), n) != GetU32(header + 4)) break;
       proto::TransitionChunk chunk;
       if (!chunk.ParseFromString(payload)) break;
       XG_RETURN_IF_ERROR(on_chunk(chunk));
@@ -135,7 +133,7 @@ Status ChunkLog::Append(const proto::TransitionChunk& chunk) {
   }
   const size_t n = record.size() - kRecordHeader;
   PutU32(record.data(), static_cast<uint32_t>(n));
-  PutU32(record.data() + 4, Crc(record.data() + kRecordHeader, n));
+  PutU32(record.data() + 4, Crc32(record.data() + kRecordHeader, n));
   // One write(2) per record: a kill -9 leaves it whole or torn, never
   // interleaved.
   XG_RETURN_IF_ERROR(WriteAll(fd_, record.data(), record.size(), path_));

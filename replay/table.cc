@@ -74,28 +74,23 @@ StatusOr<CheckpointExtent> ScanCheckpoint(int fd, const std::string& path) {
     return DataLossError(path + ": too short for a replay checkpoint");
   }
   const uint64_t size = static_cast<uint64_t>(st.st_size);
-  std::vector<char> buffer(1 << 20);
-  uint32_t crc = 0;  // of the bytes before the last kTrailerBytes
-  uint64_t done = 0;
-  char tail[kTrailerBytes] = {};
   const uint64_t body = size >= kTrailerBytes ? size - kTrailerBytes : 0;
-  while (done < size) {
-    const size_t want =
-        static_cast<size_t>(std::min<uint64_t>(buffer.size(), size - done));
-    const ssize_t n = ::read(fd, buffer.data(), want);
+  // The CRC of everything before the last kTrailerBytes, then those bytes.
+  std::vector<char> buffer(1 << 20);
+  uint32_t crc = 0;
+  char tail[kTrailerBytes] = {};
+  for (uint64_t done = 0; done < size;) {
+    const bool in_body = done < body;
+    char* into = in_body ? buffer.data() : tail + (done - body);
+    const uint64_t left = in_body ? body - done : size - done;
+    const ssize_t n = ::read(
+        fd, into, static_cast<size_t>(std::min<uint64_t>(buffer.size(), left)));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       return DataLossError(path + ": read error at byte " +
                            std::to_string(done));
     }
-    for (ssize_t i = 0; i < n; ++i) {  // the last 12 bytes, as they pass
-      const uint64_t at = done + static_cast<uint64_t>(i);
-      if (at >= body) tail[at - body] = buffer[static_cast<size_t>(i)];
-    }
-    if (done < body) {
-      crc = Crc32(buffer.data(),
-                  static_cast<size_t>(std::min<uint64_t>(n, body - done)), crc);
-    }
+    if (in_body) crc = Crc32(buffer.data(), static_cast<size_t>(n), crc);
     done += static_cast<uint64_t>(n);
   }
   if (::lseek(fd, 0, SEEK_SET) != 0) {
@@ -642,13 +637,12 @@ Status Table::RestoreCheckpoint(const std::string& path) {
     return truncated("the header");
   }
   // Format 1 (before the trailer) is still read; format 2 must be sealed.
-  if (header.format_version() == 1 && !extent.sealed) {
-    header.set_format_version(kCheckpointFormat);
-  } else if (header.format_version() == kCheckpointFormat && !extent.sealed) {
+  const bool unsealed_v1 = header.format_version() == 1 && !extent.sealed;
+  if (header.format_version() == kCheckpointFormat && !extent.sealed) {
     return DataLossError(path +
                          ": no checksum trailer (a truncated checkpoint)");
   }
-  if (header.format_version() != kCheckpointFormat) {
+  if (header.format_version() != kCheckpointFormat && !unsealed_v1) {
     return FailedPreconditionError(path + ": format version " +
                                    std::to_string(header.format_version()));
   }
