@@ -82,16 +82,12 @@ StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
   facts.tiles_left_behind = env::TilesLeftBehind(env_->sim());
   facts.lap_left = env::LapLeftFraction(env_->sim());
   proto::StateInfo info;
-  info.set_source(job.actor.has_value()
-                      ? "actor " + std::to_string(job.actor->actor_id())
-                      : "snapshot");
-  info.set_step(step);
   if (job.actor.has_value()) {
-    info.set_actor_id(job.actor->actor_id());
-    info.set_episode(job.actor->episode());
-    info.set_epsilon(job.actor->epsilon());
-    info.set_actor_weights_version(job.actor->weights_version());
+    info = ActorStateInfo(*job.actor);
+  } else {
+    info.set_source("snapshot");
   }
+  info.set_step(step);  // of the restored state
 
   proto::ExplainEnvelope reply;
   reply.set_request_id(job.request_id);

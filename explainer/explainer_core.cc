@@ -10,6 +10,17 @@
 
 namespace xgdrl::explainer {
 
+proto::StateInfo ActorStateInfo(const proto::ActorState& state) {
+  proto::StateInfo info;
+  info.set_source("actor " + std::to_string(state.actor_id()));
+  info.set_actor_id(state.actor_id());
+  info.set_episode(state.episode());
+  info.set_step(state.step());
+  info.set_epsilon(state.epsilon());
+  info.set_actor_weights_version(state.weights_version());
+  return info;
+}
+
 std::optional<uint32_t> OptionalAction(const proto::ExplainRequest& r) {
   if (!r.has_action()) return std::nullopt;
   return r.action();
@@ -196,12 +207,7 @@ StatusOr<proto::Explanation> ExplainerCore::ExplainInline(
                              std::to_string(actor_state->episode()) +
                              " at step " + std::to_string(actor_state->step());
     XG_ASSIGN_OR_RETURN(goal, Goal(true, actor_state->running_return(), what));
-    info.set_source("actor " + std::to_string(r.state().actor_id()));
-    info.set_actor_id(actor_state->actor_id());
-    info.set_episode(actor_state->episode());
-    info.set_step(actor_state->step());
-    info.set_epsilon(actor_state->epsilon());
-    info.set_actor_weights_version(actor_state->weights_version());
+    info = ActorStateInfo(*actor_state);
     info.set_state_age_s(
         std::chrono::duration<double>(LiveActors::Clock::now() - live->received)
             .count());

@@ -157,6 +157,10 @@ class ExplainerCore {
   RollingMinMax window_ XG_GUARDED_BY(window_mutex_);
 };
 
+// What an explanation says of a live actor's state (source, ids, step,
+// epsilon, weights version).
+proto::StateInfo ActorStateInfo(const proto::ActorState& state);
+
 // The request's action, if it names one.
 std::optional<uint32_t> OptionalAction(const proto::ExplainRequest& r);
 
