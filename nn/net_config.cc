@@ -12,8 +12,8 @@ constexpr int kMaxConvs = 8;
 bool NetConfig::operator==(const NetConfig& o) const {
   return in_channels == o.in_channels && in_size == o.in_size &&
          convs == o.convs && hidden == o.hidden &&
-         extra_inputs == o.extra_inputs && num_actions == o.num_actions &&
-         head == o.head && dueling == o.dueling;
+         extra_inputs == o.extra_inputs && extras_to_head == o.extras_to_head &&
+         num_actions == o.num_actions && head == o.head && dueling == o.dueling;
 }
 
 std::string NetConfig::ToString() const {
@@ -24,7 +24,9 @@ std::string NetConfig::ToString() const {
            (c.pool ? "p" : "");
   }
   if (extra_inputs > 0) out += " +" + s(extra_inputs);
-  return out + " h" + s(hidden) + " a" + s(num_actions) +
+  out += " h" + s(hidden);
+  if (extras_to_head) out += " +" + s(extra_inputs);
+  return out + " a" + s(num_actions) +
          (head == HeadKind::kLinear ? " linear" : " sigmoid") +
          (dueling ? " dueling" : "");
 }
@@ -69,6 +71,10 @@ Status ValidateNetConfig(const NetConfig& c) {
   }
   if (c.extra_inputs < 0 || c.extra_inputs > 64) {
     return InvalidArgumentError("extra_inputs must be in [0, 64]: " +
+                                c.ToString());
+  }
+  if (c.extras_to_head && c.extra_inputs == 0) {
+    return InvalidArgumentError("extras_to_head needs extra_inputs > 0: " +
                                 c.ToString());
   }
   int size = c.in_size;

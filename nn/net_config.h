@@ -5,14 +5,16 @@
 //   input C x S x S (stacked grayscale frames in [0, 1], oldest first)
 //   -> for each conv i: F_i@k_i x k_i stride s_i -> ReLU [-> maxpool 2x2]
 //   -> flatten [-> append extra_inputs side values] -> fc1 (hidden) -> ReLU
-//   -> head
+//   [-> append the side values again, with extras_to_head] -> head
 //
 // head: Dense(actions) with a linear output (Q) or a sigmoid (P). With
 // dueling, Dense(1 + actions) followed by q = v + adv - mean(adv) (linear
 // head only). extra_inputs are per-sample scalars given beside the image
 // (e.g. the fraction of the episode's time left, for a time-aware P) and
-// concatenated to the flattened conv features. Defaults are the paper's:
-// 3x96x96 -> 6@7x7/3, pool -> 12@4x4/1, pool -> 216 -> 12, about 98.2k
+// concatenated to the flattened conv features; extras_to_head also gives
+// them to the head, a linear path from each side value to each output's
+// logit that fc1's ReLU units need not learn to carry. Defaults are the
+// paper's: 3x96x96 -> 6@7x7/3, pool -> 12@4x4/1, pool -> 216 -> 12, about 98.2k
 // parameters.
 #ifndef XGDRL_NN_NET_CONFIG_H_
 #define XGDRL_NN_NET_CONFIG_H_
@@ -43,7 +45,8 @@ struct NetConfig {
   int in_size = 96;  // square input, pixels
   std::vector<ConvSpec> convs = {{6, 7, 3, true}, {12, 4, 1, true}};
   int hidden = 216;
-  int extra_inputs = 0;  // side scalars appended before fc1
+  int extra_inputs = 0;         // side scalars appended before fc1
+  bool extras_to_head = false;  // and before the head (needs extra_inputs)
   int num_actions = 12;
   HeadKind head = HeadKind::kLinear;
   bool dueling = false;

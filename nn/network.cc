@@ -28,12 +28,17 @@ NetworkT<T>::NetworkT(const NetConfig& c) : config_(c) {
   }
   add(new Flatten<T>("flatten", layers_.back()->output_shape()));
   if (c.extra_inputs > 0) {
-    append_ = new AppendInputs<T>("extras", layers_.back()->output_shape(),
-                                  c.extra_inputs);
-    add(append_);
+    appends_.push_back(new AppendInputs<T>(
+        "extras", layers_.back()->output_shape(), c.extra_inputs));
+    add(appends_.back());
   }
   add(new Dense<T>("fc1", layers_.back()->output_shape(), c.hidden));
   add(new ReLU<T>("relu_fc1", layers_.back()->output_shape()));
+  if (c.extras_to_head) {
+    appends_.push_back(new AppendInputs<T>(
+        "extras_head", layers_.back()->output_shape(), c.extra_inputs));
+    add(appends_.back());
+  }
   if (c.dueling) {
     add(new Dense<T>("head", layers_.back()->output_shape(),
                      c.num_actions + 1));
@@ -103,11 +108,11 @@ template <typename T>
 ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
                                         const T* extras) {
   XG_CHECK(n >= 1) << "Forward on an empty batch";
-  if (append_ != nullptr) {
+  if (!appends_.empty()) {
     XG_CHECK(extras != nullptr)
         << config_.ToString() << " needs " << config_.extra_inputs
         << " extra inputs per sample";
-    append_->set_extras(extras);
+    for (AppendInputs<T>* append : appends_) append->set_extras(extras);
   }
   Reserve(n);
   const T* in = states;

@@ -109,8 +109,10 @@ class NetworkT {
   NetConfig config_;
   ThreadPool* pool_ = nullptr;
   std::vector<std::unique_ptr<Layer<T>>> layers_;
-  AppendInputs<T>* append_ = nullptr;  // in layers_ when extra_inputs > 0
-  std::vector<ParamSpec> specs_;       // parallel to params_
+  // In layers_: before fc1 when extra_inputs > 0, and before the head with
+  // extras_to_head.
+  std::vector<AppendInputs<T>*> appends_;
+  std::vector<ParamSpec> specs_;  // parallel to params_
   std::vector<ParamView<T>> params_;
   AlignedVector<T> values_;
   AlignedVector<T> grads_;

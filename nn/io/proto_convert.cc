@@ -115,6 +115,7 @@ proto::NnArchitecture ArchitectureToProto(const NetConfig& c) {
     out->set_pool(conv.pool);
   }
   a.set_extra_inputs(c.extra_inputs);
+  a.set_extras_to_head(c.extras_to_head);
   a.set_hidden(c.hidden);
   a.set_num_actions(c.num_actions);
   a.set_head(c.head == HeadKind::kLinear ? proto::NN_HEAD_LINEAR
@@ -146,6 +147,7 @@ StatusOr<NetConfig> ArchitectureFromProto(const proto::NnArchitecture& a) {
                        narrow(conv.stride()), conv.pool()});
   }
   c.extra_inputs = narrow(a.extra_inputs());
+  c.extras_to_head = a.extras_to_head();
   c.hidden = narrow(a.hidden());
   c.num_actions = narrow(a.num_actions());
   switch (a.head()) {

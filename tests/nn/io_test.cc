@@ -80,6 +80,18 @@ TEST(WeightsIoTest, FileRoundTripGivesBitwiseIdenticalOutputs) {
   std::remove(path.c_str());
 }
 
+// The side-input layout is part of the architecture a weights file carries.
+TEST(WeightsIoTest, ArchitectureRoundTripKeepsTheSideInputs) {
+  NetConfig c = Small(HeadKind::kSigmoid);
+  c.extra_inputs = 2;
+  c.extras_to_head = true;
+  auto back = ArchitectureFromProto(ArchitectureToProto(c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(*back, c);
+  c.extras_to_head = false;
+  EXPECT_NE(*back, c);
+}
+
 TEST(WeightsIoTest, PackedFloatEncodingRoundTrips) {
   auto a = Network::Create(Small(), 1);
   auto b = Network::Create(Small(), 2);

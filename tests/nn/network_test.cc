@@ -72,12 +72,14 @@ struct GradCase {
   double tmin, tmax;
   int extras = 0;     // side inputs before fc1
   bool deep = false;  // three unpooled convolutions instead of two pooled
+  bool extras_to_head = false;  // the side inputs before the head too
 };
 
 NetConfig GradConfig(const GradCase& gc) {
   NetConfig c = SmallConfig(gc.head, gc.dueling);
   if (gc.deep) c.convs = {{3, 4, 2, false}, {4, 3, 2, false}, {4, 3, 1, false}};
   c.extra_inputs = gc.extras;
+  c.extras_to_head = gc.extras_to_head;
   return c;
 }
 
@@ -121,6 +123,9 @@ INSTANTIATE_TEST_SUITE_P(
                  LossKind::kBinaryCrossEntropy, 0, 1},
         GradCase{"PBceTimeInput", HeadKind::kSigmoid, false,
                  LossKind::kBinaryCrossEntropy, 0, 1, /*extras=*/2},
+        GradCase{"PBceSideInputsToHead", HeadKind::kSigmoid, false,
+                 LossKind::kBinaryCrossEntropy, 0, 1, /*extras=*/2,
+                 /*deep=*/false, /*extras_to_head=*/true},
         GradCase{"QDeepDuelingHuber", HeadKind::kLinear, true, LossKind::kHuber,
                  -3, 3, 0, /*deep=*/true}),
     [](const auto& info) { return std::string(info.param.name); });
@@ -377,6 +382,40 @@ TEST(NetworkTest, ExtraInputsChangeTheOutputAndAreNotTrained) {
   MatrixT<float> second =
       (*net)->Forward(d.states.data(), 1, d.extras.data() + 1);
   EXPECT_EQ(both.col(1), second.col(0));
+}
+
+// extras_to_head: the head reads the side values beside fc1's units, so with
+// fc1's side weights zeroed the side values still move every output, and the
+// head's weight matrix has hidden + extras columns.
+TEST(NetworkTest, SideInputsToTheHeadReachTheOutputDirectly) {
+  NetConfig c = SmallConfig(HeadKind::kSigmoid);
+  c.extra_inputs = 2;
+  EXPECT_FALSE(ValidateNetConfig([&] {
+                 NetConfig bad = c;
+                 bad.extra_inputs = 0;
+                 bad.extras_to_head = true;
+                 return bad;
+               }())
+                   .ok());
+  c.extras_to_head = true;
+  auto net = Network::Create(c, 4);
+  ASSERT_TRUE(net.ok()) << net.status();
+  for (const ParamView<float>& p : (*net)->params()) {
+    if (p.name == "head/weight") {
+      EXPECT_EQ(p.size, int64_t{c.num_actions} * (c.hidden + 2));
+    }
+    if (p.name == "fc1/weight") {
+      // Column-major (hidden x inputs): the side columns are the last two.
+      std::fill(p.value + p.size - 2 * c.hidden, p.value + p.size, 0.0f);
+    }
+  }
+  Data<float> d = RandomData<float>(c, 2, 7, 0, 1);
+  std::copy(d.states.begin(), d.states.begin() + c.input_size(),
+            d.states.begin() + c.input_size());
+  d.extras = {0.0f, 0.0f, 1.0f, 1.0f};
+  MatrixT<float> both = (*net)->Forward(d.states.data(), 2, d.extras.data());
+  for (int a = 0; a < c.num_actions; ++a) EXPECT_NE(both(a, 0), both(a, 1));
+  EXPECT_NE(c.ToString(), SmallConfig(HeadKind::kSigmoid).ToString());
 }
 
 TEST(NetworkTest, NatureBodyHasTheExpectedParameterCount) {
