@@ -56,6 +56,7 @@ StatusOr<CoreConfig> CoreConfigFromRunConfig(const proto::RunConfig& run) {
                          run);
   c.s_net.head = nn::HeadKind::kSigmoid;
   c.s_net.extra_inputs = sp.time_input() ? (sp.lap_input() ? 2 : 1) : 0;
+  c.s_net.extras_to_head = sp.side_inputs_to_head();
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.q_net));
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.p_net));
   XG_RETURN_IF_ERROR(nn::ValidateNetConfig(c.s_net));

@@ -313,6 +313,10 @@ Status ValidateLearnerConfig(const proto::RunConfig& config) {
       Require(!sp.lap_input() || (sp.train() && sp.time_input()),
               "learner.success_p.lap_input needs success_p.train and "
               "success_p.time_input (the lap left is the second side input)"));
+  XG_RETURN_IF_ERROR(
+      Require(!sp.side_inputs_to_head() || (sp.train() && sp.time_input()),
+              "learner.success_p.side_inputs_to_head needs success_p.train "
+              "and success_p.time_input (it gives the head the side inputs)"));
   XG_RETURN_IF_ERROR(Require(
       l.p_target_mode() != proto::LearnerConfig::P_TARGET_MODE_UNSPECIFIED,
       "learner.p_target_mode must be P_PAPER or P_SUCCESS"));

@@ -153,16 +153,18 @@ TEST(UpdateCoreTest, SuccessNetworkTrainsConcurrentlyAndCheckpoints) {
   std::remove(path.c_str());
 }
 
-std::unique_ptr<UpdateCore> MakeLapAwareCore() {
+std::unique_ptr<UpdateCore> MakeLapAwareCore(bool to_head = false) {
   proto::RunConfig run = testing::TestConfig();
   proto::SuccessPConfig* sp = run.mutable_learner()->mutable_success_p();
   sp->set_train(true);
   sp->set_time_input(true);
   sp->set_lap_input(true);
+  sp->set_side_inputs_to_head(to_head);
   sp->set_gamma(1.0);
   auto config = CoreConfigFromRunConfig(run);
   EXPECT_TRUE(config.ok()) << config.status();
   EXPECT_EQ(config->s_net.extra_inputs, 2);  // the time left, the lap left
+  EXPECT_EQ(config->s_net.extras_to_head, to_head);
   auto core = UpdateCore::Create(*config, nullptr);
   EXPECT_TRUE(core.ok()) << core.status();
   return std::move(core).value();
@@ -171,9 +173,11 @@ std::unique_ptr<UpdateCore> MakeLapAwareCore() {
 // With lap_input the success network takes the lap left at s (and its
 // target the lap left at s'); items without it are refused before any
 // network moves.
-TEST(UpdateCoreTest, TheLapLeftIsTheSuccessNetworksSecondInput) {
-  auto a = MakeLapAwareCore();
-  auto b = MakeLapAwareCore();
+class LapLeftTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(LapLeftTest, TheLapLeftIsTheSuccessNetworksSecondInput) {
+  auto a = MakeLapAwareCore(GetParam());
+  auto b = MakeLapAwareCore(GetParam());
   DecodedBatch batch = SyntheticBatch(*a, 32);
   for (int i = 0; i < 32; ++i) batch.scalars.steps[i] = 10 * i;
 
@@ -197,6 +201,12 @@ TEST(UpdateCoreTest, TheLapLeftIsTheSuccessNetworksSecondInput) {
   EXPECT_EQ(Params(a->q()), Params(b->q()));  // Q does not see it
   EXPECT_NE(Params(a->s()), Params(b->s()));
 }
+
+// Side inputs before fc1 only, and also before the head.
+INSTANTIATE_TEST_SUITE_P(SideInputs, LapLeftTest, ::testing::Bool(),
+                         [](const auto& info) {
+                           return info.param ? "AlsoToTheHead" : "Fc1Only";
+                         });
 
 TEST(UpdateCoreTest, CheckpointRoundTripContinuesBitwise) {
   const std::string path = ::testing::TempDir() + "/update_core_test_" +

@@ -102,6 +102,11 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
       ApplyConfigOverride("learner.success_p.lap_input=true", &*e).ok());
   EXPECT_TRUE(ValidateLearnerConfig(*e).ok());
   ASSERT_TRUE(
+      ApplyConfigOverride("learner.success_p.side_inputs_to_head=true", &*e)
+          .ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.success_p.lap_input=false", &*e)
+                  .ok());  // (lap_input alone would be refused first)
+  ASSERT_TRUE(
       ApplyConfigOverride("learner.success_p.time_input=false", &*e).ok());
   EXPECT_FALSE(ValidateLearnerConfig(*e).ok());
 }
