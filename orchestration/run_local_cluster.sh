@@ -440,7 +440,8 @@ EOF
 # --- validation -------------------------------------------------------------
 # One xgdrl-eval at a time in the background on a copy of the newest
 # learner.ckpt (written atomically by the learner); the copy becomes
-# best.ckpt when its mean return beats every earlier one (validation.csv).
+# best.ckpt when it beats every earlier one (validation.csv): more laps, or
+# as many and a higher mean return.
 VALIDATION_PID=""
 LAST_VALIDATION=$SECONDS
 best_score() { "$ROOT/orchestration/validate_checkpoint.sh" --best "$RUN_DIR"; }
@@ -464,7 +465,7 @@ validation_text() {
   [ -f "$RUN_DIR/validation.csv" ] || return 0
   local best; capture best best_score
   tail -1 "$RUN_DIR/validation.csv" | awk -F, -v b="$best" '$2 != "learner_step" {
-    printf ", validation %.1f (laps %.0f%%, step %s), best %s", $3, 100 * $4, $2, b }'
+    printf ", validation %.1f (laps %.0f%%, step %s), best (%s)", $3, 100 * $4, $2, b }'
 }
 
 # --- supervision ----------------------------------------------------------
@@ -553,7 +554,7 @@ echo "  episodes         $(episodes_done) total, $(( $(episodes_done) - EPISODES
 echo "  env frames       $FRAMES stepped in this run, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
 echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
 echo "  mean return      $MEAN100, last 100 episodes"
-[ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
+[ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (lap-finish rate, mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
 echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTART_COUNT[actor-$i]:-0}"; done)"
 echo "  other restarts   replay ${RESTART_COUNT[replay]:-0}, learner ${RESTART_COUNT[learner]:-0}, explainer ${RESTART_COUNT[explainer]:-0}"
 echo "  peak memory (VmHWM):"

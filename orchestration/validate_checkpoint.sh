@@ -2,27 +2,38 @@
 # Scores a copy of RUN_DIR/learner.ckpt with xgdrl-eval (greedy, unshaped
 # reward, 1000 frames) on EPISODES seeds from SEED_BASE, appends a row to
 # RUN_DIR/validation.csv (unix_time_s,learner_step,return_mean,
-# lap_finish_rate,best) and makes the copy RUN_DIR/best.ckpt when its mean
-# return beats every earlier row. Nothing is written unless the evaluation
+# lap_finish_rate,best) and makes the copy RUN_DIR/best.ckpt when it beats
+# every earlier row: a higher lap-finish rate, or the same rate and a higher
+# mean return (laps first: the solve bar is laps on 90% of tracks, and a
+# lap missed by a few tiles costs the return little). Nothing is written unless the evaluation
 # finished, so a SIGTERM (run_local_cluster.sh sends one to the whole
 # process group on Ctrl-C) leaves the run as it was.
 #
 # Usage: orchestration/validate_checkpoint.sh RUN_DIR EPISODES SEED_BASE
 #        orchestration/validate_checkpoint.sh --best RUN_DIR
-#          prints the best mean return of RUN_DIR/validation.csv (one
-#          decimal; nothing when there is no row yet)
+#          prints the best row's lap-finish rate and mean return of
+#          RUN_DIR/validation.csv ("95% laps, 921.4"; nothing when there is
+#          no row yet)
 # Environment: XGDRL_BUILD_DIR (default build/).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
-# The best return_mean so far (the one reading of validation.csv's scores),
-# at full precision: awk's default %.6g once made a better score look worse.
+# The best row so far as "lap_finish_rate return_mean" (the one reading of
+# validation.csv's scores), at full precision: awk's default %.6g once made
+# a better score look worse.
 best_of() {
-  awk -F, 'NR > 1 && ($3 + 0 > b || !n) { b = $3 + 0; n = 1 } END { if (n) printf "%.17g\n", b }' "$1" 2>/dev/null || true
+  awk -F, 'NR > 1 && (!n || $4 + 0 > l || ($4 + 0 == l && $3 + 0 > m)) {
+             l = $4 + 0; m = $3 + 0; n = 1 }
+           END { if (n) printf "%.17g %.17g\n", l, m }' "$1" 2>/dev/null || true
+}
+# Whether (laps, mean) beats the best row "L M" (or there is none).
+beats() {
+  [ -z "$3" ] || awk -v l="$1" -v m="$2" -v best="$3" 'BEGIN {
+    split(best, b, " "); exit !(l > b[1] || (l == b[1] && m > b[2])) }'
 }
 if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
   best="$(best_of "$2/validation.csv")"
-  [ -z "$best" ] || printf '%.1f\n' "$best"
+  [ -z "$best" ] || echo "$best" | awk '{ printf "%.0f%% laps, %.1f\n", 100 * $1, $2 }'
   exit 0
 fi
 [ $# -eq 3 ] || { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
@@ -41,7 +52,7 @@ csv="$RUN_DIR/validation.csv"
 best="$(best_of "$csv")"
 [ -f "$csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$csv"
 is_best=0
-if [ -z "$best" ] || awk -v m="$mean" -v b="$best" 'BEGIN { exit !(m > b) }'; then
+if beats "$laps" "$mean" "$best"; then
   mv "$candidate" "$RUN_DIR/best.ckpt"
   is_best=1
 fi

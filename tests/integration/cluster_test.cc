@@ -683,21 +683,23 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   EXPECT_NE(log.find("validation       best "), std::string::npos) << log;
   EXPECT_TRUE(std::filesystem::exists(run_dir + "/best.ckpt"));
   // One row per validation, the final checkpoint's included; exactly the
-  // rows that improved on every earlier one are marked best.
+  // rows that improved on every earlier one (more laps, or as many and a
+  // higher mean return) are marked best.
   std::istringstream rows(ReadFile(run_dir + "/validation.csv"));
   std::string line;
   std::getline(rows, line);
   EXPECT_EQ(line, "unix_time_s,learner_step,return_mean,lap_finish_rate,best");
   int n = 0;
-  double best = -1e300;
+  double best = -1e300, best_laps = -1;
   while (std::getline(rows, line)) {
     std::vector<std::string> cells;
     std::stringstream cell(line);
     for (std::string c; std::getline(cell, c, ',');) cells.push_back(c);
     ASSERT_EQ(cells.size(), 5u) << line;
-    const double mean = std::stod(cells[2]);
-    EXPECT_EQ(cells[4], mean > best ? "1" : "0") << line;
-    best = std::max(best, mean);
+    const double mean = std::stod(cells[2]), laps = std::stod(cells[3]);
+    const bool better = laps > best_laps || (laps == best_laps && mean > best);
+    EXPECT_EQ(cells[4], better ? "1" : "0") << line;
+    if (better) best = mean, best_laps = laps;
     ++n;
   }
   EXPECT_GE(n, 2);
