@@ -234,6 +234,8 @@ Status ExperienceStream::SendDue(Clock::time_point now) {
   while (next_send_ < held_.size() && !(probing_ && next_send_ > 0)) {
     HeldChunk& held = held_[next_send_];
     held.envelope.set_request_id(next_request_id_);
+    held.envelope.mutable_transition_chunk()->set_first_unacked_sequence(
+        held_.front().sequence);
     const std::string payload = transport::EncodeEnvelope(held.envelope);
     Status s = socket_->Send(payload);
     if (s.code() == StatusCode::kUnavailable ||

@@ -165,6 +165,12 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
     return InvalidArgumentError(Describe(chunk) +
                                 ": sequence would wrap around");
   }
+  if (chunk.has_first_unacked_sequence() &&
+      chunk.first_unacked_sequence() > chunk.sequence()) {
+    return InvalidArgumentError(Describe(chunk) + ": first_unacked_sequence " +
+                                std::to_string(chunk.first_unacked_sequence()) +
+                                " is after it");
+  }
   const int n = chunk.transitions_size();
   if (n < 1 || static_cast<uint32_t>(n) > options_.max_chunk_transitions) {
     return InvalidArgumentError(Describe(chunk) + ": " + std::to_string(n) +
@@ -262,16 +268,16 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
 
 StatusOr<proto::ChunkAck> Table::InsertChunk(
     const proto::TransitionChunk& chunk) {
-  return Insert(chunk, /*rate_limited=*/true);
+  return Insert(chunk, /*from_log=*/false);
 }
 
 StatusOr<proto::ChunkAck> Table::ReinsertLoggedChunk(
     const proto::TransitionChunk& chunk) {
-  return Insert(chunk, /*rate_limited=*/false);
+  return Insert(chunk, /*from_log=*/true);
 }
 
 StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
-                                        bool rate_limited) {
+                                        bool from_log) {
   XG_RETURN_IF_ERROR(ValidateChunk(chunk));
   const StreamKey stream{chunk.actor_id(), chunk.incarnation()};
   if (streams_.size() >= kMaxStreams && streams_.count(stream) == 0) {
@@ -281,8 +287,12 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
   StreamState& state = it->second;
   state.last_seen = ++stream_clock_;
   // A stream we have never seen (fresh actor, or a replay restarted without
-  // restore) starts wherever the actor is.
-  if (is_new) state.next_sequence = chunk.sequence();
+  // restore) starts at the oldest chunk the actor still holds.
+  if (is_new) {
+    state.next_sequence = chunk.has_first_unacked_sequence() && !from_log
+                              ? chunk.first_unacked_sequence()
+                              : chunk.sequence();
+  }
 
   proto::ChunkAck ack;
   ack.set_actor_id(chunk.actor_id());
@@ -294,7 +304,7 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
     ack.set_result(proto::ChunkAck::DUPLICATE);
   } else if (chunk.sequence() > state.next_sequence) {
     ack.set_result(proto::ChunkAck::OUT_OF_ORDER);
-  } else if (rate_limited && !rate_limiter_.CanInsert(size(), n)) {
+  } else if (!from_log && !rate_limiter_.CanInsert(size(), n)) {
     ack.set_result(proto::ChunkAck::RETRY_LATER);
   } else {
     // Compress before touching the table so that a chunk is stored whole or

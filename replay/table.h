@@ -84,11 +84,15 @@ class Table {
   // Validates the chunk against the wire invariants and the options
   // (InvalidArgument, nothing stored), then applies the sequence and rate
   // limiter rules. The ack says STORED, DUPLICATE, OUT_OF_ORDER or
-  // RETRY_LATER (retry_after_ms left 0 for the caller to fill).
+  // RETRY_LATER (retry_after_ms left 0 for the caller to fill). A stream the
+  // table has no state for starts at the chunk's first_unacked_sequence
+  // (the oldest the actor holds unacknowledged), or at its sequence when
+  // the field is absent.
   StatusOr<proto::ChunkAck> InsertChunk(const proto::TransitionChunk& chunk);
   // The same without the rate limiter: a chunk stored before a crash and
   // read back from the chunk log (replay/chunk_log.h). Chunks the restored
-  // checkpoint holds already come back DUPLICATE.
+  // checkpoint holds already come back DUPLICATE; a stream the table has no
+  // state for starts at the chunk's own sequence (it was stored there).
   StatusOr<proto::ChunkAck> ReinsertLoggedChunk(
       const proto::TransitionChunk& chunk);
 
@@ -156,8 +160,10 @@ class Table {
   };
 
   Status ValidateChunk(const proto::TransitionChunk& chunk) const;
+  // from_log: ReinsertLoggedChunk (no rate limit; a new stream starts at
+  // the chunk).
   StatusOr<proto::ChunkAck> Insert(const proto::TransitionChunk& chunk,
-                                   bool rate_limited);
+                                   bool from_log);
   void EvictOldest();
   // Stores one item at key next_key_ (evicting first when full). The item's
   // frame handles must already be referenced.

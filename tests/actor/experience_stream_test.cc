@@ -7,7 +7,9 @@
 #include <chrono>
 #include <deque>
 #include <sstream>
+#include <thread>
 
+#include "replay/table.h"
 #include "tests/actor/replay_thread.h"
 #include "transport/envelope.h"
 
@@ -188,6 +190,67 @@ TEST_F(ExperienceStreamTest, FreshReplayAfterARestartTakesTheStreamOn) {
   EXPECT_EQ(replay->table().Stats().inserts(), 12u);
   EXPECT_EQ(stream.counters().transitions_acked, 22u);
   EXPECT_EQ(stream.counters().chunks_lost_by_replay, 0u);
+}
+
+// A chunk lost with the old connection to a restarted replay, so that the
+// next one arrives first, is resent and stored, not acknowledged by the
+// next one's ack (cumulative at the actor). The restarted replay here is a
+// relay on the same port that drops the first chunk it receives and hands
+// the rest to a fresh table.
+TEST_F(ExperienceStreamTest, AChunkLostBeforeAFreshReplayIsResentNotSkipped) {
+  auto replay = std::make_unique<ReplayThread>(Config(), &context_);
+  const std::string endpoint = replay->endpoint();
+  transport::Socket socket = Dealer(endpoint);
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  Play(&episodes, &stream, 10, 100);
+  ASSERT_TRUE(PumpUntilIdle(&stream));
+  replay.reset();
+
+  // Sequences 2, 3 and 4 wait in the socket's queue for a peer.
+  for (int i = 0; i < 15; ++i) {
+    episodes.Step(false);
+    ASSERT_TRUE(stream.Pump(milliseconds(0)).ok());
+  }
+  auto router = transport::Socket::Create(
+      &context_, transport::SocketKind::kRouter, transport::SocketOptions{});
+  ASSERT_TRUE(router.ok());
+  Status bound = router->Bind(endpoint);
+  for (int i = 0; i < 100 && !bound.ok(); ++i) {  // the port may linger
+    std::this_thread::sleep_for(milliseconds(20));
+    bound = router->Bind(endpoint);
+  }
+  ASSERT_TRUE(bound.ok()) << bound;
+  replay::Table table(replay::TableOptions::FromConfig(Config()));
+  bool dropped = false;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!stream.idle() && std::chrono::steady_clock::now() < end) {
+    ASSERT_TRUE(stream.Pump(milliseconds(0)).ok());
+    auto message = router->ReceiveRouted(milliseconds(10));
+    if (!message.ok()) continue;  // nothing within 10 ms
+    ASSERT_EQ(message->frames.size(), 1u);
+    auto request = transport::DecodeEnvelope(
+        message->frames[0].data(), message->frames[0].size(), size_t{1} << 24);
+    ASSERT_TRUE(request.ok()) << request.status();
+    ASSERT_TRUE(request->has_transition_chunk());
+    if (!dropped) {
+      dropped = true;
+      EXPECT_EQ(request->transition_chunk().sequence(), 2u);
+      continue;
+    }
+    auto ack = table.InsertChunk(request->transition_chunk());
+    ASSERT_TRUE(ack.ok()) << ack.status();
+    proto::Envelope reply;
+    reply.set_request_id(request->request_id());
+    *reply.mutable_chunk_ack() = *ack;
+    ASSERT_TRUE(router
+                    ->SendTo(message->identity,
+                             transport::EncodeEnvelope(std::move(reply)))
+                    .ok());
+  }
+  EXPECT_TRUE(stream.idle()) << stream.DescribeUnacked();
+  EXPECT_EQ(table.size(), 15u);
+  EXPECT_EQ(stream.counters().transitions_acked, 25u);
 }
 
 TEST_F(ExperienceStreamTest, RestoredOlderCheckpointIsRenumberedAndCounted) {

@@ -132,6 +132,39 @@ TEST(TableTest, DuplicatesOutOfOrderAndNewIncarnations) {
   EXPECT_EQ(stats.actors(0).next_sequence(), 3u);
 }
 
+// A replay with no state for a stream starts it at the oldest chunk the
+// actor holds unacknowledged, not at the first chunk that arrives: chunk 5
+// lost with a dead connection and chunk 6 arriving first must not make 6's
+// STORED ack (cumulative at the actor) acknowledge 5 as well. Before the
+// fix, ExperienceStreamTest.FreshReplayAfterARestartTakesTheStreamOn lost a
+// chunk that way now and then.
+TEST(TableTest, AFreshStreamStartsAtTheActorsOldestUnackedChunk) {
+  Table table(SmallOptions(100));
+  ChunkBuilder actor(3, 0, kStack, kSize);
+  std::vector<proto::TransitionChunk> c;
+  for (int i = 0; i < 7; ++i) c.push_back(actor.MakeChunk(2, 100));
+  for (proto::TransitionChunk& chunk : c) chunk.set_first_unacked_sequence(5);
+  auto early = table.InsertChunk(c[6]);
+  ASSERT_TRUE(early.ok()) << early.status();
+  EXPECT_EQ(early->result(), proto::ChunkAck::OUT_OF_ORDER);
+  EXPECT_EQ(early->expected_sequence(), 5u);
+  EXPECT_EQ(table.InsertChunk(c[5])->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.InsertChunk(c[6])->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.size(), 4u);
+  // A first_unacked_sequence after the chunk's own is refused.
+  ChunkBuilder other(4, 0, kStack, kSize);
+  proto::TransitionChunk bad = other.MakeChunk(2, 100);
+  bad.set_first_unacked_sequence(bad.sequence() + 1);
+  EXPECT_EQ(table.InsertChunk(bad).status().code(),
+            StatusCode::kInvalidArgument);
+  // Without the field (older actors) the stream starts at the chunk.
+  ChunkBuilder old(5, 0, kStack, kSize);
+  old.MakeChunk(2, 100);
+  EXPECT_EQ(table.InsertChunk(old.MakeChunk(2, 100))->result(),
+            proto::ChunkAck::STORED);
+  EXPECT_EQ(table.size(), 6u);
+}
+
 // A flood of new streams (finding: 65,536 fake streams locked the real
 // actors out) only pushes out the least recently seen streams.
 TEST(TableTest, AFloodOfNewStreamsDoesNotLockOutARecentlySeenActor) {
