@@ -57,7 +57,7 @@ if(XGDRL_BUILD_TESTS)
 endif()
 
 # Dependency order: common -> proto -> env, nn -> roles -> tools, tests.
-foreach(dir common proto transport monitoring env nn agent replay actor learner explainer eval orchestration bench fuzz)
+foreach(dir common proto transport monitoring accounting env nn agent replay actor learner explainer eval orchestration bench fuzz)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,9 +1,12 @@
 #include "actor/actor.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 
+#include "accounting/actor_counters.h"
 #include "common/seed.h"
 #include "env/action.h"
 #include "env/env_wrappers.h"
@@ -90,6 +93,14 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   so.max_reply_bytes = kMaxAckBytes;
   actor->stream_ =
       std::make_unique<ExperienceStream>(so, &actor->replay_, options.log);
+  if (!options.counters_path.empty()) {
+    XG_ASSIGN_OR_RETURN(actor->counters_,
+                        CounterFile::Create(options.counters_path,
+                                            accounting::kNumActorCounters));
+    actor->counters_->Set(accounting::kActorId, options.actor_id);
+    actor->counters_->Set(accounting::kIncarnation, options.incarnation);
+    actor->counters_->Set(accounting::kPid, static_cast<uint64_t>(::getpid()));
+  }
   // The explainer (if configured) gets this actor's resource reports and,
   // about every 0.25 s, its latest state. Both never block the loop.
   if (!ep.explainer().empty()) {
@@ -104,6 +115,16 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
                         monitoring::ActorStatePublisher::Create(po));
   }
   return actor;
+}
+
+void Actor::PublishCounters() {
+  if (counters_ == nullptr) return;
+  const StreamCounters& c = stream_->counters();
+  counters_->Set(accounting::kStreamTransitions, c.transitions);
+  counters_->Set(accounting::kSealedTransitions, c.transitions_sealed);
+  counters_->Set(accounting::kAckedTransitions, c.transitions_acked);
+  counters_->Set(accounting::kChunksLostByReplay, c.chunks_lost_by_replay);
+  counters_->Set(accounting::kEpisodes, summary_.episodes);
 }
 
 void Actor::PublishState(uint64_t track_seed, uint32_t episode) {
@@ -268,6 +289,10 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     XG_ASSIGN_OR_RETURN(step, agent_env_->Step(a));
     epsilon_.Step();
     ++summary_.agent_steps;
+    // At once: a kill from here on must find this step counted.
+    if (counters_ != nullptr) {
+      counters_->Set(accounting::kAgentSteps, summary_.agent_steps);
+    }
     summary_.env_frames += step.env_frames;
 
     XG_ASSIGN_OR_RETURN(uint64_t frame_id, AddNewestFrame());
@@ -297,6 +322,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
       }
       XG_RETURN_IF_ERROR(stream_->AddTransition(ready_[i]));
     }
+    PublishCounters();
     if (step.done()) break;
   }
   // Seal the episode's tail so the replay has it without waiting for the
@@ -324,6 +350,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
   if (p_steps > 0) stats.set_mean_p_learning(sum_p / (p_steps * num_actions));
   SendEpisodeStats(stats);
   ++summary_.episodes;
+  PublishCounters();
   summary_.last_return = stats.episode_return();
   Log() << std::fixed << std::setprecision(2) << "episode " << episode
         << " return " << stats.episode_return() << " length " << stats.length()
@@ -350,10 +377,14 @@ Status Actor::Run(const std::function<bool()>& should_stop) {
       ExperienceStream::Clock::now() +
       std::min(milliseconds(5000),
                2 * milliseconds(config_.actor().ack_timeout_ms()));
+  stream_->BeginDrain();
   while (!stream_->idle() && ExperienceStream::Clock::now() < deadline) {
     if (!stream_->full()) stream_->Flush();
     XG_RETURN_IF_ERROR(stream_->Pump(milliseconds(50)));
+    PublishCounters();
   }
+  PublishCounters();
+  if (counters_ != nullptr) counters_->Set(accounting::kStoppedCleanly, 1);
   const StreamCounters& c = stream_->counters();
   Log() << "stopped: episodes " << summary_.episodes << ", agent steps "
         << summary_.agent_steps << ", env frames " << summary_.env_frames

@@ -44,6 +44,7 @@
 #include "actor/n_step.h"
 #include "agent/agent_env.h"
 #include "agent/policy.h"
+#include "common/counter_file.h"
 #include "common/status.h"
 #include "env/car_racing_env.h"
 #include "monitoring/actor_state_publisher.h"
@@ -61,6 +62,9 @@ struct ActorOptions {
   // count); starts a fresh replay stream.
   uint64_t incarnation = 0;
   std::ostream* log = nullptr;  // not owned; required
+  // Where to keep the accounting counters (accounting/actor_counters.h);
+  // empty: none.
+  std::string counters_path;
 };
 
 struct ActorSummary {
@@ -109,6 +113,8 @@ class Actor {
   // Hands the current state to the explainer when its period is due.
   void PublishState(uint64_t track_seed, uint32_t episode);
   std::ostream& Log();
+  // Copies the stream's and the summary's counts into counters_ (if any).
+  void PublishCounters();
 
   proto::RunConfig config_;
   ActorOptions options_;
@@ -131,6 +137,7 @@ class Actor {
   std::unique_ptr<monitoring::ResourceReporter> reporter_;
   std::unique_ptr<monitoring::ActorStatePublisher> state_publisher_;
   std::vector<uint32_t> episode_actions_;  // agent actions since reset
+  std::unique_ptr<CounterFile> counters_;  // null without counters_path
 };
 
 }  // namespace xgdrl::actor

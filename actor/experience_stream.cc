@@ -55,6 +55,13 @@ void ExperienceStream::Flush() {
   if (!pending_.empty()) Seal();
 }
 
+void ExperienceStream::BeginDrain() {
+  draining_ = true;
+  probing_ = false;
+  hold_until_ = {};
+  Rewind(0);
+}
+
 void ExperienceStream::Seal() {
   HeldChunk held;
   held.sequence = next_sequence_++;
@@ -234,8 +241,9 @@ Status ExperienceStream::SendDue(Clock::time_point now) {
   while (next_send_ < held_.size() && !(probing_ && next_send_ > 0)) {
     HeldChunk& held = held_[next_send_];
     held.envelope.set_request_id(next_request_id_);
-    held.envelope.mutable_transition_chunk()->set_first_unacked_sequence(
-        held_.front().sequence);
+    proto::TransitionChunk* chunk = held.envelope.mutable_transition_chunk();
+    chunk->set_first_unacked_sequence(held_.front().sequence);
+    chunk->set_draining(draining_);
     const std::string payload = transport::EncodeEnvelope(held.envelope);
     Status s = socket_->Send(payload);
     if (s.code() == StatusCode::kUnavailable ||

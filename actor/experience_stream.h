@@ -95,6 +95,10 @@ class ExperienceStream {
 
   // Seals the buffered transitions (if any) into a chunk. REQUIRES: !full().
   void Flush();
+  // The actor is stopping: from now on every chunk is sent as draining
+  // (TransitionChunk.draining: the replay stores it past its rate limiter),
+  // any RETRY_LATER back-off ends, and every held chunk is sent again.
+  void BeginDrain();
 
   // True when max_unacked_chunks chunks are held: add nothing until Pump()
   // made room.
@@ -149,6 +153,7 @@ class ExperienceStream {
   uint64_t round_first_request_id_ = 1;
   Clock::time_point hold_until_{};  // RETRY_LATER back-off
   bool probing_ = false;       // after RETRY_LATER: one chunk in flight at most
+  bool draining_ = false;      // BeginDrain was called
   uint32_t retry_streak_ = 0;  // RETRY_LATER replies since the last store
 };
 

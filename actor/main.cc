@@ -22,7 +22,7 @@ Status Main(int argc, char** argv) {
   int64_t actor_id = 0;
   int64_t incarnation = 0;
   int64_t max_episodes = -1;
-  std::string replay, weights, stats;
+  std::string replay, weights, stats, counters_file;
   flags.AddInt("actor-id", &actor_id, "this actor's id (seeds derive from it)");
   flags.AddInt("incarnation", &incarnation,
                "restart count of this actor id; a new value starts a fresh "
@@ -35,6 +35,10 @@ Status Main(int argc, char** argv) {
                   "learner weights PUB address (default: endpoints.weights)");
   flags.AddString("learner-stats", &stats,
                   "learner stats address (default: endpoints.learner_stats)");
+  flags.AddString("counters-file", &counters_file,
+                  "keep this incarnation's transition counts in this file, "
+                  "current on every step (accounting/actor_counters.h; the "
+                  "supervisor's accounting reads it, also after a kill)");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -59,6 +63,7 @@ Status Main(int argc, char** argv) {
   options.actor_id = static_cast<uint32_t>(actor_id);
   options.incarnation = static_cast<uint64_t>(incarnation);
   options.log = &std::cout;
+  options.counters_path = counters_file;
   XG_ASSIGN_OR_RETURN(std::unique_ptr<Actor> actor,
                       Actor::Create(config, options, &context));
   return actor->Run([] { return transport::ShutdownRequested(); });

@@ -122,8 +122,13 @@ VALIDATE_EPISODES="$(config_number episodes validation.episodes)"
 VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
 [ "$VALIDATE_EPISODES" -ge 1 ] 2>/dev/null || VALIDATE_EPISODES=10
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
-mkdir -p "$RUN_DIR/logs" || die "cannot create $RUN_DIR"
+mkdir -p "$RUN_DIR/logs" "$RUN_DIR/accounting" || die "cannot create $RUN_DIR"
 RUN_DIR="$(cd "$RUN_DIR" && pwd)"
+# Transition accounting (xgdrl-accounting): each actor incarnation keeps its
+# counts in accounting/actor-ID.INCARNATION.counters; the replay writes its
+# final stats at a clean stop (a stale copy from an earlier stop is removed).
+REPLAY_STATS="$RUN_DIR/accounting/replay_stats.json"
+rm -f "$REPLAY_STATS"
 # A fresh control token per invocation (mode 0600): only its holders may send
 # CHECKPOINT or SHUTDOWN to the replay and the learner (endpoints.
 # control_token_file); any other peer gets PERMISSION_DENIED.
@@ -134,7 +139,7 @@ TOKEN_FILE="$RUN_DIR/control.token"
 if [ "$BUILD" = 1 ] || [ ! -x "$BIN/xgdrl-actor" ]; then
   XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
 fi
-for b in xgdrl-replay xgdrl-learner xgdrl-actor; do
+for b in xgdrl-replay xgdrl-learner xgdrl-actor xgdrl-accounting; do
   [ -x "$BIN/$b" ] || die "missing $BIN/$b (build failed?)"
 done
 
@@ -307,7 +312,7 @@ ROLE_ARGS=(--set "${ROLE_SETS[@]}")
 
 # --- replay ---------------------------------------------------------------
 REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "${BIND[0]}"
-             --checkpoint "$RUN_DIR/replay.ckpt")
+             --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS")
 RESUMED=0
 if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
 start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${REPLAY_ARGS[@]}"
@@ -334,7 +339,7 @@ restart_role() {  # restart_role NAME
   case "$1" in
     replay)
       local args=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$REPLAY_EP"
-                  --checkpoint "$RUN_DIR/replay.ckpt")
+                  --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS")
       [ -f "$RUN_DIR/replay.ckpt" ] && args+=(--restore "$RUN_DIR/replay.ckpt")
       start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${args[@]}" ;;
     learner)
@@ -375,7 +380,8 @@ start_actor() {  # start_actor ID: next incarnation of actor ID
   echo "$inc" > "$file"
   start "actor-$id" "$LOGS/actor-$id.log" "$BIN/xgdrl-actor" --config "$CONFIG" \
     "${ROLE_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
-    --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP"
+    --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP" \
+    --counters-file "$RUN_DIR/accounting/actor-$id.$inc.counters"
 }
 for ((i = 0; i < ACTORS; i++)); do
   f="$LOGS/actor-$i.log"; file_size "LOG_OFFSET[$f]" "$f"
@@ -557,6 +563,13 @@ echo "  mean return      $MEAN100, last 100 episodes"
 [ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (lap-finish rate, mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
 echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTART_COUNT[actor-$i]:-0}"; done)"
 echo "  other restarts   replay ${RESTART_COUNT[replay]:-0}, learner ${RESTART_COUNT[learner]:-0}, explainer ${RESTART_COUNT[explainer]:-0}"
+# Every transition the actors produced: stored, or lost and where
+# (RUN_DIR/accounting.json; only after the replay's clean stop).
+if [ -f "$REPLAY_STATS" ]; then
+  echo "  transitions      $("$BIN/xgdrl-accounting" --run-dir "$RUN_DIR" 2>&1 | sed '2,$s/^/                   /')"
+else
+  echo "  transitions      not accounted: the replay did not stop cleanly (no $REPLAY_STATS)"
+fi
 echo "  peak memory (VmHWM):"
 for name in $(printf '%s\n' "${!PEAK_KB[@]}" | sort -V); do
   printf '    %-10s %8.1f MB\n' "$name" "$(awk -v k="${PEAK_KB[$name]}" 'BEGIN { print k / 1024 }')"

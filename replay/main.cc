@@ -1,8 +1,11 @@
 // xgdrl-replay: serves the replay table on a ROUTER socket until SIGINT,
-// SIGTERM or a SHUTDOWN message; then checkpoints (if a path is configured)
-// and exits 0.
+// SIGTERM or a SHUTDOWN message; then checkpoints (if a path is configured),
+// writes its final ReplayStats (--stats-file) and exits 0.
+#include <google/protobuf/util/json_util.h>
+
 #include <iostream>
 
+#include "common/atomic_file.h"
 #include "common/flags.h"
 #include "common/tool_main.h"
 #include "monitoring/resource_reporter.h"
@@ -24,12 +27,16 @@ Status Main(int argc, char** argv) {
   std::string endpoint;
   std::string checkpoint;
   std::string restore;
+  std::string stats_file;
   flags.AddString("endpoint", &endpoint,
                   "address to bind (default: endpoints.replay); "
                   "tcp://127.0.0.1:* picks a free port");
   flags.AddString("checkpoint", &checkpoint,
                   "checkpoint file (default: replay.checkpoint_path)");
   flags.AddString("restore", &restore, "load this checkpoint before serving");
+  flags.AddString("stats-file", &stats_file,
+                  "at a clean stop, write the final ReplayStats here as JSON "
+                  "(the supervisor's transition accounting reads it)");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -102,6 +109,17 @@ Status Main(int argc, char** argv) {
             << stats.inserts() << ", samples " << stats.samples()
             << ", bytes/transition " << stats.bytes_per_transition()
             << std::endl;
+  if (!stats_file.empty()) {
+    std::string json;
+    google::protobuf::util::JsonPrintOptions options;
+    options.preserve_proto_field_names = true;
+    options.always_print_primitive_fields = true;
+    if (!google::protobuf::util::MessageToJsonString(stats, &json, options)
+             .ok()) {
+      return InternalError("cannot encode the replay stats as JSON");
+    }
+    XG_RETURN_IF_ERROR(WriteFileAtomically(stats_file, json + "\n"));
+  }
   return Status::Ok();
 }
 

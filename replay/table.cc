@@ -304,7 +304,8 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
     ack.set_result(proto::ChunkAck::DUPLICATE);
   } else if (chunk.sequence() > state.next_sequence) {
     ack.set_result(proto::ChunkAck::OUT_OF_ORDER);
-  } else if (!from_log && !rate_limiter_.CanInsert(size(), n)) {
+  } else if (!from_log && !chunk.draining() &&
+             !rate_limiter_.CanInsert(size(), n)) {
     ack.set_result(proto::ChunkAck::RETRY_LATER);
   } else {
     // Compress before touching the table so that a chunk is stored whole or

@@ -9,7 +9,8 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
     XGDRL_REPLAY_BIN="$<TARGET_FILE:xgdrl-replay>"
     XGDRL_LEARNER_BIN="$<TARGET_FILE:xgdrl-learner>"
     XGDRL_ACTOR_BIN="$<TARGET_FILE:xgdrl-actor>")
-  add_dependencies(cluster_tests xgdrl-replay xgdrl-learner xgdrl-actor)
+  add_dependencies(cluster_tests xgdrl-replay xgdrl-learner xgdrl-actor
+                   xgdrl-accounting)
 endif()
 
 # "It learns" (label slow, ~2 min): random vs a 90 s smoke training run.
@@ -35,5 +36,5 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
   target_compile_definitions(explainer_cluster_tests PRIVATE
     XGDRL_EXPLAIN_BIN="$<TARGET_FILE:xgdrl-explain>")
   add_dependencies(explainer_cluster_tests xgdrl-replay xgdrl-learner
-                   xgdrl-actor xgdrl-explainer xgdrl-explain)
+                   xgdrl-actor xgdrl-explainer xgdrl-explain xgdrl-accounting)
 endif()

@@ -1,6 +1,7 @@
 // Cluster integration tests: real xgdrl-replay, xgdrl-learner and
 // xgdrl-actor processes on loopback (free ports chosen by the servers), the
 // smoke preset with short episodes, and the run_local_cluster.sh supervisor.
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "proto/accounting.pb.h"
 #include "tests/integration/frame_mutator.h"
 #include "tests/integration/process.h"
 #include "transport/envelope.h"
@@ -498,12 +500,38 @@ std::vector<std::string> ScriptArgs(const std::string& run_dir) {
   return args;
 }
 
-// run_local_cluster.sh heals (issue "Reliability"): a SIGKILLed replay,
-// learner and explainer are each restarted on their old endpoints, the
-// learner from its checkpoint; the actors reconnect and episodes go on being
-// counted; a stop leaves no process.
-TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
-  const std::string dir = TempDir("heal");
+// The run's transition accounting (RUN_DIR/accounting.json, written in the
+// script's summary).
+proto::RunAccounting ReadAccounting(const std::string& run_dir) {
+  proto::RunAccounting account;
+  const std::string json = ReadFile(run_dir + "/accounting.json");
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(json, &account).ok())
+      << json;
+  return account;
+}
+
+// No episode number appears twice in episodes.csv; returns how many.
+size_t ExpectEpisodesOnce(const std::string& run_dir) {
+  std::istringstream lines(ReadFile(run_dir + "/episodes.csv"));
+  std::string row;
+  std::getline(lines, row);  // header
+  std::set<std::string> episodes;
+  while (std::getline(lines, row)) {
+    const std::string episode = row.substr(0, row.find(','));
+    EXPECT_TRUE(episodes.insert(episode).second) << "episode " << episode;
+  }
+  return episodes.size();
+}
+
+// Chaos (issue "Reliability"): every role is SIGKILLed in turn during a run
+// (an actor, the replay, the learner, the explainer, the other actor). Each
+// is restarted on its old endpoint, the replay from its checkpoint and
+// chunk log, the learner from its checkpoint; episodes go on being counted,
+// none twice; every transition is accounted for (produced = stored + lost at
+// the kills, nothing lost at the stop); a stop leaves no process; and the
+// resumed run reaches an episode budget by itself.
+TEST(ClusterScriptTest, ChaosKillsEveryRoleInTurnAndEveryTransitionIsCounted) {
+  const std::string dir = TempDir("chaos");
   const std::string run_dir = dir + "/run";
   std::vector<std::string> args = ScriptArgs(run_dir);
   args.push_back("learner.checkpoint_period_s=2");
@@ -527,6 +555,7 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
                                       ready_before + 1, 60))
         << ReadFile(logs + role + ".log");
   };
+  kill_and_await("actor-0", "]: actor 0 incarnation ");
   kill_and_await("replay", "listening on ");
   // Its chunk log gave the new replay the acknowledged transitions back.
   EXPECT_TRUE(std::regex_search(ReadFile(logs + "replay.log"),
@@ -540,6 +569,7 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
   if (std::filesystem::exists(run_dir + "/explainer.pid")) {
     kill_and_await("explainer", "listening on ");
   }
+  kill_and_await("actor-1", "]: actor 1 incarnation ");
   // Episodes are counted again: the resumed learner appends to episodes.csv.
   const std::string csv = run_dir + "/episodes.csv";
   const int rows = testing::CountOf(ReadFile(csv), "\n");
@@ -548,18 +578,42 @@ TEST(ClusterScriptTest, RestartsAKilledReplayLearnerAndExplainer) {
   EXPECT_TRUE(std::regex_search(
       script->Log(), std::regex("other restarts +replay 1, learner 1")))
       << script->Log();
+  EXPECT_TRUE(
+      std::regex_search(script->Log(), std::regex("actor restarts +1 1 ")))
+      << script->Log();
   EXPECT_EQ(Pgrep(run_dir), "");
   // The resumed learner numbered on after the episodes it had counted since
   // its checkpoint: no episode appears twice.
-  std::istringstream lines(ReadFile(csv));
-  std::string row;
-  std::getline(lines, row);  // header
-  std::set<std::string> episodes;
-  while (std::getline(lines, row)) {
-    const std::string episode = row.substr(0, row.find(','));
-    EXPECT_TRUE(episodes.insert(episode).second) << "episode " << episode;
-  }
-  EXPECT_GT(episodes.size(), 3u);
+  const size_t episodes = ExpectEpisodesOnce(run_dir);
+  EXPECT_GT(episodes, 3u);
+
+  proto::RunAccounting account = ReadAccounting(run_dir);
+  EXPECT_TRUE(account.balanced()) << script->Log();
+  EXPECT_EQ(account.incarnations_size(), 4);  // two per actor
+  EXPECT_GT(account.stored(), 0u);
+  EXPECT_EQ(account.produced(), account.stored() + account.lost());
+  EXPECT_EQ(account.lost_at_kills().lost_by_replay(), 0u);  // the chunk log
+  EXPECT_EQ(account.lost_at_stops().total(), 0u) << script->Log();
+  EXPECT_NE(script->Log().find("(balanced)"), std::string::npos)
+      << script->Log();
+
+  // Resumed with an episode budget, the run ends by itself, and the
+  // accounting still balances over both parts.
+  const auto duration = std::find(args.begin(), args.end(), "--duration");
+  ASSERT_NE(duration, args.end());
+  *duration = "--episodes";
+  *(duration + 1) = std::to_string(episodes + 6);
+  script = std::make_unique<Process>(args, dir + "/script-1.log");
+  EXPECT_EQ(script->Wait(180), 0) << script->Log();
+  EXPECT_NE(script->Log().find("episodes)"), std::string::npos)
+      << script->Log();
+  EXPECT_GE(ExpectEpisodesOnce(run_dir), episodes + 6);
+  EXPECT_EQ(Pgrep(run_dir), "");
+  const proto::RunAccounting resumed = ReadAccounting(run_dir);
+  EXPECT_TRUE(resumed.balanced()) << script->Log();
+  EXPECT_EQ(resumed.incarnations_size(), 6);
+  EXPECT_GT(resumed.produced(), account.produced());
+  EXPECT_EQ(resumed.lost_at_stops().total(), 0u) << script->Log();
 }
 
 // run_local_cluster.sh: a SIGKILLed actor is restarted with a new
@@ -602,6 +656,12 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   EXPECT_NE(summary.find("peak memory"), std::string::npos);
   EXPECT_EQ(Pgrep(run_dir), "");
   EXPECT_EQ(Pgrep("127.0.0.1:" + replay_port), "");
+  // The killed incarnation's transitions are accounted for; the stop lost
+  // none (the replay stores a stopping actor's chunks past its limiter).
+  const proto::RunAccounting account = ReadAccounting(run_dir);
+  EXPECT_TRUE(account.balanced()) << summary;
+  EXPECT_EQ(account.incarnations_size(), 3);
+  EXPECT_EQ(account.lost_at_stops().total(), 0u) << summary;
 
   // The same run directory resumes the learner and the replay.
   *std::find(args.begin(), args.end(), "240") = "5";  // --duration 5

@@ -225,6 +225,15 @@ TEST(TableTest, RateLimiterAnswersRetryLaterAndHoldsSamples) {
   EXPECT_EQ(table.size(), 12u);
   ASSERT_TRUE(table.Sample(16).ok());
   EXPECT_EQ(table.InsertChunk(c2)->result(), proto::ChunkAck::STORED);
+  // A stopping actor's chunks pass the limiter: a stopped learner samples
+  // no more, and a clean stop must not lose the actor's last chunks.
+  proto::TransitionChunk c3 = actor.MakeChunk(4, 100);
+  proto::TransitionChunk c4 = actor.MakeChunk(4, 100);
+  EXPECT_EQ(table.InsertChunk(c3)->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.InsertChunk(c4)->result(), proto::ChunkAck::RETRY_LATER);
+  c4.set_draining(true);
+  EXPECT_EQ(table.InsertChunk(c4)->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.size(), 24u);
   // A chunk the limiter can never admit is an error, not an endless retry.
   proto::TransitionChunk huge = actor.MakeChunk(9, 100);
   EXPECT_EQ(table.InsertChunk(huge).status().code(),
