@@ -1,7 +1,8 @@
 // xgdrl-eval: evaluates a learner checkpoint on fixed seeds with the
 // unmodified CarRacing reward and, optionally, scores the calibration of
 // both success probabilities against Monte-Carlo rollouts
-// (eval/evaluator.h). Exit 0 on success, 1 on an error, 2 on bad usage.
+// (eval/evaluator.h). Exit 0 on success, 1 on an error, 2 on bad usage
+// (RunToolMain: usage errors are INVALID_ARGUMENT).
 #include <unistd.h>
 
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "eval/checkpoint_weights.h"
 #include "eval/eval_output.h"
 #include "eval/evaluator.h"
@@ -17,6 +19,12 @@
 namespace {
 
 using xgdrl::Status;
+
+// A configuration the user must fix (bad --config or --set, or none
+// recorded in the checkpoint) is a usage error, whatever its code.
+Status Usage(const Status& s) {
+  return xgdrl::InvalidArgumentError(std::string(s.message()));
+}
 
 // A one-line bar redrawn in place on stderr (only when it is a terminal).
 void DrawProgress(int done, int total) {
@@ -27,7 +35,7 @@ void DrawProgress(int done, int total) {
             << " episodes" << (done == total ? "\n" : "") << std::flush;
 }
 
-int Run(int argc, char** argv) {
+Status Main(int argc, char** argv) {
   xgdrl::FlagSet flags(
       "xgdrl-eval",
       "Evaluates a learner checkpoint: greedy (or epsilon-greedy) episodes "
@@ -90,26 +98,20 @@ int Run(int argc, char** argv) {
   flags.AddInt("max-rollout-steps", &max_rollout_steps,
                "worst-case rollout agent steps per state; larger requests "
                "are refused");
-  Status s = flags.Parse(argc, argv);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-eval: " << s << "\n" << flags.Usage();
-    return 2;
-  }
+  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
-    return 0;
+    return Status::Ok();
   }
   if (checkpoint.empty() || !flags.positional().empty()) {
-    std::cerr << "xgdrl-eval: --checkpoint FILE is required and no "
-                 "positional arguments are taken\n"
-              << flags.Usage();
-    return 2;
+    return xgdrl::InvalidArgumentError(
+        "--checkpoint FILE is required and no positional arguments are "
+        "taken (see --help)");
   }
   if (episodes < 1 || workers < 1 || max_frames < 1 || seed_base < 0 ||
       calib_episodes < 0 || calib_interval < 1 || rollouts < 1 || horizon < 0 ||
       max_rollout_steps < 1) {
-    std::cerr << "xgdrl-eval: counts must be positive (see --help)\n";
-    return 2;
+    return xgdrl::InvalidArgumentError("counts must be positive (see --help)");
   }
 
   xgdrl::StatusOr<xgdrl::proto::RunConfig> config =
@@ -118,9 +120,7 @@ int Run(int argc, char** argv) {
     config = xgdrl::eval::CheckpointRunConfig(checkpoint);
     if (!config.ok() &&
         config.status().code() != xgdrl::StatusCode::kFailedPrecondition) {
-      // Unreadable or corrupt: exit 1, as LoadCheckpointWeights would.
-      std::cerr << "xgdrl-eval: " << config.status() << "\n";
-      return 1;
+      return config.status();  // unreadable or corrupt: not a usage error
     }
     if (config.ok()) {
       Status o = xgdrl::transport::ApplyConfigOverrides(config_flags.sets,
@@ -134,16 +134,9 @@ int Run(int argc, char** argv) {
     Status v = xgdrl::transport::ValidateEnvConfig(*config);
     if (!v.ok()) config = v;
   }
-  if (!config.ok()) {  // bad --config / --set, or none recorded: usage
-    std::cerr << "xgdrl-eval: " << config.status() << "\n";
-    return 2;
-  }
-  xgdrl::StatusOr<xgdrl::eval::CheckpointWeights> weights =
-      xgdrl::eval::LoadCheckpointWeights(*config, checkpoint);
-  if (!weights.ok()) {
-    std::cerr << "xgdrl-eval: " << weights.status() << "\n";
-    return 1;
-  }
+  if (!config.ok()) return Usage(config.status());
+  XG_ASSIGN_OR_RETURN(const xgdrl::eval::CheckpointWeights weights,
+                      xgdrl::eval::LoadCheckpointWeights(*config, checkpoint));
 
   xgdrl::eval::EvalReport report;
   xgdrl::eval::EvalOptions& o = report.options;
@@ -161,32 +154,23 @@ int Run(int argc, char** argv) {
   o.calibration_greedy_only = greedy_only;
   xgdrl::explainer::CalibrationSet maps;
   if (!calibration_file.empty()) {
-    xgdrl::StatusOr<xgdrl::explainer::CalibrationSet> loaded =
-        xgdrl::explainer::CalibrationSet::Load(calibration_file);
-    if (!loaded.ok()) {
-      std::cerr << "xgdrl-eval: " << loaded.status() << "\n";
-      return 1;
-    }
-    maps = std::move(loaded).value();
+    XG_ASSIGN_OR_RETURN(
+        maps, xgdrl::explainer::CalibrationSet::Load(calibration_file));
   }
   if ((!fit_calibration.empty() || !calibration_file.empty()) &&
       calib_episodes == 0) {
-    std::cerr << "xgdrl-eval: --fit-calibration and --calibration need "
-                 "--calibration-episodes\n";
-    return 2;
+    return xgdrl::InvalidArgumentError(
+        "--fit-calibration and --calibration need --calibration-episodes");
   }
   report.checkpoint = checkpoint;
-  report.learner_step = weights->header.learner_step();
+  report.learner_step = weights.header.learner_step();
 
   const bool tty = isatty(STDERR_FILENO) == 1;
-  xgdrl::StatusOr<xgdrl::eval::EvalResult> result = xgdrl::eval::RunEvaluation(
-      *config, weights->weights, o,
-      tty ? xgdrl::eval::ProgressFn(DrawProgress) : nullptr);
-  if (!result.ok()) {
-    std::cerr << "xgdrl-eval: " << result.status() << "\n";
-    return 1;
-  }
-  report.result = std::move(result).value();
+  XG_ASSIGN_OR_RETURN(
+      report.result,
+      xgdrl::eval::RunEvaluation(
+          *config, weights.weights, o,
+          tty ? xgdrl::eval::ProgressFn(DrawProgress) : nullptr));
   const xgdrl::explainer::CalibrationSet* applied =
       maps.empty() ? nullptr : &maps;
   report.scores_all =
@@ -201,16 +185,11 @@ int Run(int argc, char** argv) {
     file.set_episodes(static_cast<uint32_t>(calib_episodes));
     file.set_rollouts_per_action(static_cast<uint32_t>(rollouts));
     file.set_policy_epsilon(calib_epsilon);
-    xgdrl::Status fitted =
+    XG_RETURN_IF_ERROR(
         xgdrl::eval::FitCalibration(report.result.calibration, greedy_only,
-                                    static_cast<int>(platt_below), &file);
-    if (fitted.ok()) {
-      fitted = xgdrl::explainer::SaveCalibrationFile(fit_calibration, file);
-    }
-    if (!fitted.ok()) {
-      std::cerr << "xgdrl-eval: " << fitted << "\n";
-      return 1;
-    }
+                                    static_cast<int>(platt_below), &file));
+    XG_RETURN_IF_ERROR(
+        xgdrl::explainer::SaveCalibrationFile(fit_calibration, file));
     std::cout << "calibration maps (" << file.methods_size()
               << " methods) written to " << fit_calibration << "\n";
   }
@@ -222,16 +201,14 @@ int Run(int argc, char** argv) {
     out_dir =
         (std::filesystem::path(checkpoint).parent_path() / "eval").string();
   }
-  s = xgdrl::eval::WriteEvalFiles(out_dir, report);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-eval: " << s << "\n";
-    return 1;
-  }
+  XG_RETURN_IF_ERROR(xgdrl::eval::WriteEvalFiles(out_dir, report));
   std::cout << xgdrl::eval::FormatEvalSummary(report) << "files in " << out_dir
             << "\n";
-  return 0;
+  return Status::Ok();
 }
 
 }  // namespace
 
-int main(int argc, char** argv) { return Run(argc, argv); }
+int main(int argc, char** argv) {
+  return xgdrl::RunToolMain("xgdrl-eval", [&] { return Main(argc, argv); });
+}

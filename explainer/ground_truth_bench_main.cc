@@ -19,6 +19,7 @@
 #include "agent/agent_env.h"
 #include "agent/policy.h"
 #include "common/flags.h"
+#include "common/tool_main.h"
 #include "env/car_racing_env.h"
 #include "explainer/episode_restore.h"
 #include "explainer/ground_truth.h"
@@ -187,10 +188,6 @@ Status Main(int argc, char** argv) {
 }  // namespace xgdrl::explainer
 
 int main(int argc, char** argv) {
-  xgdrl::Status s = xgdrl::explainer::Main(argc, argv);
-  if (!s.ok()) {
-    std::cerr << "xgdrl-ground-truth-bench: " << s << std::endl;
-    return 1;
-  }
-  return 0;
+  return xgdrl::RunToolMain("xgdrl-ground-truth-bench",
+                            [&] { return xgdrl::explainer::Main(argc, argv); });
 }
