@@ -26,6 +26,7 @@ enum ActorCounter : int {
   kChunksLostByReplay,  // acknowledged, then missing from a restarted replay
   kEpisodes,            // finished
   kStoppedCleanly,      // 1 after the drain at a stop
+  kEnvFrames,           // simulator frames stepped (frame skip included)
   kNumActorCounters
 };
 

@@ -292,6 +292,7 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
     // At once: a kill from here on must find this step counted.
     if (counters_ != nullptr) {
       counters_->Set(accounting::kAgentSteps, summary_.agent_steps);
+      counters_->Set(accounting::kEnvFrames, summary_.env_frames);
     }
     summary_.env_frames += step.env_frames;
 

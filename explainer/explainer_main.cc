@@ -2,9 +2,12 @@
 // subscribes to the learner's weights, writes <run-dir>/resources.csv and
 // reports its own resources like every process; serves until SIGINT or
 // SIGTERM. Prints "xgdrl-explainer: listening on <endpoint>" once bound.
+#include <unistd.h>
+
 #include <iostream>
 
 #include "common/flags.h"
+#include "common/status_file.h"
 #include "common/tool_main.h"
 #include "explainer/explainer_service.h"
 #include "monitoring/resource_reporter.h"
@@ -36,6 +39,7 @@ Status Main(int argc, char** argv) {
   transport::ConfigFlags config_flags;
   transport::RegisterConfigFlags(&flags, &config_flags);
   std::string endpoint, weights, run_dir, q_file, p_file, calibration;
+  std::string status_file;
   double report_period_s = 0;
   flags.AddString("endpoint", &endpoint,
                   "address to bind (default: endpoints.explainer); "
@@ -55,6 +59,11 @@ Status Main(int argc, char** argv) {
                   "calibration maps (xgdrl-eval --fit-calibration): serve "
                   "calibrated values with their 95% interval beside the raw "
                   "ones");
+  flags.AddString(
+      "status-file", &status_file,
+      "write a machine-readable status here (common/status_file.h): "
+      "state, pid and the bound endpoint "
+      "(state running once it serves, stopped at the end)");
   flags.AddDouble("report-period", &report_period_s,
                   "seconds between the explainer's own resource reports "
                   "(default: explainer.resource_report_period_s or 10)");
@@ -104,6 +113,15 @@ Status Main(int argc, char** argv) {
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-explainer: listening on " << service->endpoint()
             << std::endl;
+  auto write_status = [&](const char* state) {
+    return status_file.empty()
+               ? Status::Ok()
+               : WriteStatusFile(status_file,
+                                 {{"state", state},
+                                  {"pid", std::to_string(::getpid())},
+                                  {"endpoint", service->endpoint()}});
+  };
+  XG_RETURN_IF_ERROR(write_status("running"));
   // The explainer is in its own ledger like every other process.
   monitoring::ResourceReporterOptions reporter_options;
   reporter_options.endpoint = service->endpoint();
@@ -115,7 +133,7 @@ Status Main(int argc, char** argv) {
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
   std::cout << "xgdrl-explainer: stopped" << std::endl;
-  return Status::Ok();
+  return write_status("stopped");
 }
 
 }  // namespace

@@ -1,11 +1,15 @@
 #include "learner/learner.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 
+#include "common/status_file.h"
 #include "learner/checkpoint.h"
 #include "transport/config_loader.h"
 #include "transport/control_auth.h"
@@ -253,14 +257,36 @@ void Learner::OnIdle() {
   if (options_.progress != nullptr &&
       Seconds(now - last_progress_) >= options_.progress_period_s) {
     const double dt = Seconds(now - last_progress_);
-    *options_.progress << "xgdrl-learner: step " << step_ << ", "
-                       << (step_ - progress_step_) / dt << " updates/s, "
-                       << episodes_ << " episodes, " << env_frames_
-                       << " env frames, weights v" << weights_version_
-                       << ", replay size " << batch_.table_size << std::endl;
+    const double rate = (step_ - progress_step_) / dt;
+    *options_.progress << "xgdrl-learner: step " << step_ << ", " << rate
+                       << " updates/s, " << episodes_ << " episodes, "
+                       << env_frames_ << " env frames, weights v"
+                       << weights_version_ << ", replay size "
+                       << batch_.table_size << std::endl;
+    WriteStatus("running", rate);
     last_progress_ = now;
     progress_step_ = step_;
   }
+}
+
+void Learner::WriteStatus(const char* state, double updates_per_s) {
+  if (options_.status_file.empty()) return;
+  std::ostringstream rate;
+  rate << updates_per_s;
+  const Status s =
+      WriteStatusFile(options_.status_file,
+                      {{"state", state},
+                       {"pid", std::to_string(::getpid())},
+                       {"weights", weights_endpoint()},
+                       {"stats", stats_endpoint()},
+                       {"step", std::to_string(step_)},
+                       {"updates_per_s", rate.str()},
+                       {"episodes", std::to_string(episodes_)},
+                       {"env_frames", std::to_string(env_frames_)},
+                       {"weights_version", std::to_string(weights_version_)},
+                       {"replay_size", std::to_string(batch_.table_size)}});
+  if (!s.ok())
+    *options_.log << "xgdrl-learner: status file: " << s << std::endl;
 }
 
 Status Learner::Broadcast() {
@@ -410,6 +436,7 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
   last_checkpoint_ = last_flush_ = last_progress_ = start_;
   run_start_step_ = progress_step_ = step_;
   XG_RETURN_IF_ERROR(Broadcast());  // actors get weights before any update
+  WriteStatus("running", 0);
   const uint64_t max_updates = config_.learner().max_updates();
   auto done = [&] {
     return Stopping() || (max_updates > 0 && step_ >= max_updates) ||
@@ -440,6 +467,7 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
   if (broadcast_step_ != step_) XG_RETURN_IF_ERROR(Broadcast());  // final
   if (!options_.checkpoint_path.empty()) XG_RETURN_IF_ERROR(Checkpoint());
   if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
+  WriteStatus("stopped", updates_per_second());
   return loop_status;
 }
 

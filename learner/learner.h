@@ -67,6 +67,11 @@ struct LearnerOptions {
   // The run's control token (transport::LoadControlToken): CHECKPOINT and
   // SHUTDOWN on the stats endpoint need it; empty: they are refused.
   std::string control_token;
+  // Machine-readable status (common/status_file.h) for the supervisor,
+  // rewritten at the start, with every progress line and at the end:
+  // state (running|stopped), pid, weights, stats, step, updates_per_s,
+  // episodes, env_frames, weights_version, replay_size. Empty: none.
+  std::string status_file;
 };
 
 class Learner {
@@ -110,6 +115,8 @@ class Learner {
   void OnIdle();
   Status Broadcast();
   Status Checkpoint();
+  // Rewrites options_.status_file (if set); an I/O error is logged.
+  void WriteStatus(const char* state, double updates_per_s);
   void CopyTargets();
   double WallTime() const;
   bool Stopping() const;

@@ -22,6 +22,7 @@ Status Main(int argc, char** argv) {
   transport::ConfigFlags config_flags;
   transport::RegisterConfigFlags(&flags, &config_flags);
   std::string run_dir, checkpoint, metrics_dir, replay, weights, stats;
+  std::string status_file;
   bool resume = false;
   double progress_period_s = 10;
   flags.AddString("run-dir", &run_dir,
@@ -41,6 +42,9 @@ Status Main(int argc, char** argv) {
                   "weights PUB endpoint to bind (endpoints.weights)");
   flags.AddString("stats", &stats,
                   "stats ROUTER endpoint to bind (endpoints.learner_stats)");
+  flags.AddString("status-file", &status_file,
+                  "write a machine-readable status here (common/status_file.h; "
+                  "fields in learner/learner.h), with every progress line");
   flags.AddDouble("progress-period", &progress_period_s,
                   "seconds between progress lines on stdout");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
@@ -69,6 +73,7 @@ Status Main(int argc, char** argv) {
   options.log = &std::cerr;
   options.progress = &std::cout;
   options.progress_period_s = progress_period_s;
+  options.status_file = status_file;
   XG_ASSIGN_OR_RETURN(options.control_token,
                       transport::LoadControlToken(config.endpoints()));
   if (options.checkpoint_path.empty()) {

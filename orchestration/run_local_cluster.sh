@@ -42,6 +42,10 @@
 # explainer afresh, each on its old endpoint so the others reconnect. After
 # 5 failures in a row (each within 60 s of its start) the cluster stops
 # (exit 1). The learner finishing learner.max_updates stops it (exit 0). Exit 0 when the episode or time budget is reached.
+# The script learns endpoints and progress from each server's status file
+# (RUN_DIR/status/NAME.status) and the env frames from the actors' counter
+# files (RUN_DIR/accounting/), never from log text; the summary ends with
+# the transition accounting (xgdrl-accounting, RUN_DIR/accounting.json).
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -uo pipefail
 # Bash reads a script while it runs it, so an edit of this file under a live
@@ -129,6 +133,11 @@ RUN_DIR="$(cd "$RUN_DIR" && pwd)"
 # final stats at a clean stop (a stale copy from an earlier stop is removed).
 REPLAY_STATS="$RUN_DIR/accounting/replay_stats.json"
 rm -f "$REPLAY_STATS"
+# Each server's status file (common/status_file.h: "key value" lines): the
+# script reads bound endpoints and the learner's progress from these, not
+# from log text.
+STATUS_DIR="$RUN_DIR/status"
+mkdir -p "$STATUS_DIR" || die "cannot create $STATUS_DIR"
 # A fresh control token per invocation (mode 0600): only its holders may send
 # CHECKPOINT or SHUTDOWN to the replay and the learner (endpoints.
 # control_token_file); any other peer gets PERMISSION_DENIED.
@@ -165,26 +174,31 @@ capture() {
   printf -v "$__var" '%s' "${__out%$'\n'}"
   return "$__rc"
 }
-file_size() {  # file_size VAR FILE: bytes, 0 if missing
-  printf -v "$1" '%s' 0
-  [ -f "$2" ] && capture "$1" stat -c %s "$2"
-  return 0
-}
-# wait_for_line NAME REGEX: waits until the process started as NAME wrote a
-# line matching REGEX to its log (only this incarnation's part: the logs
-# are appended to across resumes) or died; sets LINE.
-wait_for_line() {
-  local name="$1" regex="$2" k
-  local file="${LOG_OF[$1]}" pid="${PID[$1]}" from=$(( ${LOG_START[$1]} + 1 ))
-  LINE=""
+# wait_for_status NAME KEY: waits until the process started as NAME has
+# written KEY to its status file (STATUS_DIR/NAME.status), at most 60 s, or
+# died; sets VALUE.
+wait_for_status() {
+  local name="$1" key="$2" pid="${PID[$1]}" file="$STATUS_DIR/$1.status" k fk fv
+  VALUE=""
   for ((k = 0; k < 600; k++)); do
-    # The pipeline's status is not used (tail's SIGPIPE after grep -m1).
-    tail -c +"$from" "$file" 2>/dev/null | grep -m1 -E "$regex" > "$SCRATCH.line"
-    if [ -s "$SCRATCH.line" ]; then IFS= read -r LINE < "$SCRATCH.line"; return 0; fi
+    if [ -f "$file" ]; then
+      while read -r fk fv; do
+        [ "$fk" = "$key" ] && { VALUE="$fv"; return 0; }
+      done < "$file"
+    fi
     kill -0 "$pid" 2>/dev/null || return 1
     sleep 0.1
   done
   return 1
+}
+# status_value NAME KEY: prints KEY's value from NAME's status file (nothing
+# if absent).
+status_value() {
+  local fk fv
+  [ -f "$STATUS_DIR/$1.status" ] || return 0
+  while read -r fk fv; do
+    [ "$fk" = "$2" ] && { echo "$fv"; return 0; }
+  done < "$STATUS_DIR/$1.status"
 }
 peak_kb() {  # peak_kb PID: sets KB (VmHWM in kB; empty if gone)
   local key value rest
@@ -194,7 +208,7 @@ peak_kb() {  # peak_kb PID: sets KB (VmHWM in kB; empty if gone)
   done 2>/dev/null < "/proc/$1/status"
 }
 
-declare -A PID PEAK_KB NAME_OF LOG_OFFSET LOG_OF LOG_START STARTED_AT
+declare -A PID PEAK_KB NAME_OF LOG_OF STARTED_AT
 STOPPING=0
 START_TIME=$SECONDS
 
@@ -214,7 +228,7 @@ start() {
   STARTED_AT[$name]=$SECONDS
   echo "=== $(date '+%F %T') starting: $*" >> "$log"
   LOG_OF[$name]="$log"
-  file_size "LOG_START[$name]" "$log"
+  rm -f "$STATUS_DIR/$name.status"  # a predecessor's
   setsid "$@" >> "$log" 2>&1 < /dev/null &
   PID[$name]=$!
   NAME_OF[$!]=$name
@@ -295,11 +309,12 @@ ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=")  # no expla
 if [ -x "$BIN/xgdrl-explainer" ]; then
   mkdir -p "$RUN_DIR/explainer"
   EXPLAINER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --weights "$WEIGHTS_BIND"
-                  --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}")
+                  --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}"
+                  --status-file "$STATUS_DIR/explainer.status")
   start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" \
     "${EXPLAINER_ARGS[@]}" --endpoint "${BIND[3]}"
-  if wait_for_line explainer 'listening on '; then
-    EXPLAINER_EP="${LINE##*listening on }"
+  if wait_for_status explainer endpoint; then
+    EXPLAINER_EP="$VALUE"
     ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=$EXPLAINER_EP")
   else
     EXPLAINER_EP="(failed to start; see $LOGS/explainer.log)"
@@ -312,26 +327,27 @@ ROLE_ARGS=(--set "${ROLE_SETS[@]}")
 
 # --- replay ---------------------------------------------------------------
 REPLAY_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "${BIND[0]}"
-             --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS")
+             --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS"
+             --status-file "$STATUS_DIR/replay.status")
 RESUMED=0
 if [ -f "$RUN_DIR/replay.ckpt" ]; then REPLAY_ARGS+=(--restore "$RUN_DIR/replay.ckpt"); RESUMED=1; fi
 start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${REPLAY_ARGS[@]}"
-wait_for_line replay 'listening on ' || {
+wait_for_status replay endpoint || {
   echo "run_local_cluster.sh: the replay did not start; see $LOGS/replay.log:" >&2
   tail -5 "$LOGS/replay.log" >&2; stop_all; exit 1; }
-REPLAY_EP="${LINE##*listening on }"
+REPLAY_EP="$VALUE"
 
 # --- learner --------------------------------------------------------------
 LEARNER_ARGS=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
               --replay "$REPLAY_EP" --weights "$WEIGHTS_BIND" --stats "${BIND[2]}"
-              --progress-period "$PROGRESS_PERIOD")
+              --progress-period "$PROGRESS_PERIOD" --status-file "$STATUS_DIR/learner.status")
 if [ -f "$RUN_DIR/learner.ckpt" ]; then LEARNER_ARGS+=(--resume); RESUMED=1; fi
 start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${LEARNER_ARGS[@]}"
-wait_for_line learner 'weights on .*, stats on ' || {
+wait_for_status learner stats || {
   echo "run_local_cluster.sh: the learner did not start; see $LOGS/learner.log:" >&2
   tail -5 "$LOGS/learner.log" >&2; stop_all; exit 1; }
-WEIGHTS_EP="${LINE#*weights on }"; WEIGHTS_EP="${WEIGHTS_EP%%,*}"
-STATS_EP="${LINE#*stats on }"; STATS_EP="${STATS_EP%%,*}"
+STATS_EP="$VALUE"
+wait_for_status learner weights; WEIGHTS_EP="$VALUE"
 
 # Restarts reuse the bound endpoints, so every peer reconnects by itself
 # (ZeroMQ), and resume from the role's checkpoint.
@@ -339,13 +355,14 @@ restart_role() {  # restart_role NAME
   case "$1" in
     replay)
       local args=(--config "$CONFIG" "${ROLE_ARGS[@]}" --endpoint "$REPLAY_EP"
-                  --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS")
+                  --checkpoint "$RUN_DIR/replay.ckpt" --stats-file "$REPLAY_STATS"
+                  --status-file "$STATUS_DIR/replay.status")
       [ -f "$RUN_DIR/replay.ckpt" ] && args+=(--restore "$RUN_DIR/replay.ckpt")
       start replay "$LOGS/replay.log" "$BIN/xgdrl-replay" "${args[@]}" ;;
     learner)
       local args=(--config "$CONFIG" "${ROLE_ARGS[@]}" --run-dir "$RUN_DIR"
                   --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --stats "$STATS_EP"
-                  --progress-period "$PROGRESS_PERIOD")
+                  --progress-period "$PROGRESS_PERIOD" --status-file "$STATUS_DIR/learner.status")
       [ -f "$RUN_DIR/learner.ckpt" ] && args+=(--resume)
       start learner "$LOGS/learner.log" "$BIN/xgdrl-learner" "${args[@]}" ;;
     explainer)
@@ -374,6 +391,7 @@ schedule_restart() {  # schedule_restart NAME RC PID
 }
 
 # --- actors ---------------------------------------------------------------
+COUNTER_FILES=()  # of the actor incarnations this invocation started
 start_actor() {  # start_actor ID: next incarnation of actor ID
   local id="$1" file="$RUN_DIR/actor-$1.incarnation" inc=0
   [ -f "$file" ] && { read -r inc < "$file"; inc=$((inc + 1)); }
@@ -382,10 +400,8 @@ start_actor() {  # start_actor ID: next incarnation of actor ID
     "${ROLE_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
     --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP" \
     --counters-file "$RUN_DIR/accounting/actor-$id.$inc.counters"
+  COUNTER_FILES+=("$RUN_DIR/accounting/actor-$id.$inc.counters")
 }
-for ((i = 0; i < ACTORS; i++)); do
-  f="$LOGS/actor-$i.log"; file_size "LOG_OFFSET[$f]" "$f"
-done
 ROLES=(replay learner)
 [ -n "${PID[explainer]:-}" ] && ROLES+=(explainer)
 for ((i = 0; i < ACTORS; i++)); do start_actor "$i"; ROLES+=("actor-$i"); done
@@ -396,32 +412,32 @@ episodes_done() {  # rows of the learner's episodes.csv (header excluded)
   n=$((n - 1)); [ "$n" -lt 0 ] && n=0
   echo "$n"
 }
-# Env frames stepped by the actors since this invocation started: per actor
-# process, the "env frames" of its final "stopped:" line, or for a process
-# that died (or still runs) the frames of its finished episodes.
+# Env frames stepped by the actors since this invocation started: the sum
+# of kEnvFrames (accounting/actor_counters.h: value 10, at byte 8 * (2 + 10))
+# over the counter files of the incarnations it started (COUNTER_FILES).
 frames_done() {
-  local f seg total=0
-  for f in "$LOGS"/actor-*.log; do
+  local f v total=0
+  for f in "${COUNTER_FILES[@]}"; do
     [ -f "$f" ] || continue
-    capture seg frames_of_log "$f"
-    total=$((total + seg))
+    od -An -t u8 -j 96 -N 8 "$f" > "$SCRATCH.frames" 2>/dev/null || continue
+    read -r v < "$SCRATCH.frames"
+    total=$((total + ${v:-0}))
   done
   echo "$total"
 }
-frames_of_log() {  # frames_of_log FILE: this invocation's part of one actor log
-  tail -c +"$(( ${LOG_OFFSET[$1]:-0} + 1 ))" "$1" | awk '
-      /^=== / { t += seg; seg = 0; stopped = 0; next }
-      /\]: stopped: / { for (i = 1; i < NF; i++) if ($i == "env" && $(i + 1) == "frames") { v = $(i + 2); sub(",", "", v); seg = v } stopped = 1; next }
-      /\]: episode / && !stopped { for (i = 1; i < NF; i++) if ($i == "frames") seg += $(i + 1) }
-      END { print t + seg + 0 }'
-}
 
-# The learner's log since this script started it.
-learner_log() { tail -c +"$(( ${LOG_START[learner]} + 1 ))" "$LOGS/learner.log" 2>/dev/null; }
-# "step S, U updates/s, ..., weights vV" of the learner's newest progress line.
+# "learner step S (U updates/s), weights vV" from the learner's status file.
 learner_progress() {
-  learner_log | grep -E '^xgdrl-learner: step [0-9]+, ' | tail -1 |
-    sed -E 's/^xgdrl-learner: step ([0-9]+), ([0-9.e+-]+) updates\/s, .*weights v([0-9]+).*/learner step \1 (\2 updates\/s), weights v\3/;t;s/.*/learner starting/'
+  local k v step="" rate="" version=""
+  if [ -f "$STATUS_DIR/learner.status" ]; then
+    while read -r k v; do
+      case "$k" in
+        step) step="$v" ;; updates_per_s) rate="$v" ;; weights_version) version="$v" ;;
+      esac
+    done < "$STATUS_DIR/learner.status"
+  fi
+  if [ -n "$step" ]; then echo "learner step $step ($rate updates/s), weights v$version"
+  else echo "learner starting"; fi
 }
 
 capture EPISODES_AT_START episodes_done
@@ -551,7 +567,7 @@ trap - INT TERM
 
 # --- summary --------------------------------------------------------------
 FRAMES=$(frames_done)
-UPDATES="$(learner_log | grep -E '^xgdrl-learner: stopped at step ' | tail -1 | sed -E 's/.*stopped at step ([0-9]+).*/\1/')"
+UPDATES="$(status_value learner step)"
 MEAN100="$(awk -F, 'NR > 1 { r[n++] = $4 } END { if (n == 0) { print "n/a"; exit }
   s = 0; k = n < 100 ? n : 100; for (i = n - k; i < n; i++) s += r[i]; printf "%.1f (over %d)", s / k, k }' \
   "$RUN_DIR/episodes.csv" 2>/dev/null || echo n/a)"

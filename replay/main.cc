@@ -2,11 +2,13 @@
 // SIGTERM or a SHUTDOWN message; then checkpoints (if a path is configured),
 // writes its final ReplayStats (--stats-file) and exits 0.
 #include <google/protobuf/util/json_util.h>
+#include <unistd.h>
 
 #include <iostream>
 
 #include "common/atomic_file.h"
 #include "common/flags.h"
+#include "common/status_file.h"
 #include "common/tool_main.h"
 #include "monitoring/resource_reporter.h"
 #include "replay/replay_service.h"
@@ -28,12 +30,18 @@ Status Main(int argc, char** argv) {
   std::string checkpoint;
   std::string restore;
   std::string stats_file;
+  std::string status_file;
   flags.AddString("endpoint", &endpoint,
                   "address to bind (default: endpoints.replay); "
                   "tcp://127.0.0.1:* picks a free port");
   flags.AddString("checkpoint", &checkpoint,
                   "checkpoint file (default: replay.checkpoint_path)");
   flags.AddString("restore", &restore, "load this checkpoint before serving");
+  flags.AddString(
+      "status-file", &status_file,
+      "write a machine-readable status here (common/status_file.h): "
+      "state, pid and the bound endpoint "
+      "(state running once it serves, stopped at the end)");
   flags.AddString("stats-file", &stats_file,
                   "at a clean stop, write the final ReplayStats here as JSON "
                   "(the supervisor's transition accounting reads it)");
@@ -92,6 +100,16 @@ Status Main(int argc, char** argv) {
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;
+  auto write_status = [&](const char* state) {
+    return status_file.empty()
+               ? Status::Ok()
+               : WriteStatusFile(status_file,
+                                 {{"state", state},
+                                  {"pid", std::to_string(::getpid())},
+                                  {"endpoint", service->endpoint()},
+                                  {"size", std::to_string(table.size())}});
+  };
+  XG_RETURN_IF_ERROR(write_status("running"));
   // The cluster's resource ledger (kept by the explainer, if configured).
   XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
                       monitoring::StartClusterReporter(config, "replay"));
@@ -120,7 +138,7 @@ Status Main(int argc, char** argv) {
     }
     XG_RETURN_IF_ERROR(WriteFileAtomically(stats_file, json + "\n"));
   }
-  return Status::Ok();
+  return write_status("stopped");
 }
 
 }  // namespace
