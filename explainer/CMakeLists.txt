@@ -7,7 +7,7 @@
 xgdrl_add_library(xgdrl_explainer
   SOURCES introspection.cc state_input.cc explanation.cc episode_restore.cc
           ground_truth.cc calibration.cc resource_ledger.cc explainer_core.cc
-          episode_worker.cc explainer_service.cc
+          episode_worker.cc episode_jobs.cc explainer_service.cc
           client.cc
           card.cc format.cc explain_cli.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_monitoring xgdrl_env

@@ -36,7 +36,6 @@ StatusOr<std::unique_ptr<ExplainerService>> ExplainerService::Create(
   std::unique_ptr<ExplainerService> service(new ExplainerService(
       options,
       std::make_unique<ExplainerCore>(settings, std::move(calibration))));
-  service->context_ = context;
 
   transport::SocketOptions router;
   router.max_message_bytes = int64_t(settings.max_request_bytes) * 16;
@@ -57,23 +56,12 @@ StatusOr<std::unique_ptr<ExplainerService>> ExplainerService::Create(
     service->weights_.emplace(std::move(weights));
   }
 
-  std::ostringstream done;
-  done << "inproc://xgdrl-explainer-done-" << service.get();
-  service->done_endpoint_ = done.str();
-  transport::SocketOptions pull;
-  pull.max_message_bytes = -1;  // inproc from our own worker
-  XG_ASSIGN_OR_RETURN(
-      transport::Socket done_socket,
-      transport::Socket::Create(context, transport::SocketKind::kPull, pull));
-  XG_RETURN_IF_ERROR(done_socket.Bind(service->done_endpoint_));
-  service->done_.emplace(std::move(done_socket));
-
   std::string csv;
   if (!options.run_dir.empty()) csv = options.run_dir + "/resources.csv";
   XG_ASSIGN_OR_RETURN(service->ledger_, ResourceLedger::Open(csv));
-
-  ExplainerService* self = service.get();
-  service->worker_thread_ = std::thread([self] { self->WorkerLoop(); });
+  XG_ASSIGN_OR_RETURN(
+      service->jobs_,
+      EpisodeJobs::Start(service->core_.get(), context, &service->log_));
   return service;
 }
 
@@ -85,15 +73,7 @@ ExplainerService::ExplainerService(const ExplainerOptions& options,
       policy_(core_->settings().state),
       actors_(core_->settings().max_actor_state_age_s) {}
 
-ExplainerService::~ExplainerService() {
-  cancel_ = true;
-  {
-    MutexLock lock(&jobs_mutex_);
-    stop_ = true;
-  }
-  jobs_cv_.SignalAll();
-  if (worker_thread_.joinable()) worker_thread_.join();
-}
+ExplainerService::~ExplainerService() = default;
 
 Status ExplainerService::Run(const std::function<bool()>& should_stop) {
   while (!should_stop()) {
@@ -105,7 +85,7 @@ Status ExplainerService::Run(const std::function<bool()>& should_stop) {
 }
 
 Status ExplainerService::ServeOnce(milliseconds max_wait) {
-  std::vector<transport::Socket*> sockets = {&*socket_, &*done_};
+  std::vector<transport::Socket*> sockets = {&*socket_, jobs_->answers()};
   if (weights_) sockets.push_back(weights_->socket());
   std::vector<bool> ready;
   XG_RETURN_IF_ERROR(transport::PollReadable(sockets, max_wait, &ready));
@@ -156,7 +136,7 @@ Status ExplainerService::InstallWeights(const proto::WeightsUpdate& update) {
 void ExplainerService::ForwardWorkerReplies() {
   for (;;) {
     StatusOr<std::vector<zmq::message_t>> frames =
-        done_->Receive(milliseconds(0));
+        jobs_->answers()->Receive(milliseconds(0));
     if (!frames.ok() || frames->size() != 2) return;
     const std::string identity = (*frames)[0].to_string();
     Status s = socket_->SendTo(identity, (*frames)[1].to_string());
@@ -204,23 +184,13 @@ void ExplainerService::HandleRequest(const transport::RoutedMessage& message) {
   }
 }
 
-Status ExplainerService::Enqueue(QueuedJob queued) {
+Status ExplainerService::Enqueue(const std::string& identity, EpisodeJob job) {
   if (latest_weights_ == nullptr) {
     return FailedPreconditionError(
         "no weights yet: the explainer has not received a WeightsUpdate");
   }
-  queued.job.weights = latest_weights_;
-  {
-    MutexLock lock(&jobs_mutex_);
-    if (jobs_.size() >= kMaxQueuedJobs) {
-      return UnavailableError(
-          "busy: " + std::to_string(jobs_.size()) +
-          " episode replays / ground-truth runs queued; retry later");
-    }
-    jobs_.push_back(std::move(queued));
-  }
-  jobs_cv_.Signal();
-  return Status::Ok();
+  job.weights = latest_weights_;
+  return jobs_->Enqueue(identity, std::move(job));
 }
 
 std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
@@ -256,7 +226,7 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
           return reply;
         }
         case proto::StateSource::kSnapshot: {
-          Status s = Enqueue({identity, {id, request, nullptr, std::nullopt}});
+          Status s = Enqueue(identity, {id, request, nullptr, std::nullopt});
           if (!s.ok()) return error(s);
           return std::nullopt;
         }
@@ -268,8 +238,7 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
       ++requests_;
       StatusOr<EpisodeJob> job = core_->GroundTruthJob(request, actors_);
       if (!job.ok()) return error(job.status());
-      QueuedJob queued{identity, std::move(job).value()};
-      Status s = Enqueue(std::move(queued));
+      Status s = Enqueue(identity, std::move(job).value());
       if (!s.ok()) return error(s);
       return std::nullopt;
     }
@@ -317,43 +286,6 @@ proto::ExplainerStatus ExplainerService::CurrentStatus() const {
   status.set_resource_reports(reports_);
   status.set_actor_states(actor_states_);
   return status;
-}
-
-void ExplainerService::WorkerLoop() {
-  transport::SocketOptions push;
-  push.max_message_bytes = -1;
-  push.send_timeout_ms = 1000;
-  StatusOr<transport::Socket> out =
-      transport::Socket::Create(context_, transport::SocketKind::kPush, push);
-  if (out.ok()) {
-    Status s = out->Connect(done_endpoint_);
-    if (!s.ok()) out = s;
-  }
-  // Made and destroyed on this thread: its envs hold OSMesa contexts.
-  EpisodeWorker worker(core_.get());
-  for (;;) {
-    QueuedJob queued;
-    {
-      MutexLock lock(&jobs_mutex_);
-      while (!stop_ && jobs_.empty()) jobs_cv_.Wait(&jobs_mutex_);
-      if (stop_) return;
-      queued = std::move(jobs_.front());
-      jobs_.pop_front();
-    }
-    proto::ExplainEnvelope reply =
-        out.ok()
-            ? worker.Answer(queued.job, &cancel_)
-            : monitoring::MakeExplainError(queued.job.request_id, out.status());
-    if (!out.ok()) continue;  // no way back to the serving thread
-    std::vector<zmq::message_t> frames;
-    frames.emplace_back(queued.identity.data(), queued.identity.size());
-    const std::string payload = monitoring::EncodeExplainEnvelope(reply);
-    frames.emplace_back(payload.data(), payload.size());
-    Status s = out->Send(std::move(frames));
-    if (!s.ok()) {
-      log_.Line() << "worker reply lost: " << s;
-    }
-  }
 }
 
 }  // namespace xgdrl::explainer

@@ -6,15 +6,16 @@
 //
 // Sockets: a ROUTER bound to options.endpoint (clients, reporters, actor
 // state publishers), a SUB (ZMQ_CONFLATE) connected to the learner's
-// weights PUB, and an inproc PULL for the worker's finished replies.
+// weights PUB, and the worker's inproc PULL of finished replies
+// (episode_jobs.h).
 //
 // Threads: the serving thread (Run/ServeOnce) answers everything cheap
 // inline: explanations of live-actor and client-frame states (two batch-1
 // forward passes), resources, status; it records reports and actor states
 // and installs new weights. Requests that replay an episode (snapshot
-// states, all ground truth) go to one worker thread (an EpisodeWorker,
-// with its own env and network copies) through a bounded queue
-// (kMaxQueuedJobs; beyond it the reply is UNAVAILABLE "busy"), so a long
+// states, all ground truth) go to one worker thread (EpisodeJobs: an
+// EpisodeWorker with its own env and network copies) through a bounded
+// queue (kMaxQueuedJobs; beyond it the reply is UNAVAILABLE "busy"), so a long
 // Monte-Carlo run never delays other clients' answers. Destruction cancels
 // a running ground truth (the rollouts stop within one agent step; an
 // episode replay in progress, at most max_frames steps, runs to its end). Both
@@ -32,22 +33,18 @@
 #ifndef XGDRL_EXPLAINER_EXPLAINER_SERVICE_H_
 #define XGDRL_EXPLAINER_EXPLAINER_SERVICE_H_
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
-#include <thread>
 
 #include "agent/policy.h"
 #include "common/log_sink.h"
-#include "common/mutex.h"
 #include "common/status.h"
-#include "explainer/episode_worker.h"
+#include "explainer/episode_jobs.h"
 #include "explainer/explainer_core.h"
 #include "explainer/resource_ledger.h"
 #include "proto/config.pb.h"
@@ -92,15 +89,10 @@ class ExplainerService {
   Status InstallWeights(const proto::WeightsUpdate& update);
   uint64_t weights_version() const { return policy_.version(); }
 
-  static constexpr size_t kMaxQueuedJobs = 4;
+  static constexpr size_t kMaxQueuedJobs = EpisodeJobs::kMaxQueuedJobs;
   static constexpr size_t kMaxLiveActors = LiveActors::kMaxLiveActors;
 
  private:
-  struct QueuedJob {
-    std::string identity;  // the client's ROUTER identity
-    EpisodeJob job;
-  };
-
   ExplainerService(const ExplainerOptions& options,
                    std::unique_ptr<ExplainerCore> core);
   void HandleRequest(const transport::RoutedMessage& message);
@@ -110,13 +102,13 @@ class ExplainerService {
       const std::string& identity, const proto::ExplainEnvelope& request);
   void RecordActorState(const proto::ActorState& state);
   proto::ExplainerStatus CurrentStatus() const;
-  Status Enqueue(QueuedJob job);
+  // Hands an episode job to the worker with the newest weights.
+  Status Enqueue(const std::string& identity, EpisodeJob job);
   void PollWeights();
   void ForwardWorkerReplies();
   void Reply(const std::string& identity, const proto::ExplainEnvelope& reply);
   void Reject(const std::string& identity, uint64_t request_id,
               const Status& status);
-  void WorkerLoop();
 
   ExplainerOptions options_;
   LogSink log_;
@@ -124,9 +116,6 @@ class ExplainerService {
   std::string endpoint_;
   std::optional<transport::Socket> socket_;
   std::optional<transport::WeightsSubscriber> weights_;
-  std::optional<transport::Socket> done_;  // PULL from the worker
-  std::string done_endpoint_;
-  transport::Context* context_ = nullptr;
   // The serving thread's copy of the networks, and the update they came
   // from (shared with queued jobs).
   agent::LocalPolicy policy_;
@@ -138,12 +127,8 @@ class ExplainerService {
   uint64_t reports_ = 0;
   uint64_t actor_states_ = 0;
 
-  Mutex jobs_mutex_;
-  CondVar jobs_cv_;
-  std::deque<QueuedJob> jobs_ XG_GUARDED_BY(jobs_mutex_);
-  bool stop_ XG_GUARDED_BY(jobs_mutex_) = false;
-  std::atomic<bool> cancel_{false};  // set once, at destruction
-  std::thread worker_thread_;
+  // Last member: destroyed (cancelled, joined) first.
+  std::unique_ptr<EpisodeJobs> jobs_;
 };
 
 }  // namespace xgdrl::explainer
