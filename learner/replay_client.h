@@ -9,7 +9,9 @@
 // republishing weights while the replay holds a sample request.
 //
 // Reset() closes the socket and connects a fresh one: messages queued for a
-// dead or restarted replay are discarded instead of piling up.
+// dead or restarted replay are discarded instead of piling up (linger 0; a
+// request already handed to the network may still arrive, and Await drops
+// its late reply by its id).
 //
 // Blocking: Await blocks at most its timeout (plus one handler run).
 // Not thread-safe; the Context is borrowed and must outlive the client.
