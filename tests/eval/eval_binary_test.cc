@@ -12,14 +12,14 @@
 
 #include "gtest/gtest.h"
 #include "tests/eval/test_checkpoint.h"
-#include "tests/learner/subprocess.h"
+#include "tests/util/child_process.h"
 #include "transport/config_loader.h"
 
 namespace xgdrl::eval {
 namespace {
 
-using learner::testing::Subprocess;
 using std::chrono::milliseconds;
+using xgdrl::testing::ChildProcess;
 
 std::string WriteCheckpoint(const std::string& name, bool record_config) {
   StatusOr<proto::RunConfig> config =
@@ -33,13 +33,13 @@ std::string WriteCheckpoint(const std::string& name, bool record_config) {
 // `needle` (empty if none).
 std::pair<int, std::string> RunEval(const std::string& args,
                                     const std::string& needle) {
-  Subprocess p(
+  ChildProcess p(
       {"/bin/sh", "-c",
        std::string("cd / && exec ") + XGDRL_EVAL_BIN + " " + args + " 2>&1"});
   std::optional<std::string> line = p.ReadLineWith(needle, milliseconds(60000));
-  std::optional<int> code = p.Wait(milliseconds(60000));
-  EXPECT_TRUE(code.has_value()) << "xgdrl-eval did not exit";
-  return {code.value_or(-1), line.value_or("")};
+  const int code = p.Wait(60);
+  EXPECT_NE(code, -1) << "xgdrl-eval did not exit";
+  return {code, line.value_or("")};
 }
 
 TEST(EvalBinaryTest, UsesTheConfigRecordedInTheCheckpoint) {

@@ -16,85 +16,42 @@
 #include <vector>
 
 #include "common/check.h"
-
-extern char** environ;
+#include "tests/util/child_process.h"
 
 namespace {
 
 // Runs argv, returns (exit code, stdout + stderr).
 std::pair<int, std::string> RunCommand(std::vector<std::string> args) {
-  std::string command;
-  for (const std::string& a : args) command += "'" + a + "' ";
-  command += "2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  XG_CHECK(pipe != nullptr);
-  std::string out;
-  char buffer[4096];
-  while (size_t n = fread(buffer, 1, sizeof(buffer), pipe))
-    out.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  std::string command = "exec";
+  for (const std::string& a : args) command += " '" + a + "'";
+  xgdrl::testing::ChildProcess p({"/bin/sh", "-c", command + " 2>&1"});
+  std::optional<std::string> out = p.ReadToEnd(std::chrono::seconds(60));
+  const int code = p.Wait(10);
+  return {code >= 128 ? -1 : code, out.value_or("")};
 }
 
+// xgdrl-explainer with no weights, on a free port, reporting its own
+// resources every 0.1 s.
 class ExplainerProcess {
  public:
-  explicit ExplainerProcess(const std::string& run_dir) {
-    std::vector<std::string> args = {XGDRL_EXPLAINER_BIN,
-                                     "--config",
-                                     "orchestration/configs/smoke.textproto",
-                                     "--endpoint",
-                                     "tcp://127.0.0.1:*",
-                                     "--weights",
-                                     "none",
-                                     "--run-dir",
-                                     run_dir,
-                                     "--report-period",
-                                     "0.1"};
-    int fds[2];
-    XG_CHECK(pipe(fds) == 0);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    XG_CHECK(posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(),
-                         environ) == 0);
-    posix_spawn_file_actions_destroy(&actions);
-    close(fds[1]);
-    out_ = fdopen(fds[0], "r");
-    char line[1024];
-    const std::string marker = "listening on ";
-    while (fgets(line, sizeof(line), out_) != nullptr) {
-      std::string s(line);
-      const size_t at = s.find(marker);
-      if (at != std::string::npos) {
-        endpoint_ = s.substr(at + marker.size());
-        while (!endpoint_.empty() && isspace(endpoint_.back())) {
-          endpoint_.pop_back();
-        }
-        break;
-      }
-    }
+  explicit ExplainerProcess(const std::string& run_dir)
+      : process_({XGDRL_EXPLAINER_BIN, "--config",
+                  "orchestration/configs/smoke.textproto", "--endpoint",
+                  "tcp://127.0.0.1:*", "--weights", "none", "--run-dir",
+                  run_dir, "--report-period", "0.1"}) {
+    auto line =
+        process_.ReadLineWith("listening on ", std::chrono::seconds(30));
+    if (line) endpoint_ = xgdrl::testing::TokenAfter(*line, "listening on ");
+    pid_ = process_.pid();
   }
-  ~ExplainerProcess() { Stop(); }
-  void Stop() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-      pid_ = 0;
-    }
-    if (out_ != nullptr) fclose(out_);
-    out_ = nullptr;
-  }
+  void Stop() { process_.Stop(SIGTERM, 30); }
   const std::string& endpoint() const { return endpoint_; }
   pid_t pid() const { return pid_; }
 
  private:
-  pid_t pid_ = 0;
-  FILE* out_ = nullptr;
+  xgdrl::testing::ChildProcess process_;
   std::string endpoint_;
+  pid_t pid_ = 0;
 };
 
 TEST(ExplainerBinaryTest, LedgerClientAndServiceDown) {
@@ -111,8 +68,9 @@ TEST(ExplainerBinaryTest, LedgerClientAndServiceDown) {
   // are in (every 0.1 s).
   std::string out;
   for (int i = 0; i < 100; ++i) {
-    auto [code, text] = RunCommand({XGDRL_EXPLAIN_BIN, "resources", "--endpoint",
-                             explainer.endpoint(), "--json", "--history"});
+    auto [code, text] =
+        RunCommand({XGDRL_EXPLAIN_BIN, "resources", "--endpoint",
+                    explainer.endpoint(), "--json", "--history"});
     ASSERT_EQ(code, 0) << text;
     out = text;
     if (text.find("\"pid\":" + pid) != std::string::npos) break;
@@ -121,7 +79,7 @@ TEST(ExplainerBinaryTest, LedgerClientAndServiceDown) {
   EXPECT_NE(out.find("\"pid\":" + pid), std::string::npos) << out;
 
   auto [why_code, why] = RunCommand({XGDRL_EXPLAIN_BIN, "why", "--actor", "1",
-                              "--endpoint", explainer.endpoint()});
+                                     "--endpoint", explainer.endpoint()});
   EXPECT_EQ(why_code, 1) << why;
   EXPECT_NE(why.find("unknown actor 1"), std::string::npos) << why;
 
@@ -149,7 +107,7 @@ TEST(ExplainerBinaryTest, LedgerClientAndServiceDown) {
   // The service is down now: exit code 2 and a message saying so.
   auto [down_code, down] =
       RunCommand({XGDRL_EXPLAIN_BIN, "why", "--actor", "1", "--endpoint",
-           explainer.endpoint(), "--timeout", "300"});
+                  explainer.endpoint(), "--timeout", "300"});
   EXPECT_EQ(down_code, 2) << down;
   EXPECT_NE(down.find("is xgdrl-explainer running"), std::string::npos) << down;
   std::filesystem::remove_all(dir);

@@ -24,7 +24,7 @@ namespace xgdrl {
 namespace {
 
 using std::chrono::milliseconds;
-using testing::Process;
+using Process = testing::ChildProcess;
 using testing::ReadFile;
 
 constexpr double kStartTimeoutS = 60;  // a loaded 2-core machine

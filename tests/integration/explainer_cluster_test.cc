@@ -16,7 +16,7 @@
 namespace xgdrl {
 namespace {
 
-using testing::Process;
+using Process = testing::ChildProcess;
 using testing::ReadFile;
 
 std::string TempDir(const std::string& name) {

@@ -14,7 +14,7 @@
 namespace xgdrl {
 namespace {
 
-using testing::Process;
+using Process = testing::ChildProcess;
 using testing::ReadFile;
 
 // The return column (4th) of the learner's episodes.csv, in arrival order.

@@ -17,8 +17,8 @@
 #include "learner/checkpoint.h"
 #include "learner/update_core.h"
 #include "nn/io/proto_convert.h"
-#include "tests/learner/subprocess.h"
 #include "tests/learner/test_config.h"
+#include "tests/util/child_process.h"
 #include "transport/envelope.h"
 #include "transport/frame_codec.h"
 #include "transport/socket.h"
@@ -27,8 +27,8 @@ namespace xgdrl::learner {
 namespace {
 
 using std::chrono::milliseconds;
-using testing::Subprocess;
-using testing::TokenAfter;
+using Subprocess = xgdrl::testing::ChildProcess;
+using xgdrl::testing::TokenAfter;
 
 constexpr int kStates = 3;      // s0 -> s1 -> s2 -> end
 constexpr float kGamma = 0.9f;  // learner.gamma in the test config
@@ -271,7 +271,7 @@ TEST(LearnerProcessTest,
   }
   EXPECT_FALSE(trained->p_network().empty());
   learner->Signal(SIGTERM);
-  ASSERT_EQ(learner->Wait(milliseconds(10000)), 0);
+  ASSERT_EQ(learner->Wait(10), 0);
 
   // The checkpoint at exit holds Q close to the analytic values.
   auto core_config = CoreConfigFromRunConfig(testing::TestConfig());
@@ -319,7 +319,7 @@ TEST(LearnerProcessTest,
   // Phase B: the replay is down. The resumed learner waits, publishing the
   // checkpoint's weights as version saved + 1 at the saved step.
   replay->Signal(SIGTERM);
-  ASSERT_EQ(replay->Wait(milliseconds(10000)), 0);
+  ASSERT_EQ(replay->Wait(10), 0);
   replay.reset();
   learner = std::make_unique<Subprocess>(std::vector<std::string>{
       XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
@@ -350,7 +350,7 @@ TEST(LearnerProcessTest,
       "replay.sampler=PRIORITIZED"});
   ASSERT_TRUE(replay->ReadLineWith("listening on", milliseconds(10000)));
   FeedReplay(&context, replay_ep, 4);
-  ASSERT_EQ(learner->Wait(milliseconds(30000)), 0);
+  ASSERT_EQ(learner->Wait(30), 0);
   {
     Client control(&context, transport::SocketKind::kDealer, replay_ep);
     proto::Envelope request;
@@ -361,7 +361,7 @@ TEST(LearnerProcessTest,
     EXPECT_GE(reply.replay_stats().samples(), 30u * 64);  // Q + P batches
   }
   replay->Signal(SIGTERM);
-  EXPECT_EQ(replay->Wait(milliseconds(10000)), 0);
+  EXPECT_EQ(replay->Wait(10), 0);
 
   auto header2 = LoadLearnerCheckpoint(dir + "/learner.ckpt", core->get());
   ASSERT_TRUE(header2.ok());

@@ -14,11 +14,10 @@
 #include <tuple>
 
 #include "tests/replay/chunk_builder.h"
+#include "tests/util/child_process.h"
 #include "transport/envelope.h"
 #include "transport/frame_codec.h"
 #include "transport/socket.h"
-
-extern char** environ;
 
 namespace xgdrl::replay {
 namespace {
@@ -35,7 +34,29 @@ class ServerProcess {
  public:
   // `flags` go before the single --set list, which ends with `overrides`.
   explicit ServerProcess(std::vector<std::string> flags,
-                         std::vector<std::string> overrides = {}) {
+                         std::vector<std::string> overrides = {})
+      : process_(Args(flags, overrides)) {}
+
+  // Reads stdout (at most 20 s) until a line containing `marker`; returns
+  // the rest of it ("" if none came).
+  std::string WaitForLine(const std::string& marker) {
+    auto line = process_.ReadLineWith(marker, std::chrono::seconds(20));
+    return line ? line->substr(line->find(marker) + marker.size()) : "";
+  }
+
+  std::string Endpoint() { return WaitForLine("listening on "); }
+
+  // Waits (at most 20 s) for the process to exit by itself; returns its
+  // exit status, or -1 if it had to be killed or died of a signal.
+  int Wait() { return ExitOf(process_.Wait(20)); }
+
+  // Sends SIGTERM and returns the exit status (or -1, as Wait).
+  int Terminate() { return ExitOf(process_.Stop(SIGTERM, 60)); }
+
+ private:
+  static std::vector<std::string> Args(
+      const std::vector<std::string>& flags,
+      const std::vector<std::string>& overrides) {
     std::vector<std::string> args = {XGDRL_REPLAY_BIN, "--config",
                                      "orchestration/configs/smoke.textproto",
                                      "--endpoint", "tcp://127.0.0.1:*"};
@@ -46,82 +67,11 @@ class ServerProcess {
       args.push_back(a);
     }
     args.insert(args.end(), overrides.begin(), overrides.end());
-    int fds[2];
-    XG_CHECK(pipe(fds) == 0);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, fds[0]);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    XG_CHECK(posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(),
-                         environ) == 0)
-        << "cannot start " << argv[0];
-    posix_spawn_file_actions_destroy(&actions);
-    close(fds[1]);
-    out_ = fds[0];
+    return args;
   }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    close(out_);
-  }
+  static int ExitOf(int code) { return code >= 128 ? -1 : code; }
 
-  // Reads stdout until a line containing `marker`; returns the rest of it.
-  std::string WaitForLine(const std::string& marker) {
-    while (true) {
-      size_t pos = buffer_.find(marker);
-      size_t eol = pos == std::string::npos ? pos : buffer_.find('\n', pos);
-      if (eol != std::string::npos) {
-        std::string rest =
-            buffer_.substr(pos + marker.size(), eol - pos - marker.size());
-        buffer_.erase(0, eol + 1);
-        return rest;
-      }
-      pollfd p{out_, POLLIN, 0};
-      if (poll(&p, 1, 20000) <= 0) return "";
-      char chunk[4096];
-      const ssize_t n = read(out_, chunk, sizeof(chunk));
-      if (n <= 0) return "";
-      buffer_.append(chunk, n);
-    }
-  }
-
-  std::string Endpoint() { return WaitForLine("listening on "); }
-
-  // Waits (at most 20 s for its stdout to close) for the process to exit by
-  // itself; returns its exit status, or -1 if it had to be killed.
-  int Wait() {
-    char chunk[4096];
-    pollfd p{out_, POLLIN, 0};
-    ssize_t n = 1;
-    while (n > 0 && poll(&p, 1, 20000) > 0)
-      n = read(out_, chunk, sizeof(chunk));
-    const bool closed = n == 0;  // EOF: the process is exiting
-    if (!closed) kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    if (!closed) return -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
-  // Sends SIGTERM and returns the exit status (or -1 if killed).
-  int Terminate() {
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int out_ = -1;
-  std::string buffer_;
+  xgdrl::testing::ChildProcess process_;
 };
 
 class Client {
