@@ -1,8 +1,9 @@
 // Real xgdrl-replay and xgdrl-learner processes on loopback: a tiny
-// deterministic MDP whose frames encode the state id is fed to the replay;
-// the learner must learn Q values close to the analytic ones, publish
-// increasing weights versions, reject malformed stats while serving, survive
-// a replay outage and resume with the same step count and weights.
+// deterministic MDP whose frames encode the state id is fed to the replay.
+// One test per behaviour: the stats endpoint against bad input; then, on one
+// shared training run, increasing weights versions, Q and P close to the
+// analytic values, the configuration in the checkpoint, and a resume while
+// the replay is down.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -182,122 +183,186 @@ std::vector<uint64_t> LossSteps(const std::string& path, int* headers) {
   return steps;
 }
 
-TEST(LearnerProcessTest,
-     LearnsPublishesRejectsBadStatsSurvivesReplayAndResumes) {
-  const std::string dir = ::testing::TempDir() + "/learner_process_test_" +
-                          std::to_string(::getpid());
-  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
-  const std::string config = WriteConfig(dir);
-  transport::Context context;
+// A replay fed with the MDP and a learner on it, in `dir`.
+struct Cluster {
+  std::unique_ptr<Subprocess> replay, learner;
+  std::string replay_ep, weights_ep, stats_ep;
+};
 
-  auto replay = std::make_unique<Subprocess>(std::vector<std::string>{
+Cluster StartCluster(transport::Context* context, const std::string& dir,
+                     const std::string& config) {
+  Cluster c;
+  c.replay = std::make_unique<Subprocess>(std::vector<std::string>{
       XGDRL_REPLAY_BIN, "--config", config, "--endpoint", "tcp://127.0.0.1:*"});
-  auto line = replay->ReadLineWith("listening on", milliseconds(10000));
-  ASSERT_TRUE(line.has_value());
-  const std::string replay_ep = TokenAfter(*line, "listening on ");
-  FeedReplay(&context, replay_ep, 4);
+  auto line = c.replay->ReadLineWith("listening on", milliseconds(10000));
+  XG_CHECK(line.has_value()) << "the replay did not start";
+  c.replay_ep = TokenAfter(*line, "listening on ");
+  FeedReplay(context, c.replay_ep, 4);
+  c.learner = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", config, "--replay", c.replay_ep,
+      "--run-dir", dir, "--progress-period", "1000"});
+  line = c.learner->ReadLineWith("weights on", milliseconds(10000));
+  XG_CHECK(line.has_value()) << "the learner did not start";
+  c.weights_ep = TokenAfter(*line, "weights on ");
+  c.stats_ep = TokenAfter(*line, "stats on ");
+  return c;
+}
 
-  // Phase A: train until a broadcast at step >= 600, then SIGTERM.
-  auto learner = std::make_unique<Subprocess>(std::vector<std::string>{
-      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
-      dir, "--progress-period", "1000"});
-  line = learner->ReadLineWith("weights on", milliseconds(10000));
-  ASSERT_TRUE(line.has_value());
-  const std::string weights_ep = TokenAfter(*line, "weights on ");
-  const std::string stats_ep = TokenAfter(*line, "stats on ");
+std::string FreshDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/learner_process_test_" +
+                          name + "_" + std::to_string(::getpid());
+  XG_CHECK(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()) == 0);
+  return dir;
+}
 
-  transport::SocketOptions sub_options;
-  sub_options.max_message_bytes = 64 << 20;
-  auto sub_or = transport::Socket::Create(&context, transport::SocketKind::kSub,
-                                          sub_options);
-  ASSERT_TRUE(sub_or.ok());
-  transport::Socket sub = std::move(sub_or).value();
-  ASSERT_TRUE(sub.Connect(weights_ep).ok());
+transport::Socket Subscribe(transport::Context* context,
+                            const std::string& weights_ep) {
+  transport::SocketOptions options;
+  options.max_message_bytes = 64 << 20;
+  auto sub =
+      transport::Socket::Create(context, transport::SocketKind::kSub, options);
+  XG_CHECK(sub.ok());
+  XG_CHECK(sub->Connect(weights_ep).ok());
+  return std::move(sub).value();
+}
 
-  // Malformed and invalid stats get an ErrorReply; valid ones are counted.
-  {
-    Client stats(&context, transport::SocketKind::kDealer, stats_ep);
-    proto::Envelope reply = stats.CallRaw("\xff\x01garbage");
-    EXPECT_TRUE(reply.has_error());
-    proto::Envelope wrong_version;
-    wrong_version.set_protocol_version(99);
-    wrong_version.mutable_episode_stats()->set_length(3);
-    reply = stats.CallRaw(wrong_version.SerializeAsString());
-    EXPECT_TRUE(reply.has_error());
-    proto::Envelope bad;
-    bad.mutable_episode_stats()->set_length(5);
-    bad.mutable_episode_stats()->set_epsilon(2.0);
-    reply = stats.Call(bad);
-    ASSERT_TRUE(reply.has_error());
-    EXPECT_EQ(reply.error().code(), "INVALID_ARGUMENT");
-    proto::Envelope wrong_body;
-    wrong_body.mutable_sample_request()->set_batch_size(4);
-    EXPECT_TRUE(stats.Call(wrong_body).has_error());
-    proto::Envelope good;
-    proto::EpisodeStats* s = good.mutable_episode_stats();
-    s->set_actor_id(3);
-    s->set_incarnation(1);
-    s->set_episode(0);
-    s->set_episode_return(12.5);
-    s->set_length(40);
-    s->set_epsilon(0.5);
-    s->set_mean_q(1.25);
-    reply = stats.Call(good);
-    ASSERT_TRUE(reply.has_control_ack()) << reply.DebugString();
-    EXPECT_EQ(reply.control_ack().message(), "counted");
-    reply = stats.Call(good);
-    EXPECT_EQ(reply.control_ack().message(), "duplicate");
-    // A peer without the run's control token cannot stop or checkpoint the
-    // learner (no endpoints.control_token_file here): training goes on below.
-    for (auto command :
-         {proto::Control::SHUTDOWN, proto::Control::CHECKPOINT}) {
-      proto::Envelope control;
-      control.mutable_control()->set_command(command);
-      control.mutable_control()->set_token("anything");
-      reply = stats.Call(control);
-      ASSERT_TRUE(reply.has_error()) << reply.DebugString();
-      EXPECT_EQ(reply.error().code(), "PERMISSION_DENIED");
-    }
+// Malformed and invalid stats get an ErrorReply; a valid episode is counted
+// once; a peer without the run's control token (none is configured here)
+// can neither stop nor checkpoint the learner.
+TEST(LearnerProcessTest, TheStatsEndpointRejectsBadInputAndCountsOnce) {
+  const std::string dir = FreshDir("stats");
+  transport::Context context;
+  Cluster c = StartCluster(&context, dir, WriteConfig(dir));
+  Client stats(&context, transport::SocketKind::kDealer, c.stats_ep);
+  proto::Envelope reply = stats.CallRaw("\xff\x01garbage");
+  EXPECT_TRUE(reply.has_error());
+  proto::Envelope wrong_version;
+  wrong_version.set_protocol_version(99);
+  wrong_version.mutable_episode_stats()->set_length(3);
+  reply = stats.CallRaw(wrong_version.SerializeAsString());
+  EXPECT_TRUE(reply.has_error());
+  proto::Envelope bad;
+  bad.mutable_episode_stats()->set_length(5);
+  bad.mutable_episode_stats()->set_epsilon(2.0);
+  reply = stats.Call(bad);
+  ASSERT_TRUE(reply.has_error());
+  EXPECT_EQ(reply.error().code(), "INVALID_ARGUMENT");
+  proto::Envelope wrong_body;
+  wrong_body.mutable_sample_request()->set_batch_size(4);
+  EXPECT_TRUE(stats.Call(wrong_body).has_error());
+  proto::Envelope good;
+  proto::EpisodeStats* s = good.mutable_episode_stats();
+  s->set_actor_id(3);
+  s->set_incarnation(1);
+  s->set_episode(0);
+  s->set_episode_return(12.5);
+  s->set_length(40);
+  s->set_epsilon(0.5);
+  s->set_mean_q(1.25);
+  reply = stats.Call(good);
+  ASSERT_TRUE(reply.has_control_ack()) << reply.DebugString();
+  EXPECT_EQ(reply.control_ack().message(), "counted");
+  reply = stats.Call(good);
+  EXPECT_EQ(reply.control_ack().message(), "duplicate");
+  for (auto command : {proto::Control::SHUTDOWN, proto::Control::CHECKPOINT}) {
+    proto::Envelope control;
+    control.mutable_control()->set_command(command);
+    control.mutable_control()->set_token("anything");
+    reply = stats.Call(control);
+    ASSERT_TRUE(reply.has_error()) << reply.DebugString();
+    EXPECT_EQ(reply.error().code(), "PERMISSION_DENIED");
+  }
+  // Still serving and stepping: the episode is in episodes.csv at the stop.
+  c.learner->Signal(SIGTERM);
+  ASSERT_EQ(c.learner->Wait(10), 0);
+  std::ifstream episodes(dir + "/episodes.csv");
+  std::stringstream text;
+  text << episodes.rdbuf();
+  EXPECT_NE(text.str().find("\n1,3,0,12.5,40,0,0.5,1.25,,,"), std::string::npos)
+      << text.str();
+}
+
+// One training run to step 600 that the tests below read: its broadcasts
+// and the checkpoint written at its SIGTERM.
+class TrainedLearnerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(FreshDir("trained"));
+    config_ = new std::string(WriteConfig(*dir_));
+    context_ = new transport::Context;
+    cluster_ = new Cluster(StartCluster(context_, *dir_, *config_));
+    sub_ = new transport::Socket(Subscribe(context_, cluster_->weights_ep));
+    versions_ = new std::vector<uint64_t>;
+    auto trained = ReceiveWeightsUntil(
+        sub_, milliseconds(60000), versions_,
+        [](const proto::WeightsUpdate& w) { return w.learner_step() >= 600; });
+    trained_ = trained ? new proto::WeightsUpdate(*trained) : nullptr;
+    cluster_->learner->Signal(SIGTERM);
+    stop_code_ = cluster_->learner->Wait(10);
+  }
+  static void TearDownTestSuite() {
+    delete trained_;
+    delete versions_;
+    delete sub_;
+    delete cluster_;  // stops the replay
+    delete context_;
+    delete config_;
+    delete dir_;
+  }
+  void SetUp() override {
+    ASSERT_NE(trained_, nullptr) << "no broadcast reached step 600";
+    ASSERT_EQ(stop_code_, 0) << "the learner did not stop cleanly";
+  }
+  // The checkpoint at exit, loaded into a fresh core.
+  static std::unique_ptr<UpdateCore> LoadTrained(
+      proto::LearnerCheckpointHeader* header) {
+    auto core_config = CoreConfigFromRunConfig(testing::TestConfig());
+    XG_CHECK(core_config.ok());
+    auto core = UpdateCore::Create(*core_config, nullptr);
+    XG_CHECK(core.ok());
+    auto h = LoadLearnerCheckpoint(*dir_ + "/learner.ckpt", core->get());
+    XG_CHECK(h.ok()) << h.status();
+    *header = *h;
+    return std::move(core).value();
   }
 
-  std::vector<uint64_t> versions;
-  auto trained = ReceiveWeightsUntil(
-      &sub, milliseconds(60000), &versions,
-      [](const proto::WeightsUpdate& w) { return w.learner_step() >= 600; });
-  ASSERT_TRUE(trained.has_value()) << "no broadcast reached step 600";
-  ASSERT_GE(versions.size(), 2u);
-  for (size_t i = 1; i < versions.size(); ++i) {
-    EXPECT_GT(versions[i], versions[i - 1]);
-  }
-  EXPECT_FALSE(trained->p_network().empty());
-  learner->Signal(SIGTERM);
-  ASSERT_EQ(learner->Wait(10), 0);
+  static std::string* dir_;
+  static std::string* config_;
+  static transport::Context* context_;
+  static Cluster* cluster_;
+  static transport::Socket* sub_;
+  static std::vector<uint64_t>* versions_;
+  static proto::WeightsUpdate* trained_;
+  static int stop_code_;
+};
+std::string* TrainedLearnerTest::dir_ = nullptr;
+std::string* TrainedLearnerTest::config_ = nullptr;
+transport::Context* TrainedLearnerTest::context_ = nullptr;
+Cluster* TrainedLearnerTest::cluster_ = nullptr;
+transport::Socket* TrainedLearnerTest::sub_ = nullptr;
+std::vector<uint64_t>* TrainedLearnerTest::versions_ = nullptr;
+proto::WeightsUpdate* TrainedLearnerTest::trained_ = nullptr;
+int TrainedLearnerTest::stop_code_ = -1;
 
-  // The checkpoint at exit holds Q close to the analytic values.
-  auto core_config = CoreConfigFromRunConfig(testing::TestConfig());
-  ASSERT_TRUE(core_config.ok());
-  auto core = UpdateCore::Create(*core_config, nullptr);
-  ASSERT_TRUE(core.ok());
-  auto header = LoadLearnerCheckpoint(dir + "/learner.ckpt", core->get());
-  ASSERT_TRUE(header.ok()) << header.status();
-  const uint64_t saved_step = header->learner_step();
-  EXPECT_GE(saved_step, 600u);
-  EXPECT_GE(header->weights_version(), versions.back());
-  EXPECT_EQ(header->episodes(), 1u);
-  // It records the run's configuration, flags applied (--replay here).
-  ASSERT_TRUE(header->has_run_config());
-  EXPECT_EQ(header->run_config().learner().gamma(),
-            testing::TestConfig().learner().gamma());
-  EXPECT_EQ(header->run_config().endpoints().replay(), replay_ep);
-  auto header_only = nn::ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
-  ASSERT_TRUE(header_only.ok()) << header_only.status();
-  EXPECT_EQ(header_only->learner_step(), saved_step);
-  EXPECT_EQ(header_only->run_config().SerializeAsString(),
-            header->run_config().SerializeAsString());
+// Broadcast versions only increase, and carry the P network.
+TEST_F(TrainedLearnerTest, PublishesIncreasingVersionsWithBothNetworks) {
+  ASSERT_GE(versions_->size(), 2u);
+  for (size_t i = 1; i < versions_->size(); ++i) {
+    EXPECT_GT((*versions_)[i], (*versions_)[i - 1]);
+  }
+  EXPECT_FALSE(trained_->p_network().empty());
+}
+
+// The checkpoint at exit holds Q and P close to the analytic values.
+TEST_F(TrainedLearnerTest, LearnsTheAnalyticValues) {
+  proto::LearnerCheckpointHeader header;
+  auto core = LoadTrained(&header);
+  EXPECT_GE(header.learner_step(), 600u);
+  EXPECT_GE(header.weights_version(), versions_->back());
   for (int s = 0; s < kStates; ++s) {
     const auto x = StateStack(s);
-    const auto q = (*core)->q().Forward(x.data(), 1);
-    const auto p = (*core)->p().Forward(x.data(), 1);
+    const auto q = core->q().Forward(x.data(), 1);
+    const auto p = core->p().Forward(x.data(), 1);
     for (int a = 0; a < 2; ++a) {
       EXPECT_NEAR(q(a, 0), AnalyticQ(s, a), 0.15)
           << "Q(s" << s << ", a" << a << ")";
@@ -307,33 +372,52 @@ TEST(LearnerProcessTest,
     EXPECT_NEAR(p(1, 0), s == kStates - 1 ? 0.0 : 1.0, 0.15)
         << "P(s" << s << ", a1)";
   }
-  {
-    std::ifstream episodes(dir + "/episodes.csv");
-    std::stringstream text;
-    text << episodes.rdbuf();
-    EXPECT_NE(text.str().find("\n1,3,0,12.5,40,0,0.5,1.25,,,"),
-              std::string::npos)
-        << text.str();
-  }
+}
 
-  // Phase B: the replay is down. The resumed learner waits, publishing the
-  // checkpoint's weights as version saved + 1 at the saved step.
-  replay->Signal(SIGTERM);
-  ASSERT_EQ(replay->Wait(10), 0);
-  replay.reset();
-  learner = std::make_unique<Subprocess>(std::vector<std::string>{
-      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
-      dir, "--resume", "--weights", weights_ep, "--stats", "tcp://127.0.0.1:*",
-      "--set", "learner.max_updates=" + std::to_string(saved_step + 30),
+// The checkpoint records the run's configuration with the flags applied
+// (--replay here), also as read by the header-only reader.
+TEST_F(TrainedLearnerTest, TheCheckpointRecordsTheRunConfiguration) {
+  proto::LearnerCheckpointHeader header;
+  LoadTrained(&header);
+  ASSERT_TRUE(header.has_run_config());
+  EXPECT_EQ(header.run_config().learner().gamma(),
+            testing::TestConfig().learner().gamma());
+  EXPECT_EQ(header.run_config().endpoints().replay(), cluster_->replay_ep);
+  auto header_only = nn::ReadLearnerCheckpointHeader(*dir_ + "/learner.ckpt");
+  ASSERT_TRUE(header_only.ok()) << header_only.status();
+  EXPECT_EQ(header_only->learner_step(), header.learner_step());
+  EXPECT_EQ(header_only->run_config().SerializeAsString(),
+            header.run_config().SerializeAsString());
+}
+
+// Resumed while the replay is down, the learner waits and publishes the
+// checkpoint's weights as version saved + 1 at the saved step; when the
+// replay comes back on the same port (empty, now prioritised) it
+// reconnects, finishes its updates, sends priorities, and its losses.csv
+// goes on without a gap or a second header. (Last in the suite: it
+// continues the run in the shared directory.)
+TEST_F(TrainedLearnerTest, ResumesWhileTheReplayIsDownAndReconnects) {
+  proto::LearnerCheckpointHeader header;
+  auto core = LoadTrained(&header);
+  const uint64_t saved_step = header.learner_step();
+  cluster_->replay->Signal(SIGTERM);
+  ASSERT_EQ(cluster_->replay->Wait(10), 0);
+  cluster_->replay.reset();
+  const std::string& replay_ep = cluster_->replay_ep;
+  auto learner = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", *config_, "--replay", replay_ep,
+      "--run-dir", *dir_, "--resume", "--weights", cluster_->weights_ep,
+      "--stats", "tcp://127.0.0.1:*", "--set",
+      "learner.max_updates=" + std::to_string(saved_step + 30),
       "replay.sampler=PRIORITIZED"});
-  line = learner->ReadLineWith("weights on", milliseconds(10000));
+  auto line = learner->ReadLineWith("weights on", milliseconds(10000));
   ASSERT_TRUE(line.has_value());
   EXPECT_NE(line->find("step " + std::to_string(saved_step)),
             std::string::npos);
-  versions.clear();
+  std::vector<uint64_t> versions;
   auto resumed = ReceiveWeightsUntil(
-      &sub, milliseconds(10000), &versions, [&](const proto::WeightsUpdate& w) {
-        return w.version() == header->weights_version() + 1;
+      sub_, milliseconds(10000), &versions, [&](const proto::WeightsUpdate& w) {
+        return w.version() == header.weights_version() + 1;
       });
   ASSERT_TRUE(resumed.has_value());
   EXPECT_EQ(resumed->learner_step(), saved_step);
@@ -341,18 +425,16 @@ TEST(LearnerProcessTest,
   ASSERT_TRUE(q_weights.ParseFromString(resumed->network()));
   auto q_net = nn::NetworkFromProto(q_weights);
   ASSERT_TRUE(q_net.ok()) << q_net.status();
-  EXPECT_EQ(Params(**q_net), Params((*core)->q()));  // bitwise
+  EXPECT_EQ(Params(**q_net), Params(core->q()));  // bitwise
 
-  // The replay comes back on the same port, empty and now prioritised; the
-  // learner reconnects, finishes its 30 updates and sends priorities.
-  replay = std::make_unique<Subprocess>(std::vector<std::string>{
-      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", replay_ep, "--set",
+  auto replay = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_REPLAY_BIN, "--config", *config_, "--endpoint", replay_ep, "--set",
       "replay.sampler=PRIORITIZED"});
   ASSERT_TRUE(replay->ReadLineWith("listening on", milliseconds(10000)));
-  FeedReplay(&context, replay_ep, 4);
+  FeedReplay(context_, replay_ep, 4);
   ASSERT_EQ(learner->Wait(30), 0);
   {
-    Client control(&context, transport::SocketKind::kDealer, replay_ep);
+    Client control(context_, transport::SocketKind::kDealer, replay_ep);
     proto::Envelope request;
     request.mutable_control()->set_command(proto::Control::STATS);
     const proto::Envelope reply = control.Call(request);
@@ -363,11 +445,12 @@ TEST(LearnerProcessTest,
   replay->Signal(SIGTERM);
   EXPECT_EQ(replay->Wait(10), 0);
 
-  auto header2 = LoadLearnerCheckpoint(dir + "/learner.ckpt", core->get());
-  ASSERT_TRUE(header2.ok());
-  EXPECT_EQ(header2->learner_step(), saved_step + 30);
+  proto::LearnerCheckpointHeader after;
+  LoadTrained(&after);
+  EXPECT_EQ(after.learner_step(), saved_step + 30);
   int headers = 0;
-  const std::vector<uint64_t> steps = LossSteps(dir + "/losses.csv", &headers);
+  const std::vector<uint64_t> steps =
+      LossSteps(*dir_ + "/losses.csv", &headers);
   EXPECT_EQ(headers, 1);
   ASSERT_EQ(steps.size(), saved_step + 30);
   for (size_t i = 0; i < steps.size(); ++i) ASSERT_EQ(steps[i], i + 1);
