@@ -280,6 +280,9 @@ TEST(LearnerProcessTest, TheStatsEndpointRejectsBadInputAndCountsOnce) {
   text << episodes.rdbuf();
   EXPECT_NE(text.str().find("\n1,3,0,12.5,40,0,0.5,1.25,,,"), std::string::npos)
       << text.str();
+  auto header = nn::ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
+  ASSERT_TRUE(header.ok()) << header.status();
+  EXPECT_EQ(header->episodes(), 1u);
 }
 
 // One training run to step 600 that the tests below read: its broadcasts
