@@ -1,5 +1,7 @@
 #include "common/status_file.h"
 
+#include <unistd.h>
+
 #include <sstream>
 
 #include "common/atomic_file.h"
@@ -31,6 +33,17 @@ Status WriteStatusFile(const std::string& path, const StatusFields& fields) {
     text += key + " " + value + "\n";
   }
   return WriteFileAtomically(path, text);
+}
+
+Status WriteServerStatus(const std::string& path, const std::string& state,
+                         const std::string& endpoint,
+                         const StatusFields& extra) {
+  if (path.empty()) return Status::Ok();
+  StatusFields fields = {{"state", state},
+                         {"pid", std::to_string(::getpid())},
+                         {"endpoint", endpoint}};
+  fields.insert(fields.end(), extra.begin(), extra.end());
+  return WriteStatusFile(path, fields);
 }
 
 StatusOr<StatusFields> ReadStatusFile(const std::string& path) {

@@ -23,6 +23,12 @@ using StatusFields = std::vector<std::pair<std::string, std::string>>;
 // whitespace or a value with a line break; Unavailable on an I/O error.
 Status WriteStatusFile(const std::string& path, const StatusFields& fields);
 
+// A server's status: its state ("running", "stopped"), pid and bound
+// endpoint, then `extra`. Nothing is written when `path` is empty.
+Status WriteServerStatus(const std::string& path, const std::string& state,
+                         const std::string& endpoint,
+                         const StatusFields& extra = {});
+
 // The fields of a status file, in order. NotFound if it does not exist;
 // DataLoss for a line that is not "key value".
 StatusOr<StatusFields> ReadStatusFile(const std::string& path);

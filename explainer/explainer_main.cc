@@ -113,15 +113,8 @@ Status Main(int argc, char** argv) {
   // Tests and scripts read this line to learn the bound port.
   std::cout << "xgdrl-explainer: listening on " << service->endpoint()
             << std::endl;
-  auto write_status = [&](const char* state) {
-    return status_file.empty()
-               ? Status::Ok()
-               : WriteStatusFile(status_file,
-                                 {{"state", state},
-                                  {"pid", std::to_string(::getpid())},
-                                  {"endpoint", service->endpoint()}});
-  };
-  XG_RETURN_IF_ERROR(write_status("running"));
+  XG_RETURN_IF_ERROR(
+      WriteServerStatus(status_file, "running", service->endpoint()));
   // The explainer is in its own ledger like every other process.
   monitoring::ResourceReporterOptions reporter_options;
   reporter_options.endpoint = service->endpoint();
@@ -133,7 +126,7 @@ Status Main(int argc, char** argv) {
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
   std::cout << "xgdrl-explainer: stopped" << std::endl;
-  return write_status("stopped");
+  return WriteServerStatus(status_file, "stopped", service->endpoint());
 }
 
 }  // namespace

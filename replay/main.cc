@@ -101,13 +101,8 @@ Status Main(int argc, char** argv) {
   std::cout << "xgdrl-replay: listening on " << service->endpoint()
             << std::endl;
   auto write_status = [&](const char* state) {
-    return status_file.empty()
-               ? Status::Ok()
-               : WriteStatusFile(status_file,
-                                 {{"state", state},
-                                  {"pid", std::to_string(::getpid())},
-                                  {"endpoint", service->endpoint()},
-                                  {"size", std::to_string(table.size())}});
+    return WriteServerStatus(status_file, state, service->endpoint(),
+                             {{"size", std::to_string(table.size())}});
   };
   XG_RETURN_IF_ERROR(write_status("running"));
   // The cluster's resource ledger (kept by the explainer, if configured).

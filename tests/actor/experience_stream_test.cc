@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <deque>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -115,8 +117,25 @@ class ExperienceStreamTest : public ::testing::Test {
     XG_CHECK(s->Connect(endpoint).ok());
     return std::move(*s);
   }
+  // A replay on a free port and a stream to it (replay_, socket_, stream_,
+  // episodes_) that has 10 transitions of one episode stored there.
+  void StreamTenToAReplay() {
+    replay_ = std::make_unique<ReplayThread>(Config(), &context_);
+    endpoint_ = replay_->endpoint();
+    socket_.emplace(Dealer(endpoint_));
+    stream_.emplace(Options(), &*socket_, &log_);
+    episodes_.emplace(&*stream_);
+    Play(&*episodes_, &*stream_, 10, 100);
+    ASSERT_TRUE(PumpUntilIdle(&*stream_));
+  }
+
   transport::Context context_;
   std::ostringstream log_;
+  std::unique_ptr<ReplayThread> replay_;
+  std::string endpoint_;
+  std::optional<transport::Socket> socket_;
+  std::optional<ExperienceStream> stream_;
+  std::optional<Episodes> episodes_;
 };
 
 TEST_F(ExperienceStreamTest, EveryTransitionIsStoredOnceWithItsFrames) {
@@ -171,25 +190,19 @@ TEST_F(ExperienceStreamTest, FullStreamHoldsEverythingUntilTheReplayComes) {
 }
 
 TEST_F(ExperienceStreamTest, FreshReplayAfterARestartTakesTheStreamOn) {
-  auto replay = std::make_unique<ReplayThread>(Config(), &context_);
-  const std::string endpoint = replay->endpoint();
-  transport::Socket socket = Dealer(endpoint);
-  ExperienceStream stream(Options(), &socket, &log_);
-  Episodes episodes(&stream);
-  Play(&episodes, &stream, 10, 100);
-  ASSERT_TRUE(PumpUntilIdle(&stream));
-  replay->Stop();
-  EXPECT_EQ(replay->table().Stats().inserts(), 10u);
+  StreamTenToAReplay();
+  replay_->Stop();
+  EXPECT_EQ(replay_->table().Stats().inserts(), 10u);
 
   // A replay without state on the same port accepts the stream where it is.
-  replay = std::make_unique<ReplayThread>(Config(), &context_, endpoint);
-  Play(&episodes, &stream, 12, 100);
-  stream.Flush();
-  ASSERT_TRUE(PumpUntilIdle(&stream));
-  replay->Stop();
-  EXPECT_EQ(replay->table().Stats().inserts(), 12u);
-  EXPECT_EQ(stream.counters().transitions_acked, 22u);
-  EXPECT_EQ(stream.counters().chunks_lost_by_replay, 0u);
+  replay_ = std::make_unique<ReplayThread>(Config(), &context_, endpoint_);
+  Play(&*episodes_, &*stream_, 12, 100);
+  stream_->Flush();
+  ASSERT_TRUE(PumpUntilIdle(&*stream_));
+  replay_->Stop();
+  EXPECT_EQ(replay_->table().Stats().inserts(), 12u);
+  EXPECT_EQ(stream_->counters().transitions_acked, 22u);
+  EXPECT_EQ(stream_->counters().chunks_lost_by_replay, 0u);
 }
 
 // A chunk lost with the old connection to a restarted replay, so that the
@@ -198,14 +211,11 @@ TEST_F(ExperienceStreamTest, FreshReplayAfterARestartTakesTheStreamOn) {
 // relay on the same port that drops the first chunk it receives and hands
 // the rest to a fresh table.
 TEST_F(ExperienceStreamTest, AChunkLostBeforeAFreshReplayIsResentNotSkipped) {
-  auto replay = std::make_unique<ReplayThread>(Config(), &context_);
-  const std::string endpoint = replay->endpoint();
-  transport::Socket socket = Dealer(endpoint);
-  ExperienceStream stream(Options(), &socket, &log_);
-  Episodes episodes(&stream);
-  Play(&episodes, &stream, 10, 100);
-  ASSERT_TRUE(PumpUntilIdle(&stream));
-  replay.reset();
+  StreamTenToAReplay();
+  replay_.reset();
+  const std::string endpoint = endpoint_;
+  ExperienceStream& stream = *stream_;
+  Episodes& episodes = *episodes_;
 
   // Sequences 2, 3 and 4 wait in the socket's queue for a peer.
   for (int i = 0; i < 15; ++i) {

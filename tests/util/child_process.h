@@ -119,15 +119,7 @@ class ChildProcess {
         buffer_.erase(0, nl + 1);
         if (line.find(needle) != std::string::npos) return line;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return std::nullopt;
-      pollfd p{out_, POLLIN, 0};
-      if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
-      char chunk[4096];
-      const ssize_t n = read(out_, chunk, sizeof(chunk));
-      if (n <= 0) return std::nullopt;
-      buffer_.append(chunk, n);
+      if (ReadMore(deadline) != Read::kMore) return std::nullopt;
     }
   }
 
@@ -136,17 +128,10 @@ class ChildProcess {
   std::optional<std::string> ReadToEnd(std::chrono::milliseconds timeout) {
     XG_CHECK(out_ >= 0) << "ReadToEnd needs the pipe mode";
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (true) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return std::nullopt;
-      pollfd p{out_, POLLIN, 0};
-      if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
-      char chunk[4096];
-      const ssize_t n = read(out_, chunk, sizeof(chunk));
-      if (n <= 0) break;
-      buffer_.append(chunk, n);
+    Read r;
+    while ((r = ReadMore(deadline)) == Read::kMore) {
     }
+    if (r == Read::kDeadline) return std::nullopt;
     std::string all;
     all.swap(buffer_);
     return all;
@@ -193,6 +178,23 @@ class ChildProcess {
   }
 
  private:
+  enum class Read { kMore, kEnd, kDeadline };
+  // Appends what the pipe has (waiting until `deadline`) to buffer_.
+  Read ReadMore(std::chrono::steady_clock::time_point deadline) {
+    while (true) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return Read::kDeadline;
+      pollfd p{out_, POLLIN, 0};
+      if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char chunk[4096];
+      const ssize_t n = read(out_, chunk, sizeof(chunk));
+      if (n <= 0) return Read::kEnd;
+      buffer_.append(chunk, n);
+      return Read::kMore;
+    }
+  }
+
   void Spawn(std::vector<std::string>& args,
              const posix_spawn_file_actions_t* actions) {
     posix_spawnattr_t attr;
