@@ -168,9 +168,15 @@ class Run:
         return (self.val("unix_time_s") - self.start_unix) / 3600.0
 
     def best_validation(self):
-        """The validation row with the highest mean return, or None."""
+        """The row that became best.ckpt: the last one marked best (the
+        rule is validate_checkpoint.sh's: laps first since run 6, mean
+        return before), or the highest mean return when none is marked;
+        None without rows."""
         if not self.validation:
             return None
+        marked = [row for row in self.validation if row.get("best") == "1"]
+        if marked:
+            return marked[-1]
         means = self.val("return_mean")
         if np.all(np.isnan(means)):
             return None
@@ -288,7 +294,7 @@ def plot_validation(runs, path):
         ax_lap.set_ylim(-0.05, 1.05)
         ax_lap.set_xlabel(xlabel)
         ax_lap.grid(alpha=0.3)
-    fig.suptitle("validation (validation.csv; star: best mean return)",
+    fig.suptitle("validation (validation.csv; star: the checkpoint kept as best.ckpt)",
                  fontsize=10)
     save_figure(fig, path)
 
