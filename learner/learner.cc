@@ -248,8 +248,12 @@ void Learner::OnIdle() {
     if (!s.ok()) *options_.log << "xgdrl-learner: " << s << std::endl;
   }
   const uint32_t period = config_.learner().checkpoint_period_s();
-  if (!options_.checkpoint_path.empty() && period > 0 &&
-      now - last_checkpoint_ >= std::chrono::seconds(period)) {
+  const uint32_t period_steps = config_.learner().checkpoint_period_steps();
+  const bool time_due =
+      period > 0 && now - last_checkpoint_ >= std::chrono::seconds(period);
+  const bool steps_due =
+      period_steps > 0 && step_ - checkpoint_step_ >= period_steps;
+  if (!options_.checkpoint_path.empty() && (time_due || steps_due)) {
     const Status s = Checkpoint();
     if (!s.ok())
       *options_.log << "xgdrl-learner: checkpoint: " << s << std::endl;
@@ -298,6 +302,7 @@ Status Learner::Broadcast() {
 
 Status Learner::Checkpoint() {
   last_checkpoint_ = Clock::now();
+  checkpoint_step_ = step_;
   proto::LearnerCheckpointHeader h;
   h.set_learner_step(step_);
   h.set_weights_version(weights_version_);
@@ -434,7 +439,7 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
   should_stop_ = should_stop;
   start_ = Clock::now();
   last_checkpoint_ = last_flush_ = last_progress_ = start_;
-  run_start_step_ = progress_step_ = step_;
+  run_start_step_ = progress_step_ = checkpoint_step_ = step_;
   XG_RETURN_IF_ERROR(Broadcast());  // actors get weights before any update
   WriteStatus("running", 0);
   const uint64_t max_updates = config_.learner().max_updates();

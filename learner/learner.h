@@ -22,7 +22,8 @@
 // learner never exits because of the replay. A rate-limited request
 // (DEADLINE_EXCEEDED from the replay) is simply repeated.
 //
-// Checkpoints (learner/checkpoint.h) every checkpoint_period_s, on a
+// Checkpoints (learner/checkpoint.h) every checkpoint_period_s and every
+// checkpoint_period_steps updates (either may be 0: off), on a
 // CHECKPOINT control message, and when Run returns (SIGINT/SIGTERM,
 // max_updates, SHUTDOWN control message). A resumed learner continues the
 // step count, weights (bitwise), Adam state, counters and wall time; it then
@@ -154,6 +155,7 @@ class Learner {
   Clock::time_point start_;
   Clock::time_point last_republish_;
   Clock::time_point last_checkpoint_;
+  uint64_t checkpoint_step_ = 0;  // step_ at the last checkpoint
   Clock::time_point last_flush_;
   Clock::time_point last_progress_;
   uint64_t progress_step_ = 0;

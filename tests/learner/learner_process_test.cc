@@ -285,6 +285,39 @@ TEST(LearnerProcessTest, TheStatsEndpointRejectsBadInputAndCountsOnce) {
   EXPECT_EQ(header->episodes(), 1u);
 }
 
+// learner.checkpoint_period_steps: with the time period off, a learner
+// killed with SIGKILL after broadcasting step >= 250 has left the
+// checkpoint of step 200 (written before step 201 is computed) or later,
+// always at a multiple of 100.
+TEST(LearnerProcessTest, CheckpointsEveryNStepsSurviveAKill) {
+  const std::string dir = FreshDir("steps");
+  const std::string config = WriteConfig(dir);
+  transport::Context context;
+  auto replay = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", "tcp://127.0.0.1:*"});
+  auto line = replay->ReadLineWith("listening on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  const std::string replay_ep = TokenAfter(*line, "listening on ");
+  FeedReplay(&context, replay_ep, 4);
+  auto learner = std::make_unique<Subprocess>(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
+      dir, "--progress-period", "1000", "--set",
+      "learner.checkpoint_period_s=0", "learner.checkpoint_period_steps=100"});
+  line = learner->ReadLineWith("weights on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  transport::Socket sub = Subscribe(&context, TokenAfter(*line, "weights on "));
+  std::vector<uint64_t> versions;
+  ASSERT_TRUE(ReceiveWeightsUntil(
+      &sub, milliseconds(60000), &versions,
+      [](const proto::WeightsUpdate& w) { return w.learner_step() >= 250; }));
+  learner->Signal(SIGKILL);
+  EXPECT_EQ(learner->Wait(10), 128 + SIGKILL);
+  auto header = nn::ReadLearnerCheckpointHeader(dir + "/learner.ckpt");
+  ASSERT_TRUE(header.ok()) << header.status();
+  EXPECT_GE(header->learner_step(), 200u);
+  EXPECT_EQ(header->learner_step() % 100, 0u) << header->learner_step();
+}
+
 // One training run to step 600 that the tests below read: its broadcasts
 // and the checkpoint written at its SIGTERM.
 class TrainedLearnerTest : public ::testing::Test {
