@@ -266,6 +266,35 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
   return Status::Ok();
 }
 
+template <typename Message>
+void Table::ReadItemFields(const Message& m, Item* item) {
+  item->action = m.action();
+  item->reward = m.reward();
+  item->terminal = m.terminal();
+  item->truncated = m.truncated();
+  item->lap_finished = m.lap_finished();
+  item->episode = m.episode();
+  item->step = m.step();
+  item->bootstrap_steps = std::max<uint32_t>(1, m.bootstrap_steps());
+  if (m.has_lap_left()) item->lap_left = m.lap_left();
+  if (m.has_next_lap_left()) item->next_lap_left = m.next_lap_left();
+}
+
+template <typename Message>
+void Table::WriteItemFields(const Item& item, Message* m) {
+  m->set_action(item.action);
+  m->set_reward(item.reward);
+  m->set_terminal(item.terminal);
+  m->set_truncated(item.truncated);
+  m->set_lap_finished(item.lap_finished);
+  m->set_actor_id(item.actor_id);
+  m->set_episode(item.episode);
+  m->set_step(item.step);
+  m->set_bootstrap_steps(item.bootstrap_steps);
+  if (item.lap_left >= 0) m->set_lap_left(item.lap_left);
+  if (item.next_lap_left >= 0) m->set_next_lap_left(item.next_lap_left);
+}
+
 StatusOr<proto::ChunkAck> Table::InsertChunk(
     const proto::TransitionChunk& chunk) {
   return Insert(chunk, /*from_log=*/false);
@@ -339,17 +368,8 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
         frames_.Ref(h);
         item.frames.push_back(h);
       }
-      item.action = t.action();
-      item.reward = t.reward();
-      item.terminal = t.terminal();
-      item.truncated = t.truncated();
-      item.lap_finished = t.lap_finished();
+      ReadItemFields(t, &item);
       item.actor_id = chunk.actor_id();
-      item.episode = t.episode();
-      item.step = t.step();
-      item.bootstrap_steps = std::max<uint32_t>(1, t.bootstrap_steps());
-      if (t.has_lap_left()) item.lap_left = t.lap_left();
-      if (t.has_next_lap_left()) item.next_lap_left = t.next_lap_left();
       item.priority = t.priority() > 0 ? t.priority() : max_priority_;
       max_priority_ = std::max(max_priority_, item.priority);
       Append(std::move(item));
@@ -443,17 +463,7 @@ StatusOr<proto::SampleBatch> Table::Sample(uint32_t n) {
     for (uint32_t j = 0; j < stack; ++j) {
       out->add_next_obs_frame_indices(index_of(item.frames[stack + j]));
     }
-    out->set_action(item.action);
-    out->set_reward(item.reward);
-    out->set_terminal(item.terminal);
-    out->set_truncated(item.truncated);
-    out->set_lap_finished(item.lap_finished);
-    out->set_actor_id(item.actor_id);
-    out->set_episode(item.episode);
-    out->set_step(item.step);
-    out->set_bootstrap_steps(item.bootstrap_steps);
-    if (item.lap_left >= 0) out->set_lap_left(item.lap_left);
-    if (item.next_lap_left >= 0) out->set_next_lap_left(item.next_lap_left);
+    WriteItemFields(item, out);
     out->set_probability(pick.probability);
     // (N P)^-beta / max_j (N P_j)^-beta = (P / P_min)^-beta.
     out->set_importance_weight(static_cast<float>(
@@ -594,17 +604,7 @@ Status Table::SaveCheckpoint(const std::string& path) const {
         record.add_obs_frame_handles(item.frames[j]);
         record.add_next_obs_frame_handles(item.frames[frame_stack_ + j]);
       }
-      record.set_action(item.action);
-      record.set_reward(item.reward);
-      record.set_terminal(item.terminal);
-      record.set_truncated(item.truncated);
-      record.set_lap_finished(item.lap_finished);
-      record.set_actor_id(item.actor_id);
-      record.set_episode(item.episode);
-      record.set_step(item.step);
-      record.set_bootstrap_steps(item.bootstrap_steps);
-      if (item.lap_left >= 0) record.set_lap_left(item.lap_left);
-      if (item.next_lap_left >= 0) record.set_next_lap_left(item.next_lap_left);
+      WriteItemFields(item, &record);
       record.set_priority(item.priority);
       record.set_times_sampled(item.times_sampled);
       ok = SerializeDelimitedToZeroCopyStream(record, &out);
@@ -711,23 +711,14 @@ Status Table::RestoreCheckpoint(const std::string& path) {
         item.frames.push_back(h);
       }
     }
-    item.action = record.action();
-    item.reward = record.reward();
-    item.terminal = record.terminal();
-    item.truncated = record.truncated();
-    item.lap_finished = record.lap_finished();
-    item.actor_id = record.actor_id();
-    item.episode = record.episode();
-    item.step = record.step();
-    item.bootstrap_steps = std::max<uint32_t>(1, record.bootstrap_steps());
     if ((record.has_lap_left() && !IsLapFraction(record.lap_left())) ||
         (record.has_next_lap_left() &&
          !IsLapFraction(record.next_lap_left()))) {
       return DataLossError(path + ": item " + std::to_string(i) +
                            " has lap_left outside [0, 1]");
     }
-    if (record.has_lap_left()) item.lap_left = record.lap_left();
-    if (record.has_next_lap_left()) item.next_lap_left = record.next_lap_left();
+    ReadItemFields(record, &item);
+    item.actor_id = record.actor_id();
     item.priority = record.priority();
     item.times_sampled = record.times_sampled();
     Append(std::move(item));

@@ -151,6 +151,13 @@ class Table {
     double priority = 0;  // raw
     uint32_t times_sampled = 0;
   };
+  // The fields an Item shares with a Transition or a checkpoint's
+  // ReplayCheckpointItem (read) and with a SampledItem or a
+  // ReplayCheckpointItem (written): one copy each way (defined in table.cc).
+  template <typename Message>
+  static void ReadItemFields(const Message& m, Item* item);
+  template <typename Message>
+  static void WriteItemFields(const Item& item, Message* m);
   struct StreamState {
     uint64_t next_sequence = 0;
     uint64_t chunks = 0;
