@@ -54,6 +54,32 @@ StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path) {
   return header->run_config();
 }
 
+StatusOr<proto::RunConfig> ToolRunConfig(
+    const transport::ConfigFlags& config_flags, const std::string& checkpoint) {
+  StatusOr<proto::RunConfig> config = InvalidArgumentError("no configuration");
+  if (config_flags.path.empty()) {
+    config = CheckpointRunConfig(checkpoint);
+    if (!config.ok() &&
+        config.status().code() != StatusCode::kFailedPrecondition) {
+      return config.status();  // unreadable or corrupt: not a usage error
+    }
+    if (config.ok()) {
+      Status o = transport::ApplyConfigOverrides(config_flags.sets, &*config);
+      if (!o.ok()) config = o;
+    }
+  } else {
+    config = transport::LoadConfig(config_flags);
+  }
+  if (config.ok()) {
+    Status v = transport::ValidateEnvConfig(*config);
+    if (!v.ok()) config = v;
+  }
+  if (!config.ok()) {
+    return InvalidArgumentError(std::string(config.status().message()));
+  }
+  return config;
+}
+
 StatusOr<CheckpointWeights> LoadCheckpointWeights(
     const proto::RunConfig& config, const std::string& path) {
   StatusOr<nn::LearnerCheckpointFile> file =

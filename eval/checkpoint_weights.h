@@ -16,6 +16,7 @@
 #include "common/status.h"
 #include "proto/config.pb.h"
 #include "proto/wire.pb.h"
+#include "transport/config_loader.h"
 
 namespace xgdrl::eval {
 
@@ -30,6 +31,14 @@ struct CheckpointWeights {
 // for checkpoints written before the learner recorded it (the caller must
 // then supply the run's config); file errors as LoadLearnerCheckpoint.
 StatusOr<proto::RunConfig> CheckpointRunConfig(const std::string& path);
+
+// The configuration a tool that reads `checkpoint` runs with: the one the
+// checkpoint records with --set applied, or --config FILE (then --set) when
+// given. A configuration the user must fix (bad --config or --set, none
+// recorded, an invalid env section) is InvalidArgument, whatever its
+// cause; an unreadable or corrupt checkpoint keeps its own code.
+StatusOr<proto::RunConfig> ToolRunConfig(
+    const transport::ConfigFlags& config_flags, const std::string& checkpoint);
 
 // File errors (NotFound, DataLoss) with the path; FailedPrecondition for a
 // disagreement with config (a P-network mismatch names the learner.train_p

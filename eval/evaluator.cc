@@ -86,8 +86,8 @@ StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
 }
 
 Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
-                  int episode, Worker* w, EpisodeResult* result,
-                  std::vector<uint32_t>* actions) {
+                  int episode, const StepObserver& observer, Worker* w,
+                  EpisodeResult* result, std::vector<uint32_t>* actions) {
   agent::AgentEnv agent(w->env.get(), env_config);
   const uint64_t seed = o.seed_base + static_cast<uint64_t>(episode);
   XG_RETURN_IF_ERROR(agent.Reset(seed));
@@ -106,6 +106,7 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
       w->env->frames().WriteFloat(state.data());
       action = agent::ArgMax(w->policy->Q(state.data()));
     }
+    if (observer) observer(episode, agent.agent_steps(), action, *w->env);
     XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
     XG_ASSIGN_OR_RETURN(step, agent.Step(a));
     actions->push_back(static_cast<uint32_t>(action));
@@ -264,7 +265,8 @@ proto::EnvConfig EvalEnvConfig(const proto::EnvConfig& training,
 StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
                                    const proto::WeightsUpdate& weights,
                                    const EvalOptions& options,
-                                   const ProgressFn& progress) {
+                                   const ProgressFn& progress,
+                                   const StepObserver& observer) {
   XG_RETURN_IF_ERROR(ValidateOptions(options));
   const proto::EnvConfig env_config =
       EvalEnvConfig(config.env(), options.max_frames);
@@ -293,8 +295,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
     while (!failed) {
       const int i = next.fetch_add(1);
       if (i >= n) break;
-      Status s = RunEpisode(env_config, options, i, &*worker, &out.episodes[i],
-                            &actions);
+      Status s = RunEpisode(env_config, options, i, observer, &*worker,
+                            &out.episodes[i], &actions);
       if (s.ok() && i < options.calibration_episodes) {
         s = ScoreEpisodeStates(env_config, options, i, actions, &*worker,
                                &records[i], &rollout_steps[i]);

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "env/car_racing_env.h"
 #include "eval/metrics.h"
 #include "explainer/calibration.h"
 #include "proto/config.pb.h"
@@ -141,12 +142,22 @@ proto::EnvConfig EvalEnvConfig(const proto::EnvConfig& training,
 
 using ProgressFn = std::function<void(int episodes_done, int episodes_total)>;
 
+// Called at every agent step of every episode, before the action is applied:
+// the episode index, the agent steps taken so far, the action about to be
+// taken and the env in the state the policy saw (its frames() are the
+// network's input, its sim() the lap's progress). Called from worker
+// threads, one episode on one thread: writing to per-episode storage needs
+// no lock.
+using StepObserver = std::function<void(int episode, int step, int action,
+                                        const env::CarRacingEnv& env)>;
+
 // InvalidArgument for bad options or weights the policy refuses; env and
 // ground-truth errors pass through (the first one, with the episode).
 StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
                                    const proto::WeightsUpdate& weights,
                                    const EvalOptions& options,
-                                   const ProgressFn& progress = nullptr);
+                                   const ProgressFn& progress = nullptr,
+                                   const StepObserver& observer = nullptr);
 
 // Scores over all calibration pairs (or greedy ones only) for the methods
 // "success" and "learning" (when those networks are present),

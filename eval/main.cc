@@ -20,12 +20,6 @@ namespace {
 
 using xgdrl::Status;
 
-// A configuration the user must fix (bad --config or --set, or none
-// recorded in the checkpoint) is a usage error, whatever its code.
-Status Usage(const Status& s) {
-  return xgdrl::InvalidArgumentError(std::string(s.message()));
-}
-
 // A one-line bar redrawn in place on stderr (only when it is a terminal).
 void DrawProgress(int done, int total) {
   constexpr int kWidth = 30;
@@ -114,29 +108,10 @@ Status Main(int argc, char** argv) {
     return xgdrl::InvalidArgumentError("counts must be positive (see --help)");
   }
 
-  xgdrl::StatusOr<xgdrl::proto::RunConfig> config =
-      xgdrl::InvalidArgumentError("no configuration");
-  if (config_flags.path.empty()) {
-    config = xgdrl::eval::CheckpointRunConfig(checkpoint);
-    if (!config.ok() &&
-        config.status().code() != xgdrl::StatusCode::kFailedPrecondition) {
-      return config.status();  // unreadable or corrupt: not a usage error
-    }
-    if (config.ok()) {
-      Status o = xgdrl::transport::ApplyConfigOverrides(config_flags.sets,
-                                                        &config.value());
-      if (!o.ok()) config = o;
-    }
-  } else {
-    config = xgdrl::transport::LoadConfig(config_flags);
-  }
-  if (config.ok()) {
-    Status v = xgdrl::transport::ValidateEnvConfig(*config);
-    if (!v.ok()) config = v;
-  }
-  if (!config.ok()) return Usage(config.status());
+  XG_ASSIGN_OR_RETURN(const xgdrl::proto::RunConfig config,
+                      xgdrl::eval::ToolRunConfig(config_flags, checkpoint));
   XG_ASSIGN_OR_RETURN(const xgdrl::eval::CheckpointWeights weights,
-                      xgdrl::eval::LoadCheckpointWeights(*config, checkpoint));
+                      xgdrl::eval::LoadCheckpointWeights(config, checkpoint));
 
   xgdrl::eval::EvalReport report;
   xgdrl::eval::EvalOptions& o = report.options;
@@ -169,7 +144,7 @@ Status Main(int argc, char** argv) {
   XG_ASSIGN_OR_RETURN(
       report.result,
       xgdrl::eval::RunEvaluation(
-          *config, weights.weights, o,
+          config, weights.weights, o,
           tty ? xgdrl::eval::ProgressFn(DrawProgress) : nullptr));
   const xgdrl::explainer::CalibrationSet* applied =
       maps.empty() ? nullptr : &maps;

@@ -6,8 +6,13 @@
 #
 # Usage: orchestration/calibrate.sh [--workers N] [--rollouts K]
 #          [--epsilon E] [--interval S] [--fit-episodes N] [--score-episodes N]
-#          CHECKPOINT OUT_DIR
+#          [--refit-episodes N] CHECKPOINT OUT_DIR
 #
+#   refit  with --refit-episodes N > 0, first xgdrl-fit-success: the success
+#          network is refitted on N episodes of the explained policy
+#          (epsilon-greedy at --epsilon, seeds 3000000..), labelled with
+#          their outcomes; OUT_DIR/refit.ckpt (refit.txt: the epochs) is
+#          then the checkpoint calibrated below and the one to serve
 #   fit    xgdrl-eval on seeds 1000100.. (--fit-episodes, default 50): at
 #          every --interval agent steps (default 20) of each greedy episode
 #          the state is restored and K (--rollouts, default 16) rollouts of
@@ -27,7 +32,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
 WORKERS=2 ROLLOUTS=16 EPSILON=0.02 INTERVAL=20 FIT_EPISODES=50 SCORE_EPISODES=50
-usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+REFIT_EPISODES=0
+usage() { sed -n '2,31p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -37,6 +43,7 @@ while [ $# -gt 0 ]; do
     --interval) INTERVAL="$2"; shift 2 ;;
     --fit-episodes) FIT_EPISODES="$2"; shift 2 ;;
     --score-episodes) SCORE_EPISODES="$2"; shift 2 ;;
+    --refit-episodes) REFIT_EPISODES="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     --*) echo "calibrate.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) ARGS+=("$1"); shift ;;
@@ -47,6 +54,15 @@ CHECKPOINT="${ARGS[0]}" OUT="${ARGS[1]}"
 [ -f "$CHECKPOINT" ] || { echo "calibrate.sh: no checkpoint $CHECKPOINT" >&2; exit 2; }
 [ -x "$BIN/xgdrl-eval" ] || { echo "calibrate.sh: build first (orchestration/build.sh)" >&2; exit 2; }
 mkdir -p "$OUT"
+if [ "$REFIT_EPISODES" -gt 0 ]; then
+  echo "== refit the success network on seeds 3000000..$((3000000 + REFIT_EPISODES - 1))"
+  start=$SECONDS
+  "$BIN/xgdrl-fit-success" --checkpoint "$CHECKPOINT" --out "$OUT/refit.ckpt" \
+    --episodes "$REFIT_EPISODES" --epsilon "$EPSILON" --workers "$WORKERS" |
+    tee "$OUT/refit.txt"
+  echo "refit wall time $((SECONDS - start)) s" | tee -a "$OUT/refit.txt"
+  CHECKPOINT="$OUT/refit.ckpt"
+fi
 COMMON=(--checkpoint "$CHECKPOINT" --workers "$WORKERS" --rollouts "$ROLLOUTS"
         --calibration-epsilon "$EPSILON" --calibration-interval "$INTERVAL"
         --calibration-greedy-only)

@@ -16,3 +16,8 @@ xgdrl_add_test(eval_binary_tests
 target_compile_definitions(eval_binary_tests PRIVATE
   XGDRL_EVAL_BIN="$<TARGET_FILE:xgdrl-eval>")
 add_dependencies(eval_binary_tests xgdrl-eval)
+
+xgdrl_add_test(eval_success_fit_tests
+  SOURCES success_fit_test.cc
+  DEPS xgdrl_eval xgdrl_learner xgdrl_transport
+  LABELS unit)

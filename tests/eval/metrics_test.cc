@@ -77,5 +77,24 @@ TEST(MetricsTest, SpearmanRanksWithAveragedTies) {
   EXPECT_FALSE(SpearmanCorrelation({1, 2}, {4, 4}).has_value());
 }
 
+// Against 0/1 targets (the Monte-Carlo truth of a greedy policy in a
+// deterministic env), an untied estimate that ranks every success above
+// every failure scores sqrt(3 n0 n1 / (n^2 - 1)), about sqrt(3 q (1 - q)) at
+// success rate q: 0.486 when 914 of 1000 states succeed. The Spearman target
+// of 0.5 is then out of reach of any continuous estimate, however good.
+TEST(MetricsTest, SpearmanOfAPerfectRankingAgainstBinaryTargetsIsCapped) {
+  const int n = 1000, n1 = 914, n0 = n - n1;
+  std::vector<double> x, y;
+  for (int i = 0; i < n; ++i) {
+    x.push_back(i);  // every failure below every success
+    y.push_back(i >= n0 ? 1 : 0);
+  }
+  const double cap = std::sqrt(3.0 * n0 * n1 / (double(n) * n - 1));
+  EXPECT_NEAR(*SpearmanCorrelation(x, y), cap, 1e-12);
+  EXPECT_NEAR(cap, 0.4856, 1e-4);
+  // Only an estimate as coarse as the target itself reaches 1.
+  EXPECT_NEAR(*SpearmanCorrelation(y, y), 1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace xgdrl::eval
