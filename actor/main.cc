@@ -6,7 +6,7 @@
 #include "actor/actor.h"
 #include "common/flags.h"
 #include "common/tool_main.h"
-#include "transport/config_loader.h"
+#include "transport/role_command_line.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::actor {
@@ -17,41 +17,33 @@ Status Main(int argc, char** argv) {
                 "Actor: runs the simulator epsilon-greedily with the "
                 "learner's Q-network, streams transitions to the replay, "
                 "reports episode stats to the learner (proto/wire.proto).");
-  transport::ConfigFlags config_flags;
-  transport::RegisterConfigFlags(&flags, &config_flags);
+  transport::RoleCommandLine cli(
+      &flags, {{"replay", transport::EndpointField::kReplay, "replay address"},
+               {"weights", transport::EndpointField::kWeights,
+                "learner weights PUB address"},
+               {"learner-stats", transport::EndpointField::kLearnerStats,
+                "learner stats address"}});
   int64_t actor_id = 0;
   int64_t incarnation = 0;
   int64_t max_episodes = -1;
-  std::string replay, weights, stats, counters_file;
+  std::string counters_file;
   flags.AddInt("actor-id", &actor_id, "this actor's id (seeds derive from it)");
   flags.AddInt("incarnation", &incarnation,
                "restart count of this actor id; a new value starts a fresh "
                "replay stream");
   flags.AddInt("max-episodes", &max_episodes,
                "episodes to run (default: actor.max_episodes; 0: no limit)");
-  flags.AddString("replay", &replay,
-                  "replay address (default: endpoints.replay)");
-  flags.AddString("weights", &weights,
-                  "learner weights PUB address (default: endpoints.weights)");
-  flags.AddString("learner-stats", &stats,
-                  "learner stats address (default: endpoints.learner_stats)");
   flags.AddString("counters-file", &counters_file,
                   "keep this incarnation's transition counts in this file, "
                   "current on every step (accounting/actor_counters.h; the "
                   "supervisor's accounting reads it, also after a kill)");
-  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
-  if (flags.help_requested()) {
-    std::cout << flags.Usage();
-    return Status::Ok();
-  }
+  XG_ASSIGN_OR_RETURN(std::optional<proto::RunConfig> parsed,
+                      cli.Parse(argc, argv));
+  if (!parsed) return Status::Ok();  // --help
+  proto::RunConfig& config = *parsed;
   if (actor_id < 0 || actor_id > UINT32_MAX || incarnation < 0) {
     return InvalidArgumentError("--actor-id and --incarnation must be >= 0");
   }
-  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
-                      transport::LoadConfig(config_flags));
-  if (!replay.empty()) config.mutable_endpoints()->set_replay(replay);
-  if (!weights.empty()) config.mutable_endpoints()->set_weights(weights);
-  if (!stats.empty()) config.mutable_endpoints()->set_learner_stats(stats);
   if (max_episodes >= 0) {
     config.mutable_actor()->set_max_episodes(
         static_cast<uint32_t>(max_episodes));

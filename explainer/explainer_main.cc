@@ -13,6 +13,7 @@
 #include "monitoring/resource_reporter.h"
 #include "nn/io/weights_file.h"
 #include "transport/config_loader.h"
+#include "transport/role_command_line.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::explainer {
@@ -36,17 +37,14 @@ Status Main(int argc, char** argv) {
                 "Explainer service: why / why-not answers with both success "
                 "probabilities, Monte-Carlo ground truth and the resource "
                 "ledger (proto/explain.proto).");
-  transport::ConfigFlags config_flags;
-  transport::RegisterConfigFlags(&flags, &config_flags);
-  std::string endpoint, weights, run_dir, q_file, p_file, calibration;
+  transport::RoleCommandLine cli(
+      &flags, {{"endpoint", transport::EndpointField::kExplainer,
+                "address to bind; tcp://127.0.0.1:* picks a free port"},
+               {"weights", transport::EndpointField::kWeights,
+                "learner weights PUB to subscribe; 'none' disables"}});
+  std::string run_dir, q_file, p_file, calibration;
   std::string status_file;
   double report_period_s = 0;
-  flags.AddString("endpoint", &endpoint,
-                  "address to bind (default: endpoints.explainer); "
-                  "tcp://127.0.0.1:* picks a free port");
-  flags.AddString("weights", &weights,
-                  "learner weights PUB to subscribe (default: "
-                  "endpoints.weights; 'none' disables)");
   flags.AddString("run-dir", &run_dir,
                   "directory for resources.csv (default: explainer.run_dir)");
   flags.AddString("q-weights", &q_file,
@@ -67,21 +65,16 @@ Status Main(int argc, char** argv) {
   flags.AddDouble("report-period", &report_period_s,
                   "seconds between the explainer's own resource reports "
                   "(default: explainer.resource_report_period_s or 10)");
-  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
-  if (flags.help_requested()) {
-    std::cout << flags.Usage();
-    return Status::Ok();
-  }
-  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
-                      transport::LoadConfig(config_flags));
+  XG_ASSIGN_OR_RETURN(std::optional<proto::RunConfig> parsed,
+                      cli.Parse(argc, argv));
+  if (!parsed) return Status::Ok();  // --help
+  const proto::RunConfig& config = *parsed;
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   ExplainerOptions options;
   options.config = config;
-  options.endpoint =
-      endpoint.empty() ? config.endpoints().explainer() : endpoint;
+  options.endpoint = config.endpoints().explainer();
   if (options.endpoint.empty()) options.endpoint = "tcp://127.0.0.1:5553";
-  options.weights_endpoint =
-      weights.empty() ? config.endpoints().weights() : weights;
+  options.weights_endpoint = config.endpoints().weights();
   if (options.weights_endpoint == "none") options.weights_endpoint.clear();
   options.run_dir = run_dir.empty() ? config.explainer().run_dir() : run_dir;
   options.calibration_path = calibration;

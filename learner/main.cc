@@ -10,6 +10,7 @@
 #include "monitoring/resource_reporter.h"
 #include "transport/config_loader.h"
 #include "transport/control_auth.h"
+#include "transport/role_command_line.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::learner {
@@ -19,9 +20,13 @@ Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-learner",
                 "Learner: samples the replay, trains Q and P, broadcasts "
                 "weights, writes metrics CSVs and checkpoints.");
-  transport::ConfigFlags config_flags;
-  transport::RegisterConfigFlags(&flags, &config_flags);
-  std::string run_dir, checkpoint, metrics_dir, replay, weights, stats;
+  transport::RoleCommandLine cli(
+      &flags, {{"replay", transport::EndpointField::kReplay, "replay endpoint"},
+               {"weights", transport::EndpointField::kWeights,
+                "weights PUB endpoint to bind"},
+               {"stats", transport::EndpointField::kLearnerStats,
+                "stats ROUTER endpoint to bind"}});
+  std::string run_dir, checkpoint, metrics_dir;
   std::string status_file;
   bool resume = false;
   double progress_period_s = 10;
@@ -37,27 +42,15 @@ Status Main(int argc, char** argv) {
   flags.AddBool("resume", &resume,
                 "continue from the checkpoint (step count, weights, Adam, "
                 "counters); appends to the CSVs");
-  flags.AddString("replay", &replay, "replay endpoint (endpoints.replay)");
-  flags.AddString("weights", &weights,
-                  "weights PUB endpoint to bind (endpoints.weights)");
-  flags.AddString("stats", &stats,
-                  "stats ROUTER endpoint to bind (endpoints.learner_stats)");
   flags.AddString("status-file", &status_file,
                   "write a machine-readable status here (common/status_file.h; "
                   "fields in learner/learner.h), with every progress line");
   flags.AddDouble("progress-period", &progress_period_s,
                   "seconds between progress lines on stdout");
-  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
-  if (flags.help_requested()) {
-    std::cout << flags.Usage();
-    return Status::Ok();
-  }
-  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
-                      transport::LoadConfig(config_flags));
-  proto::Endpoints* ep = config.mutable_endpoints();
-  if (!replay.empty()) ep->set_replay(replay);
-  if (!weights.empty()) ep->set_weights(weights);
-  if (!stats.empty()) ep->set_learner_stats(stats);
+  XG_ASSIGN_OR_RETURN(std::optional<proto::RunConfig> parsed,
+                      cli.Parse(argc, argv));
+  if (!parsed) return Status::Ok();  // --help
+  const proto::RunConfig& config = *parsed;
 
   LearnerOptions options;
   options.metrics_dir = !metrics_dir.empty() ? metrics_dir

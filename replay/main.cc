@@ -15,6 +15,7 @@
 #include "replay/table.h"
 #include "transport/config_loader.h"
 #include "transport/control_auth.h"
+#include "transport/role_command_line.h"
 #include "transport/shutdown.h"
 
 namespace xgdrl::replay {
@@ -24,16 +25,13 @@ Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-replay",
                 "Replay server: actors insert transition chunks, the learner "
                 "samples batches and updates priorities (proto/wire.proto).");
-  transport::ConfigFlags config_flags;
-  transport::RegisterConfigFlags(&flags, &config_flags);
-  std::string endpoint;
+  transport::RoleCommandLine cli(
+      &flags, {{"endpoint", transport::EndpointField::kReplay,
+                "address to bind; tcp://127.0.0.1:* picks a free port"}});
   std::string checkpoint;
   std::string restore;
   std::string stats_file;
   std::string status_file;
-  flags.AddString("endpoint", &endpoint,
-                  "address to bind (default: endpoints.replay); "
-                  "tcp://127.0.0.1:* picks a free port");
   flags.AddString("checkpoint", &checkpoint,
                   "checkpoint file (default: replay.checkpoint_path)");
   flags.AddString("restore", &restore, "load this checkpoint before serving");
@@ -45,14 +43,10 @@ Status Main(int argc, char** argv) {
   flags.AddString("stats-file", &stats_file,
                   "at a clean stop, write the final ReplayStats here as JSON "
                   "(the supervisor's transition accounting reads it)");
-  XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
-  if (flags.help_requested()) {
-    std::cout << flags.Usage();
-    return Status::Ok();
-  }
-  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
-                      transport::LoadConfig(config_flags));
-  if (!endpoint.empty()) config.mutable_endpoints()->set_replay(endpoint);
+  XG_ASSIGN_OR_RETURN(std::optional<proto::RunConfig> parsed,
+                      cli.Parse(argc, argv));
+  if (!parsed) return Status::Ok();  // --help
+  proto::RunConfig& config = *parsed;
   if (!checkpoint.empty())
     config.mutable_replay()->set_checkpoint_path(checkpoint);
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));

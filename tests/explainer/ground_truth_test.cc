@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -287,7 +288,8 @@ TEST(GroundTruthTest, SnapshotTrackFilesComeFromTheTrackDirOrInline) {
   ASSERT_TRUE(env.ok());
   const std::string dir =
       ::testing::TempDir() + "/gt_track_dir_" + std::to_string(::getpid());
-  ASSERT_EQ(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(std::filesystem::create_directories(dir));
   StatusOr<env::Track> track = env::GenerateTrack(3);
   ASSERT_TRUE(track.ok());
   ASSERT_TRUE(env::WriteTrackJson(*track, dir + "/t3.json").ok());
@@ -325,7 +327,7 @@ TEST(GroundTruthTest, SnapshotTrackFilesComeFromTheTrackDirOrInline) {
   EXPECT_EQ(from_bytes->pixels(), file_pixels);
   inline_json.set_track_json("{\"tiles\": 3}");
   EXPECT_FALSE(RestoredEpisode::Restore(inline_json, {}, env->get()).ok());
-  ASSERT_EQ(std::system(("rm -rf " + dir).c_str()), 0);
+  std::filesystem::remove_all(dir);
 }
 
 // Lockstep rollouts on any number of envs give bitwise the sequential

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -211,7 +212,8 @@ Cluster StartCluster(transport::Context* context, const std::string& dir,
 std::string FreshDir(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "/learner_process_test_" +
                           name + "_" + std::to_string(::getpid());
-  XG_CHECK(std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()) == 0);
+  std::filesystem::remove_all(dir);
+  XG_CHECK(std::filesystem::create_directories(dir));
   return dir;
 }
 
