@@ -51,7 +51,7 @@ std::string SamplesCsv(const EvalResult& r) {
         "p_introspection_raw,p_introspection_rectified,"
         "p_introspection_normalized,introspection_defined,rollouts,"
         "rollouts_finished,p_monte_carlo,wilson_low,wilson_high,p_success,"
-        "p_success_time_fixed,tiles_left_behind,lap_left\n";
+        "p_success_time_fixed,tiles_left_behind,lap_left,p_success_reference\n";
   for (const CalibrationSample& s : r.calibration) {
     os << s.episode << ',' << s.step << ',' << s.action << ',' << int{s.greedy}
        << ',' << Num(s.q) << ',' << Num(s.running_return) << ','
@@ -62,7 +62,8 @@ std::string SamplesCsv(const EvalResult& r) {
        << s.rollouts_finished << ',' << Num(s.p_monte_carlo()) << ','
        << Num(s.wilson_low) << ',' << Num(s.wilson_high) << ','
        << Opt(s.p_success) << ',' << Opt(s.p_success_time_fixed) << ','
-       << s.tiles_left_behind << ',' << Num(s.lap_left) << '\n';
+       << s.tiles_left_behind << ',' << Num(s.lap_left) << ','
+       << Opt(s.p_success_reference) << '\n';
   }
   return os.str();
 }

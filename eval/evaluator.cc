@@ -18,6 +18,7 @@
 #include "explainer/explanation.h"
 #include "explainer/ground_truth.h"
 #include "explainer/state_input.h"
+#include "nn/io/proto_convert.h"
 #include "nn/net_config.h"
 #include "proto/explain.pb.h"
 #include "transport/config_loader.h"
@@ -35,6 +36,7 @@ struct StateRecord {
   std::vector<float> p;             // empty without a P-network
   std::vector<float> s;             // empty without a success network
   std::vector<float> s_time_fixed;  // s with the time input at 1
+  std::vector<float> s_reference;   // the reference success network
   int tiles_left_behind = 0;        // env::TilesLeftBehind of the state
   float lap_left = 0;               // env::LapLeftFraction of the state
   std::vector<explainer::ActionOutcome> outcomes;
@@ -43,6 +45,7 @@ struct StateRecord {
 struct Worker {
   std::unique_ptr<env::CarRacingEnv> env;
   std::unique_ptr<agent::LocalPolicy> policy;
+  std::unique_ptr<nn::Network> reference;  // EvalOptions' reference S
 };
 
 Status ValidateOptions(const EvalOptions& o) {
@@ -71,7 +74,8 @@ Status ValidateOptions(const EvalOptions& o) {
 }
 
 StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
-                            const proto::WeightsUpdate& weights) {
+                            const proto::WeightsUpdate& weights,
+                            const EvalOptions& options) {
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   const StateSpec spec = transport::StateSpecOf(config);
   Worker w;
@@ -81,6 +85,20 @@ StatusOr<Worker> MakeWorker(const proto::RunConfig& config,
   if (!installed.ok()) {
     return InvalidArgumentError(installed.status().message())
         .WithContext("checkpoint weights");
+  }
+  if (!options.reference_success_network.empty()) {
+    proto::NnWeights ref;
+    if (!ref.ParseFromString(options.reference_success_network)) {
+      return InvalidArgumentError("the reference success network is corrupt");
+    }
+    XG_ASSIGN_OR_RETURN(w.reference, nn::NetworkFromProto(ref));
+    const nn::NetConfig& c = w.reference->config();
+    if (c.in_channels != spec.frame_stack || c.in_size != spec.frame_size ||
+        c.num_actions != spec.num_actions || c.extra_inputs > 2) {
+      return InvalidArgumentError("the reference success network (" +
+                                  c.ToString() + ") does not take states of " +
+                                  spec.ToString());
+    }
   }
   return w;
 }
@@ -161,6 +179,16 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
         r.s_time_fixed = w->policy->S(input.data(), 1.0f, r.lap_left);
       }
     }
+    if (w->reference != nullptr) {
+      const float side[2] = {nn::TimeLeftFraction(static_cast<uint32_t>(t),
+                                                  env_config.frame_skip(),
+                                                  env_config.max_frames()),
+                             r.lap_left};
+      const auto out = w->reference->Forward(
+          input.data(), 1,
+          w->reference->config().extra_inputs > 0 ? side : nullptr);
+      r.s_reference.assign(out.data(), out.data() + out.size());
+    }
 
     explainer::GroundTruthOptions gt;
     gt.rollouts_per_action = o.rollouts_per_action;
@@ -217,6 +245,9 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
         if (!r.s.empty()) s.p_success = r.s[o.action];
         if (!r.s_time_fixed.empty()) {
           s.p_success_time_fixed = r.s_time_fixed[o.action];
+        }
+        if (!r.s_reference.empty()) {
+          s.p_success_reference = r.s_reference[o.action];
         }
         s.p_introspection_raw = a.p_introspection_raw();
         s.p_introspection_rectified = a.p_introspection_rectified();
@@ -284,7 +315,7 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   int done = 0;
 
   auto work = [&]() {
-    StatusOr<Worker> worker = MakeWorker(config, weights);
+    StatusOr<Worker> worker = MakeWorker(config, weights, options);
     if (!worker.ok()) {
       MutexLock lock(&mu);
       if (setup_error.ok()) setup_error = worker.status();
@@ -330,8 +361,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
 std::vector<
     std::pair<std::string, std::pair<std::vector<double>, std::vector<double>>>>
 MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
-  std::vector<double> y, success, success_y, fixed, fixed_y, learning,
-      learning_y, rectified, normalized;
+  std::vector<double> y, success, success_y, fixed, fixed_y, reference,
+      reference_y, learning, learning_y, rectified, normalized;
   for (const CalibrationSample& s : samples) {
     if (greedy_only && !s.greedy) continue;
     y.push_back(s.p_monte_carlo());
@@ -349,6 +380,10 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
       fixed.push_back(*s.p_success_time_fixed);
       fixed_y.push_back(s.p_monte_carlo());
     }
+    if (s.p_success_reference.has_value()) {
+      reference.push_back(*s.p_success_reference);
+      reference_y.push_back(s.p_monte_carlo());
+    }
   }
   std::vector<std::pair<std::string,
                         std::pair<std::vector<double>, std::vector<double>>>>
@@ -358,6 +393,9 @@ MethodPairs(const std::vector<CalibrationSample>& samples, bool greedy_only) {
   }
   if (!fixed.empty()) {
     out.push_back({kMethodSuccessTimeFixed, {fixed, fixed_y}});
+  }
+  if (!reference.empty()) {
+    out.push_back({kMethodSuccessReference, {reference, reference_y}});
   }
   if (!learning.empty()) {
     out.push_back({explainer::kMethodLearning, {learning, learning_y}});

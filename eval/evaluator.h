@@ -53,6 +53,7 @@ namespace xgdrl::eval {
 inline constexpr uint64_t kEpisodeStream = 0xE7A1;
 inline constexpr uint64_t kGroundTruthStream = 0x6A7D;
 inline constexpr char kMethodSuccessTimeFixed[] = "success_time_fixed";
+inline constexpr char kMethodSuccessReference[] = "success_reference";
 
 struct EvalOptions {
   int episodes = 100;
@@ -70,6 +71,11 @@ struct EvalOptions {
   // Score only the greedy action of each state (the agent's action), not
   // every action: a twelfth of the rollouts.
   bool calibration_greedy_only = false;
+  // A serialized proto::NnWeights of another success network for the same
+  // states (for example the TD-trained one a refit replaced,
+  // xgdrl-fit-success), scored beside the policy's as method
+  // "success_reference" with the same side inputs; empty: none.
+  std::string reference_success_network;
 };
 
 struct EpisodeResult {
@@ -102,6 +108,8 @@ struct CalibrationSample {
   // what it predicts without knowing the time (method "success_time_fixed",
   // a diagnostic of the time input, never calibrated or served).
   std::optional<double> p_success_time_fixed;
+  // EvalOptions.reference_success_network's output; absent without one.
+  std::optional<double> p_success_reference;
   // Tiles the state had left behind unvisited (env::TilesLeftBehind).
   int tiles_left_behind = 0;
   // The part of the lap still to drive (env::LapLeftFraction).
@@ -151,7 +159,8 @@ using ProgressFn = std::function<void(int episodes_done, int episodes_total)>;
 using StepObserver = std::function<void(int episode, int step, int action,
                                         const env::CarRacingEnv& env)>;
 
-// InvalidArgument for bad options or weights the policy refuses; env and
+// InvalidArgument for bad options, weights the policy refuses or a
+// reference network that does not take the policy's states; env and
 // ground-truth errors pass through (the first one, with the episode).
 StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
                                    const proto::WeightsUpdate& weights,

@@ -14,6 +14,7 @@
 #include "eval/checkpoint_weights.h"
 #include "eval/eval_output.h"
 #include "eval/evaluator.h"
+#include "nn/io/learner_checkpoint_file.h"
 #include "transport/config_loader.h"
 
 namespace {
@@ -46,6 +47,7 @@ Status Main(int argc, char** argv) {
   xgdrl::transport::ConfigFlags config_flags;
   xgdrl::transport::RegisterConfigFlags(&flags, &config_flags);
   std::string checkpoint, out_dir, fit_calibration, calibration_file;
+  std::string reference_checkpoint;
   bool greedy_only = false;
   int64_t platt_below = 50;
   int64_t episodes = 100, seed_base = 1000000, workers = 1, max_frames = 1000;
@@ -89,6 +91,10 @@ Status Main(int argc, char** argv) {
   flags.AddString("calibration", &calibration_file,
                   "score each method also after the maps in FILE (from "
                   "--fit-calibration on other seeds), as <method>_calibrated");
+  flags.AddString("reference-checkpoint", &reference_checkpoint,
+                  "score this checkpoint's success network too, on the same "
+                  "states, as method success_reference (e.g. the checkpoint "
+                  "xgdrl-fit-success refitted)");
   flags.AddInt("max-rollout-steps", &max_rollout_steps,
                "worst-case rollout agent steps per state; larger requests "
                "are refused");
@@ -127,6 +133,18 @@ Status Main(int argc, char** argv) {
   o.horizon_steps = static_cast<int>(horizon);
   o.max_rollout_agent_steps = static_cast<uint64_t>(max_rollout_steps);
   o.calibration_greedy_only = greedy_only;
+  if (!reference_checkpoint.empty()) {
+    XG_ASSIGN_OR_RETURN(
+        const xgdrl::nn::LearnerCheckpointFile ref,
+        xgdrl::nn::ReadLearnerCheckpointFile(reference_checkpoint));
+    if (!ref.success.has_value()) {
+      return xgdrl::InvalidArgumentError("--reference-checkpoint " +
+                                         reference_checkpoint +
+                                         " has no success network");
+    }
+    o.reference_success_network =
+        ref.success->online.weights().SerializeAsString();
+  }
   xgdrl::explainer::CalibrationSet maps;
   if (!calibration_file.empty()) {
     XG_ASSIGN_OR_RETURN(

@@ -138,6 +138,9 @@ StatusOr<SuccessExamples> CollectSuccessExamples(
   all.state_size = state_size;
   all.extra_inputs = extra_inputs;
   for (const EpisodeResult& e : result.episodes) all.laps += e.lap_finished;
+  size_t rows = 0;
+  for (const SuccessExamples& e : per_episode) rows += e.actions.size();
+  all.pixels.reserve(rows * state_size);  // the states are most of the memory
   for (int i = 0; i < options.episodes; ++i) {
     SuccessExamples& e = per_episode[i];
     const float label = result.episodes[i].lap_finished ? 1.0f : 0.0f;

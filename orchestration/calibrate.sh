@@ -12,7 +12,8 @@
 #          network is refitted on N episodes of the explained policy
 #          (epsilon-greedy at --epsilon, seeds 3000000..), labelled with
 #          their outcomes; OUT_DIR/refit.ckpt (refit.txt: the epochs) is
-#          then the checkpoint calibrated below and the one to serve
+#          then the checkpoint calibrated below and the one to serve, and
+#          the network it replaced is scored beside it (success_reference)
 #   fit    xgdrl-eval on seeds 1000100.. (--fit-episodes, default 50): at
 #          every --interval agent steps (default 20) of each greedy episode
 #          the state is restored and K (--rollouts, default 16) rollouts of
@@ -32,7 +33,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
 WORKERS=2 ROLLOUTS=16 EPSILON=0.02 INTERVAL=20 FIT_EPISODES=50 SCORE_EPISODES=50
-REFIT_EPISODES=0
+REFIT_EPISODES=0 REFERENCE=()
 usage() { sed -n '2,31p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 ARGS=()
 while [ $# -gt 0 ]; do
@@ -61,11 +62,12 @@ if [ "$REFIT_EPISODES" -gt 0 ]; then
     --episodes "$REFIT_EPISODES" --epsilon "$EPSILON" --workers "$WORKERS" |
     tee "$OUT/refit.txt"
   echo "refit wall time $((SECONDS - start)) s" | tee -a "$OUT/refit.txt"
+  REFERENCE=(--reference-checkpoint "$CHECKPOINT")
   CHECKPOINT="$OUT/refit.ckpt"
 fi
 COMMON=(--checkpoint "$CHECKPOINT" --workers "$WORKERS" --rollouts "$ROLLOUTS"
         --calibration-epsilon "$EPSILON" --calibration-interval "$INTERVAL"
-        --calibration-greedy-only)
+        --calibration-greedy-only "${REFERENCE[@]}")
 
 echo "== fit on seeds 1000100..$((1000100 + FIT_EPISODES - 1))"
 start=$SECONDS

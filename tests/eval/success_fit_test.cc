@@ -233,3 +233,49 @@ TEST(RefitSuccessCheckpointTest, RefusesACheckpointWithoutASuccessNetwork) {
 
 }  // namespace
 }  // namespace xgdrl::eval
+
+namespace xgdrl::eval {
+namespace {
+
+TEST(ReferenceSuccessNetworkTest, IsScoredOnTheSameStatesAsThePolicys) {
+  const proto::RunConfig config = ConfigWithSuccessNetwork();
+  const std::string path = testing::WriteCheckpoint(config, "reference.ckpt");
+  StatusOr<CheckpointWeights> w = LoadCheckpointWeights(config, path);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EvalOptions o;
+  o.episodes = 1;
+  o.seed_base = 40;
+  o.max_frames = 90;
+  o.calibration_episodes = 1;
+  o.calibration_interval = 10;
+  o.rollouts_per_action = 1;
+  o.horizon_steps = 3;
+  o.calibration_greedy_only = true;
+  // The policy's own success network as the reference: the same numbers.
+  o.reference_success_network = w->weights.p_success_network();
+  StatusOr<EvalResult> r = RunEvaluation(config, w->weights, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_FALSE(r->calibration.empty());
+  for (const CalibrationSample& s : r->calibration) {
+    ASSERT_TRUE(s.p_success.has_value() && s.p_success_reference.has_value());
+    EXPECT_EQ(*s.p_success, *s.p_success_reference);
+  }
+  bool listed = false;
+  for (const auto& [method, pairs] : MethodPairs(r->calibration, true)) {
+    listed |= method == kMethodSuccessReference;
+  }
+  EXPECT_TRUE(listed);
+
+  // A reference for other states is refused.
+  proto::RunConfig stack4 = config;
+  stack4.mutable_env()->set_frame_stack(4);
+  StatusOr<CheckpointWeights> w4 = LoadCheckpointWeights(
+      stack4, testing::WriteCheckpoint(stack4, "reference4.ckpt"));
+  ASSERT_TRUE(w4.ok()) << w4.status();
+  o.reference_success_network = w4->weights.p_success_network();
+  EXPECT_EQ(RunEvaluation(config, w->weights, o).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace xgdrl::eval
