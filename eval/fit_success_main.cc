@@ -2,7 +2,10 @@
 // outcomes of the explained policy's own episodes and writes a new
 // checkpoint (eval/success_fit.h). Exit 0 on success, 1 on an error, 2 on
 // bad usage (RunToolMain: usage errors are INVALID_ARGUMENT).
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -45,7 +48,8 @@ Status Main(int argc, char** argv) {
       "its episode finished the lap, trains the network on them (BCE, Adam) "
       "and keeps the epoch with the lowest BCE on the held-out episodes. "
       "Writes --out, a copy of the checkpoint with the refitted network. Use "
-      "seeds apart from the calibration and test seeds.");
+      "seeds apart from the calibration and test seeds. Memory: about 1.8 "
+      "MB per episode at stride 5 (4 x 96 x 96 states).");
   xgdrl::transport::ConfigFlags config_flags;
   xgdrl::transport::RegisterConfigFlags(&flags, &config_flags);
   std::string checkpoint, out;
@@ -79,9 +83,25 @@ Status Main(int argc, char** argv) {
         "--checkpoint FILE and --out FILE are required and no positional "
         "arguments are taken (see --help)");
   }
-  if (episodes < 1 || seed_base < 0 || workers < 1 || stride < 1 ||
-      epochs < 0 || minibatch < 1 || max_frames < 1 || seed < 0) {
-    return xgdrl::InvalidArgumentError("counts must be positive (see --help)");
+  constexpr int64_t kMaxCount = 1000000;
+  for (const int64_t v : {episodes, workers, stride, minibatch, max_frames}) {
+    if (v < 1 || v > kMaxCount) {
+      return xgdrl::InvalidArgumentError(
+          "--episodes, --workers, --stride, --minibatch and --max-frames "
+          "must be in [1, 1000000] (see --help)");
+    }
+  }
+  if (epochs < 0 || epochs > kMaxCount || seed_base < 0 || seed < 0) {
+    return xgdrl::InvalidArgumentError(
+        "--epochs must be in [0, 1000000], --seed-base and --seed >= 0");
+  }
+  // Checked before the episodes: a typo would throw their work away.
+  const std::filesystem::path out_dir =
+      std::filesystem::absolute(out).parent_path();
+  if (!std::filesystem::is_directory(out_dir) ||
+      access(out_dir.c_str(), W_OK) != 0) {
+    return xgdrl::InvalidArgumentError("--out " + out +
+                                       ": its directory is not writable");
   }
   o.episodes = static_cast<int>(episodes);
   o.seed_base = static_cast<uint64_t>(seed_base);

@@ -179,13 +179,23 @@ Status TrainSuccessNetwork(const SuccessExamples& ex,
     }
   }
   const auto start = std::chrono::steady_clock::now();
-  // Whole episodes from the cut on are held out.
-  const int max_episode =
+  // Whole episodes from the cut on are held out: floor(E h) of the E
+  // episodes (the epsilon absorbs E h landing a rounding error below a whole
+  // number), at least one when h > 0, so that an epoch is always chosen on
+  // held-out data.
+  const int episodes =
       ex.episodes.empty()
           ? 0
-          : *std::max_element(ex.episodes.begin(), ex.episodes.end());
-  const int cut = static_cast<int>(
-      std::ceil((max_episode + 1) * (1.0 - options.holdout_fraction)));
+          : *std::max_element(ex.episodes.begin(), ex.episodes.end()) + 1;
+  int held =
+      static_cast<int>(std::floor(episodes * options.holdout_fraction + 1e-9));
+  if (options.holdout_fraction > 0) held = std::max(held, 1);
+  if (held >= episodes) {
+    return InvalidArgumentError(
+        "--holdout-fraction leaves no training episode of " +
+        std::to_string(episodes));
+  }
+  const int cut = episodes - held;
   std::vector<int> train, holdout;
   for (size_t i = 0; i < n; ++i) {
     (ex.episodes[i] < cut ? train : holdout).push_back(static_cast<int>(i));

@@ -16,7 +16,8 @@
 // the policy, so no bootstrapping is involved.
 //
 // The last holdout_fraction of the episodes (whole episodes, so correlated
-// states do not straddle the split) are held out; after each epoch the
+// states do not straddle the split; at least one when the fraction is > 0)
+// are held out; after each epoch the
 // held-out BCE is measured, and the network of the best epoch is kept
 // (epoch 0: the checkpoint's own network, kept when no epoch beats it).
 //
@@ -97,8 +98,8 @@ StatusOr<SuccessExamples> CollectSuccessExamples(
 // Trains `net` (a success network taking examples.extra_inputs side values)
 // on examples of episodes below the holdout cut and keeps the best epoch's
 // parameters (see above). Fills the report's example counts, epochs and
-// epoch_kept. InvalidArgument on bad options or mismatched examples, or a
-// non-finite loss.
+// epoch_kept. InvalidArgument on bad options, mismatched examples, a
+// holdout that leaves no training episode, or a non-finite loss.
 Status TrainSuccessNetwork(const SuccessExamples& examples,
                            const SuccessFitOptions& options, nn::Network* net,
                            SuccessFitReport* report);
@@ -109,7 +110,12 @@ Status TrainSuccessNetwork(const SuccessExamples& examples,
 // target both the refitted ones; its Adam state is kept) and
 // header.success_fit.
 // FailedPrecondition when `in` has no success network; file errors pass
-// through.
+// through. Memory: the states, about 37 KB each at 4 x 96 x 96 (1.8 MB per
+// 1000-frame episode at stride 5), twice that while they are merged.
+//
+// To serve the refitted network, resume a cluster from `out` with a learner
+// that does not train (the README's explain recipe): a learner that trains
+// S goes on from the refitted weights by TD.
 StatusOr<SuccessFitReport> RefitSuccessCheckpoint(
     const proto::RunConfig& config, const std::string& in,
     const std::string& out, const SuccessFitOptions& options);

@@ -12,8 +12,10 @@
 #          network is refitted on N episodes of the explained policy
 #          (epsilon-greedy at --epsilon, seeds 3000000..), labelled with
 #          their outcomes; OUT_DIR/refit.ckpt (refit.txt: the epochs) is
-#          then the checkpoint calibrated below and the one to serve, and
-#          the network it replaced is scored beside it (success_reference)
+#          then the checkpoint calibrated below and the one to serve (by a
+#          cluster whose learner never samples: the README's explain
+#          recipe), and the network it replaced is scored beside it
+#          (success_reference, which also gets a map)
 #   fit    xgdrl-eval on seeds 1000100.. (--fit-episodes, default 50): at
 #          every --interval agent steps (default 20) of each greedy episode
 #          the state is restored and K (--rollouts, default 16) rollouts of
@@ -34,7 +36,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
 WORKERS=2 ROLLOUTS=16 EPSILON=0.02 INTERVAL=20 FIT_EPISODES=50 SCORE_EPISODES=50
 REFIT_EPISODES=0 REFERENCE=()
-usage() { sed -n '2,31p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'; }
 ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -51,9 +53,14 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ ${#ARGS[@]} -eq 2 ] || { usage >&2; exit 2; }
+for n in "$WORKERS" "$ROLLOUTS" "$INTERVAL" "$FIT_EPISODES" "$SCORE_EPISODES" "$REFIT_EPISODES"; do
+  [[ "$n" =~ ^[0-9]+$ ]] || { echo "calibrate.sh: '$n' is not a count (see --help)" >&2; exit 2; }
+done
 CHECKPOINT="${ARGS[0]}" OUT="${ARGS[1]}"
 [ -f "$CHECKPOINT" ] || { echo "calibrate.sh: no checkpoint $CHECKPOINT" >&2; exit 2; }
-[ -x "$BIN/xgdrl-eval" ] || { echo "calibrate.sh: build first (orchestration/build.sh)" >&2; exit 2; }
+for b in xgdrl-eval xgdrl-fit-success; do
+  [ -x "$BIN/$b" ] || { echo "calibrate.sh: build first (orchestration/build.sh)" >&2; exit 2; }
+done
 mkdir -p "$OUT"
 if [ "$REFIT_EPISODES" -gt 0 ]; then
   echo "== refit the success network on seeds 3000000..$((3000000 + REFIT_EPISODES - 1))"
@@ -67,7 +74,7 @@ if [ "$REFIT_EPISODES" -gt 0 ]; then
 fi
 COMMON=(--checkpoint "$CHECKPOINT" --workers "$WORKERS" --rollouts "$ROLLOUTS"
         --calibration-epsilon "$EPSILON" --calibration-interval "$INTERVAL"
-        --calibration-greedy-only "${REFERENCE[@]}")
+        --calibration-greedy-only ${REFERENCE[@]+"${REFERENCE[@]}"})
 
 echo "== fit on seeds 1000100..$((1000100 + FIT_EPISODES - 1))"
 start=$SECONDS

@@ -14,6 +14,8 @@
 #include "eval/evaluator.h"
 #include "gtest/gtest.h"
 #include "nn/io/learner_checkpoint_file.h"
+#include "nn/io/proto_convert.h"
+#include "nn/net_config.h"
 #include "tests/eval/test_checkpoint.h"
 #include "transport/config_loader.h"
 
@@ -110,6 +112,33 @@ TEST(TrainSuccessNetworkTest, KeepsTheGivenNetworkWhenNoEpochBeatsIt) {
   EXPECT_TRUE(net->flat_params() == before);
 }
 
+TEST(TrainSuccessNetworkTest, HoldsOutFloorOfTheFractionAndAtLeastOne) {
+  const auto label = [](float, float, int) { return 1.0f; };
+  SuccessFitOptions o;
+  o.epochs = 0;
+  std::unique_ptr<nn::Network> net = TinyNetwork();
+  SuccessFitReport report;
+  // 20 x 0.7 is 13.999... in floating point: still 14 episodes held out.
+  o.holdout_fraction = 0.7;
+  ASSERT_TRUE(
+      TrainSuccessNetwork(Synthetic(20, label), o, net.get(), &report).ok());
+  EXPECT_EQ(report.holdout_examples, 140);
+  // 6 x 0.15 rounds down to 0: one episode is held out all the same.
+  o.holdout_fraction = 0.15;
+  ASSERT_TRUE(
+      TrainSuccessNetwork(Synthetic(6, label), o, net.get(), &report).ok());
+  EXPECT_EQ(report.holdout_examples, 10);
+  // None held out only when asked; a holdout of everything is refused.
+  o.holdout_fraction = 0;
+  ASSERT_TRUE(
+      TrainSuccessNetwork(Synthetic(6, label), o, net.get(), &report).ok());
+  EXPECT_EQ(report.holdout_examples, 0);
+  o.holdout_fraction = 0.5;
+  EXPECT_EQ(
+      TrainSuccessNetwork(Synthetic(1, label), o, net.get(), &report).code(),
+      StatusCode::kInvalidArgument);
+}
+
 TEST(TrainSuccessNetworkTest, RejectsExamplesThatDoNotFitTheNetwork) {
   SuccessExamples ex = Synthetic(2, [](float, float, int) { return 1.0f; });
   std::unique_ptr<nn::Network> net = TinyNetwork();
@@ -194,11 +223,15 @@ TEST(RefitSuccessCheckpointTest, ChangesOnlyTheSuccessNetworkForAnyWorkers) {
   EXPECT_EQ(a->q.online.SerializeAsString(), b->q.online.SerializeAsString());
   EXPECT_EQ(a->q.target.SerializeAsString(), b->q.target.SerializeAsString());
   EXPECT_EQ(a->p->online.SerializeAsString(), b->p->online.SerializeAsString());
+  EXPECT_EQ(a->p->target.SerializeAsString(), b->p->target.SerializeAsString());
   ASSERT_TRUE(b->success.has_value());
-  if (r1->epoch_kept > 0) {
-    EXPECT_NE(a->success->online.weights().SerializeAsString(),
-              b->success->online.weights().SerializeAsString());
-  }
+  // Every label is 0: each epoch lowers the held-out loss.
+  ASSERT_GT(r1->epoch_kept, 0);
+  EXPECT_NE(a->success->online.weights().SerializeAsString(),
+            b->success->online.weights().SerializeAsString());
+  // The learner's Adam state of S is kept.
+  EXPECT_EQ(a->success->online.adam().SerializeAsString(),
+            b->success->online.adam().SerializeAsString());
   // The target is the refitted online network.
   EXPECT_EQ(b->success->online.weights().SerializeAsString(),
             b->success->target.SerializeAsString());
@@ -236,6 +269,71 @@ TEST(RefitSuccessCheckpointTest, RefusesACheckpointWithoutASuccessNetwork) {
 
 namespace xgdrl::eval {
 namespace {
+
+// The examples are the evaluator's states: at step t of an episode, the
+// success network on an example row gives what xgdrl-eval scores at the
+// restored state of step t (same pixels, time left and lap left).
+TEST(CollectSuccessExamplesTest, RowsAreTheEvaluatorsStatesAtEachStride) {
+  const proto::RunConfig config = ConfigWithSuccessNetwork();
+  const std::string path = testing::WriteCheckpoint(config, "collect.ckpt");
+  StatusOr<CheckpointWeights> w = LoadCheckpointWeights(config, path);
+  ASSERT_TRUE(w.ok()) << w.status();
+  SuccessFitOptions so;
+  so.episodes = 2;
+  so.seed_base = 40;
+  so.policy_epsilon = 0.3;
+  so.max_frames = 90;
+  so.stride = 10;
+  StatusOr<SuccessExamples> ex =
+      CollectSuccessExamples(config, w->weights, 2, so);
+  ASSERT_TRUE(ex.ok()) << ex.status();
+
+  EvalOptions eo;
+  eo.episodes = 2;
+  eo.seed_base = 40;
+  eo.epsilon = 0.3;
+  eo.max_frames = 90;
+  eo.calibration_episodes = 2;
+  eo.calibration_interval = 10;
+  eo.rollouts_per_action = 1;
+  eo.horizon_steps = 1;
+  eo.calibration_greedy_only = true;
+  StatusOr<EvalResult> r = RunEvaluation(config, w->weights, eo);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_FALSE(r->calibration.empty());
+
+  StatusOr<std::unique_ptr<nn::Network>> s = nn::NetworkFromProto([&] {
+    proto::NnWeights n;
+    EXPECT_TRUE(n.ParseFromString(w->weights.p_success_network()));
+    return n;
+  }());
+  ASSERT_TRUE(s.ok()) << s.status();
+  for (const CalibrationSample& c : r->calibration) {
+    SCOPED_TRACE("episode " + std::to_string(c.episode) + " step " +
+                 std::to_string(c.step));
+    // Row: episode c.episode, k = step / stride (steps 0, 10, 20, ...).
+    int row = -1;
+    for (int i = 0, k = 0; i < ex->size(); ++i) {
+      if (ex->episodes[i] != c.episode) continue;
+      if (k++ == c.step / so.stride) {
+        row = i;
+        break;
+      }
+    }
+    ASSERT_GE(row, 0);
+    EXPECT_FLOAT_EQ(ex->extras[2 * row],
+                    nn::TimeLeftFraction(static_cast<uint32_t>(c.step),
+                                         config.env().frame_skip(), 90));
+    EXPECT_FLOAT_EQ(ex->extras[2 * row + 1], c.lap_left);
+    std::vector<float> input(ex->state_size);
+    for (int k = 0; k < ex->state_size; ++k) {
+      input[k] = ex->pixels[size_t(row) * ex->state_size + k] / 255.0f;
+    }
+    const auto out = (*s)->Forward(input.data(), 1, &ex->extras[2 * row]);
+    ASSERT_TRUE(c.p_success.has_value());
+    EXPECT_FLOAT_EQ(out(c.action, 0), static_cast<float>(*c.p_success));
+  }
+}
 
 TEST(ReferenceSuccessNetworkTest, IsScoredOnTheSameStatesAsThePolicys) {
   const proto::RunConfig config = ConfigWithSuccessNetwork();

@@ -32,13 +32,14 @@ constexpr char kPaper[] = "orchestration/configs/paper.textproto";
 
 TEST(RoleCommandLineTest, EndpointFlagsReplaceOnlyTheirEndpoint) {
   auto r = ParseWith({"--config", kPaper, "--own", "3", "--stats",
-                      "tcp://10.0.0.2:7000", "--set", "learner.batch_size=48"});
+                      "tcp://10.0.0.2:7000", "--replay", "", "--set",
+                      "learner.batch_size=48"});
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_TRUE(r->has_value());
   const proto::RunConfig& c = **r;
   EXPECT_EQ(c.endpoints().learner_stats(), "tcp://10.0.0.2:7000");
   EXPECT_EQ(c.learner().batch_size(), 48u);
-  // --replay absent: the preset's endpoint stands.
+  // --replay empty, --weights not a flag here: the preset's endpoints stand.
   StatusOr<proto::RunConfig> preset = LoadRunConfigFile(kPaper);
   ASSERT_TRUE(preset.ok());
   EXPECT_EQ(c.endpoints().replay(), preset->endpoints().replay());
