@@ -30,6 +30,11 @@ void PrintReport(const xgdrl::eval::SuccessFitReport& r,
       o.policy_epsilon, r.laps, r.train_examples, r.train_label_mean,
       r.holdout_examples, r.holdout_label_mean, r.collect_wall_s,
       r.train_wall_s);
+  std::printf(
+      "training: stride %d, %d epochs, minibatch %d, learning rate %g, "
+      "holdout fraction %g, shuffle seed %llu, %u frames per episode\n",
+      o.stride, o.epochs, o.minibatch, o.learning_rate, o.holdout_fraction,
+      static_cast<unsigned long long>(o.seed), o.max_frames);
   std::printf("epoch  train_bce  holdout_bce  holdout_brier\n");
   for (const xgdrl::eval::EpochScore& e : r.epochs) {
     std::printf("%5d  %9.4f  %11.4f  %13.4f%s\n", e.epoch, e.train_loss,

@@ -48,9 +48,9 @@ struct SuccessFitOptions {
   uint32_t max_frames = 1000;
   int stride = 5;  // a state every `stride` agent steps, from step 0
   // Training.
-  int epochs = 6;
+  int epochs = 10;
   int minibatch = 64;
-  double learning_rate = 1e-4;
+  double learning_rate = 5e-4;
   double holdout_fraction = 0.15;  // of the episodes, the last ones
   uint64_t seed = 1;               // the shuffle
 };
