@@ -169,21 +169,17 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
         explainer::ToNetworkInput(restored.pixels());
     r.q = w->policy->Q(input.data());
     if (w->policy->has_p()) r.p = w->policy->P(input.data());
+    const float time_left =
+        nn::TimeLeftFraction(static_cast<uint32_t>(t), env_config.frame_skip(),
+                             env_config.max_frames());
     if (w->policy->has_s()) {
-      r.s = w->policy->S(input.data(),
-                         nn::TimeLeftFraction(static_cast<uint32_t>(t),
-                                              env_config.frame_skip(),
-                                              env_config.max_frames()),
-                         r.lap_left);
+      r.s = w->policy->S(input.data(), time_left, r.lap_left);
       if (w->policy->s_time_aware()) {
         r.s_time_fixed = w->policy->S(input.data(), 1.0f, r.lap_left);
       }
     }
     if (w->reference != nullptr) {
-      const float side[2] = {nn::TimeLeftFraction(static_cast<uint32_t>(t),
-                                                  env_config.frame_skip(),
-                                                  env_config.max_frames()),
-                             r.lap_left};
+      const float side[2] = {time_left, r.lap_left};
       const auto out = w->reference->Forward(
           input.data(), 1,
           w->reference->config().extra_inputs > 0 ? side : nullptr);
