@@ -95,28 +95,39 @@ count() { grep -c -E "$2" "$RUN_DIR/logs/$1.log" 2>/dev/null || true; }
   echo
   echo "Command: \`orchestration/soak.sh --minutes $MINUTES --rate $RATE\` (config $(basename "$CONFIG"), --set ${SETS[*]}); cluster exit status $CLUSTER_RC."
   echo
-  echo "| process | samples | RSS first (MB) | RSS last (MB) | RSS max (MB) | slope after warm-up (MB/h) |"
-  echo "|---|---|---|---|---|---|"
-  # The slope uses each role's last process only (a restart starts afresh).
-  awk -F, -v warm="$((TOTAL / 5))" 'FNR == 1 { next }
+  echo "| process | samples | RSS first (MB) | RSS last (MB) | RSS max (MB) | slope after warm-up (MB/h) | slope, second half (MB/h) |"
+  echo "|---|---|---|---|---|---|---|"
+  # Least-squares slopes over each role's last process only (a restart starts
+  # afresh): after the warm-up (the first 20%), and over the second half. A
+  # leak grows in both; a one-time allocation (the explainer makes its
+  # rollout envs at the first ground-truth request) is a step, which the
+  # first slope counts and the second does not once it lies behind it.
+  awk -F, -v warm="$((TOTAL / 5))" -v half="$((TOTAL / 2))" 'FNR == 1 { next }
     NR == FNR { lastpid[$2] = $3; next }
+    function add(j, r, x, y) { m[j, r]++; sx[j, r] += x; sy[j, r] += y; sxx[j, r] += x * x; sxy[j, r] += x * y }
+    function slope(j, r,   d) {
+      d = m[j, r] * sxx[j, r] - sx[j, r] * sx[j, r]
+      return (m[j, r] >= 3 && d > 0) ? sprintf("%+.1f", (m[j, r] * sxy[j, r] - sx[j, r] * sy[j, r]) / d) : "n/a"
+    }
     { r = $2; if (!(r in n)) { order[++k] = r; first[r] = $4 }
       n[r]++; last[r] = $4; if ($4 > max[r]) max[r] = $4
-      if ($1 >= warm && $3 == lastpid[r]) {
+      if ($3 == lastpid[r]) {
         x = $1 / 3600; y = $4 / 1024
-        m[r]++; sx[r] += x; sy[r] += y; sxx[r] += x * x; sxy[r] += x * y
+        if ($1 >= warm) add(1, r, x, y)
+        if ($1 >= half) add(2, r, x, y)
       } }
     END {
       for (i = 1; i <= k; i++) {
-        r = order[i]; d = m[r] * sxx[r] - sx[r] * sx[r]
-        slope = (m[r] >= 3 && d > 0) ? sprintf("%+.1f", (m[r] * sxy[r] - sx[r] * sy[r]) / d) : "n/a"
-        printf "| %s | %d | %.1f | %.1f | %.1f | %s |\n", r, n[r], first[r] / 1024, last[r] / 1024, max[r] / 1024, slope
+        r = order[i]
+        printf "| %s | %d | %.1f | %.1f | %.1f | %s | %s |\n", r, n[r], first[r] / 1024, last[r] / 1024, max[r] / 1024, slope(1, r), slope(2, r)
       }
     }' "$RSS" "$RSS"
   echo
   echo "Rejected by the servers (log lines): replay $(count replay 'rejected'), learner stats $(count learner 'rejected stats message'), explainer $(count explainer 'rejected request')."
   echo
   echo "$(cat "$RUN_DIR/adversary.log" 2>/dev/null)"
+  echo
+  echo "A mutated frame that parses as a one-way message (an actor's state, a resource report) gets no reply, by design: the explainer logged $(count explainer 'state dropped') actor states and $(count explainer 'resource report dropped') resource reports dropped, and kept the others that passed its checks."
   echo
   echo '```'
   sed -n '/^summary /,$p' "$CLUSTER_LOG"
