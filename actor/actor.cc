@@ -111,6 +111,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
     po.endpoint = ep.explainer();
     po.actor_id = options.actor_id;
     po.incarnation = options.incarnation;
+    if (context->curve() != nullptr) po.curve = *context->curve();
     XG_ASSIGN_OR_RETURN(actor->state_publisher_,
                         monitoring::ActorStatePublisher::Create(po));
   }

@@ -51,6 +51,7 @@ Status Main(int argc, char** argv) {
 
   transport::InstallShutdownHandlers();
   transport::Context context;
+  XG_RETURN_IF_ERROR(transport::ConfigureContext(config.endpoints(), &context));
   ActorOptions options;
   options.actor_id = static_cast<uint32_t>(actor_id);
   options.incarnation = static_cast<uint64_t>(incarnation);

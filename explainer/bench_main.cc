@@ -20,6 +20,7 @@
 #include "nn/net_config.h"
 #include "nn/network.h"
 #include "transport/config_loader.h"
+#include "transport/curve.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::explainer {
@@ -31,7 +32,11 @@ Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-explainer-bench",
                 "Why-query latency under concurrent clients.");
   int64_t clients = 4, queries = 250, seed = 1;
+  bool curve = false;
   std::string endpoint, config_path = "orchestration/configs/paper.textproto";
+  flags.AddBool("curve", &curve,
+                "in-process service: CURVE-encrypted and authenticated "
+                "sockets, as run_local_cluster.sh --secure");
   flags.AddInt("clients", &clients, "concurrent client threads");
   flags.AddInt("queries", &queries, "why queries per client");
   flags.AddInt("seed", &seed, "network seed (in-process service)");
@@ -49,6 +54,14 @@ Status Main(int argc, char** argv) {
     return InvalidArgumentError("--clients and --queries must be >= 1");
   }
   transport::Context context;
+  if (curve) {
+    if (!endpoint.empty()) {
+      return InvalidArgumentError("--curve is for the in-process service");
+    }
+    XG_ASSIGN_OR_RETURN(transport::CurveSettings keys,
+                        transport::EphemeralCurveSettings());
+    XG_RETURN_IF_ERROR(context.UseCurve(std::move(keys)));
+  }
   std::ostringstream log;
   std::unique_ptr<ExplainerService> service;
   std::atomic<bool> stop{false};

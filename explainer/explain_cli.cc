@@ -211,6 +211,12 @@ int RunExplainCli(const std::vector<std::string>& args, std::ostream& out,
   }
 
   transport::Context context;
+  // With CURVE in the config (--config and --set), the query is a CURVE
+  // client like the cluster's own processes.
+  if (Status s = transport::ConfigureContext(config.endpoints(), &context);
+      !s.ok()) {
+    return Fail(err, s);
+  }
   StatusOr<std::unique_ptr<ExplainClient>> client =
       ExplainClient::Connect(&context, endpoint);
   if (!client.ok()) return Fail(err, client.status());

@@ -87,6 +87,7 @@ Status Main(int argc, char** argv) {
 
   transport::InstallShutdownHandlers();
   transport::Context context;
+  XG_RETURN_IF_ERROR(transport::ConfigureContext(config.endpoints(), &context));
   XG_ASSIGN_OR_RETURN(std::unique_ptr<ExplainerService> service,
                       ExplainerService::Create(options, &context));
   if (!q_file.empty()) {
@@ -113,6 +114,7 @@ Status Main(int argc, char** argv) {
   reporter_options.endpoint = service->endpoint();
   reporter_options.role = "explainer";
   reporter_options.period_s = report_period_s;
+  if (context.curve() != nullptr) reporter_options.curve = *context.curve();
   XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
                       monitoring::ResourceReporter::Create(reporter_options));
   reporter->Start();

@@ -76,6 +76,7 @@ Status Main(int argc, char** argv) {
 
   transport::InstallShutdownHandlers();
   transport::Context context;
+  XG_RETURN_IF_ERROR(transport::ConfigureContext(config.endpoints(), &context));
   XG_ASSIGN_OR_RETURN(auto learner, Learner::Create(config, options, &context));
   // Tests and scripts read this line to learn the bound ports.
   std::cout << "xgdrl-learner: weights on " << learner->weights_endpoint()

@@ -16,6 +16,7 @@ StatusOr<std::unique_ptr<ActorStatePublisher>> ActorStatePublisher::Create(
   }
   ReportSenderOptions sender_options;
   sender_options.endpoint = options.endpoint;
+  sender_options.curve = options.curve;
   // Only the newest state matters; a short queue bounds stale work.
   sender_options.max_queue = 2;
   sender_options.send_hwm = 4;

@@ -60,6 +60,7 @@ struct ActorStatePublisherOptions {
   uint64_t incarnation = 0;
   double period_s = 0.25;
   int png_level = 1;  // zlib effort 0..9
+  std::optional<transport::CurveSettings> curve;  // as ReportSenderOptions
   // Time source for Due(); defaults to std::chrono::steady_clock (tests
   // inject a manual clock).
   std::function<std::chrono::steady_clock::time_point()> clock;

@@ -15,6 +15,7 @@ StatusOr<std::unique_ptr<ReportSender>> ReportSender::Create(
     return InvalidArgumentError("report sender: queue sizes must be >= 1");
   }
   auto context = std::make_unique<transport::Context>();
+  if (options.curve) XG_RETURN_IF_ERROR(context->UseCurve(*options.curve));
   transport::SocketOptions socket_options;
   socket_options.send_hwm = options.send_hwm;
   socket_options.recv_hwm = 1;

@@ -19,6 +19,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -33,6 +34,8 @@ struct ReportSenderOptions {
   std::string endpoint;   // the explainer's ROUTER, e.g. tcp://127.0.0.1:5553
   size_t max_queue = 16;  // envelopes waiting for the sender thread
   int send_hwm = 8;       // envelopes ZeroMQ holds for an absent peer
+  // The cluster's CURVE keys (transport::ConfigureContext's), if it has them.
+  std::optional<transport::CurveSettings> curve;
 };
 
 class ReportSender {

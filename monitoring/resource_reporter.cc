@@ -16,6 +16,7 @@ StatusOr<std::unique_ptr<ResourceReporter>> ResourceReporter::Create(
   }
   ReportSenderOptions sender_options;
   sender_options.endpoint = options.endpoint;
+  sender_options.curve = options.curve;
   sender_options.max_queue = 4;
   XG_ASSIGN_OR_RETURN(std::unique_ptr<ReportSender> sender,
                       ReportSender::Create(sender_options));
@@ -114,6 +115,8 @@ StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
   options.role_index = role_index;
   const double period = config.actor().resource_report_period_s();
   options.period_s = period > 0 ? period : 10;
+  XG_ASSIGN_OR_RETURN(options.curve,
+                      transport::LoadCurveSettings(config.endpoints().curve()));
   XG_ASSIGN_OR_RETURN(std::unique_ptr<ResourceReporter> reporter,
                       ResourceReporter::Create(options));
   reporter->Start();

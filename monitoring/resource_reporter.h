@@ -37,6 +37,7 @@ struct ResourceReporterOptions {
   std::string role;      // "actor", "replay", "learner", "explainer"
   uint32_t role_index = 0;
   double period_s = 10;  // Start(): seconds between reports (> 0)
+  std::optional<transport::CurveSettings> curve;  // as ReportSenderOptions
 };
 
 class ResourceReporter {

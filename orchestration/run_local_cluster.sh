@@ -6,7 +6,7 @@
 # Usage: orchestration/run_local_cluster.sh [--actors N]
 #          [--episodes M | --duration SECONDS] [--config FILE] [--run-dir DIR]
 #          [--set field=value ...] [--base-port P] [--no-build]
-#          [--progress-period SECONDS] [--calibration FILE]
+#          [--progress-period SECONDS] [--calibration FILE] [--secure]
 #
 #   --actors N         actor processes (default 2)
 #   --episodes M       stop after M finished episodes in total, counted by the
@@ -25,6 +25,10 @@
 #   --no-build         do not run orchestration/build.sh
 #   --calibration F    the explainer serves calibrated success probabilities
 #                      from F (xgdrl-eval --fit-calibration) beside the raw
+#   --secure           CURVE on every socket with fresh per-run keys
+#                      (xgdrl-keygen --cluster RUN_DIR/keys); a peer without
+#                      the client key is refused by every server. Query the
+#                      explainer with --set $(cat RUN_DIR/keys/curve.sets)
 #
 # With validation.every_s > 0 in the preset (or --set), the newest
 # learner.ckpt is scored every every_s seconds by xgdrl-eval on
@@ -73,9 +77,10 @@ BASE_PORT=""
 BUILD=1
 PROGRESS_PERIOD=10
 CALIBRATION=""
+SECURE=0
 SETS=()
 
-usage() { sed -n '2,42p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,53p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -89,6 +94,7 @@ while [ $# -gt 0 ]; do
     --progress-period) PROGRESS_PERIOD="${2:-}"; shift 2 ;;
     --no-build) BUILD=0; shift ;;
     --calibration) CALIBRATION="${2:-}"; shift 2 ;;
+    --secure) SECURE=1; shift ;;
     --set)
       shift
       while [ $# -gt 0 ] && [[ "$1" != --* ]]; do SETS+=("$1"); shift; done ;;
@@ -151,6 +157,19 @@ fi
 for b in xgdrl-replay xgdrl-learner xgdrl-actor xgdrl-accounting; do
   [ -x "$BIN/$b" ] || die "missing $BIN/$b (build failed?)"
 done
+# --secure: fresh keys per invocation, like the token; every process (and a
+# user's xgdrl-explain) gets them as --set overrides (RUN_DIR/keys/curve.sets).
+CURVE_SETS=()
+SECURITY_TEXT="plain sockets on loopback (--secure for CURVE)"
+if [ "$SECURE" = 1 ]; then
+  KEY_DIR="$RUN_DIR/keys"
+  rm -rf "$KEY_DIR"
+  "$BIN/xgdrl-keygen" --cluster "$KEY_DIR" > "$RUN_DIR/.curve.sets" ||
+    die "xgdrl-keygen failed"
+  mv "$RUN_DIR/.curve.sets" "$KEY_DIR/curve.sets"
+  mapfile -t CURVE_SETS < "$KEY_DIR/curve.sets"
+  SECURITY_TEXT="CURVE, per-run keys in $KEY_DIR (clients: --set \$(cat $KEY_DIR/curve.sets))"
+fi
 
 SET_ARGS=()
 if [ ${#SETS[@]} -gt 0 ]; then SET_ARGS=(--set "${SETS[@]}"); fi
@@ -304,11 +323,14 @@ EXPLAINER_EP="(not built)"
 # The replay logs every stored chunk (replay.wal) and checkpoints every 10
 # minutes, so a crashed replay restarts with every acknowledged transition.
 CLUSTER_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
-              "replay.chunk_log_path=$RUN_DIR/replay.wal" "replay.checkpoint_period_s=600")
+              "replay.chunk_log_path=$RUN_DIR/replay.wal" "replay.checkpoint_period_s=600"
+              "${CURVE_SETS[@]}")
 ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
 if [ -x "$BIN/xgdrl-explainer" ]; then
   mkdir -p "$RUN_DIR/explainer"
-  EXPLAINER_ARGS=(--config "$CONFIG" "${SET_ARGS[@]}" --weights "$WEIGHTS_BIND"
+  EXPLAINER_SETS=("${CURVE_SETS[@]}" "${SETS[@]}")
+  [ ${#EXPLAINER_SETS[@]} -gt 0 ] && EXPLAINER_SETS=(--set "${EXPLAINER_SETS[@]}")
+  EXPLAINER_ARGS=(--config "$CONFIG" "${EXPLAINER_SETS[@]}" --weights "$WEIGHTS_BIND"
                   --run-dir "$RUN_DIR/explainer" "${CALIBRATION_ARGS[@]}"
                   --status-file "$STATUS_DIR/explainer.status")
   start explainer "$LOGS/explainer.log" "$BIN/xgdrl-explainer" \
@@ -456,6 +478,7 @@ xgdrl local cluster: $ACTORS actors, config $CONFIG
   explainer  $EXPLAINER_EP
   logs       $LOGS/{replay,learner,actor-N}.log
   budget     $BUDGET_TEXT   (Ctrl-C stops and keeps a resumable run)
+  security   $SECURITY_TEXT
   validation $VALIDATION_TEXT
 EOF
 

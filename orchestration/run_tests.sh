@@ -4,7 +4,8 @@
 # Usage: orchestration/run_tests.sh [--sanitize LIST] [ctest args, e.g. -R Track]
 #   --sanitize address,undefined  builds into build-address-undefined/ with
 #       ASan and UBSan and runs the unit and integration labels there;
-#   --sanitize thread             the same with TSan (build-thread/).
+#   --sanitize thread             TSan (build-thread/) over the tests that
+#       run threads: the label concurrent.
 #   Any finding fails its test. Without --sanitize: the Release build/ and
 #   every test.
 set -euo pipefail
@@ -43,4 +44,6 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/tests/sanitizer/tsan.supp}"
 cd "$BUILD_DIR"
 # Sanitized binaries run 2-10x slower: their ctest timeouts are 4x (cmake/).
-exec ctest --output-on-failure -j "$(nproc)" -L 'unit|integration' "$@"
+LABELS='unit|integration'
+[ "$SANITIZE" = thread ] && LABELS='concurrent'
+exec ctest --output-on-failure -j "$(nproc)" -L "$LABELS" "$@"

@@ -19,6 +19,7 @@
 #include "common/tool_main.h"
 #include "replay/replay_service.h"
 #include "replay/table.h"
+#include "transport/curve.h"
 #include "transport/envelope.h"
 #include "transport/frame_codec.h"
 
@@ -71,7 +72,7 @@ std::vector<uint8_t> SyntheticFrame(int size, int t) {
 Status BenchSocket(const TableOptions& options,
                    const std::vector<proto::TransitionChunk>& chunks,
                    int64_t transitions, int64_t batch, int64_t batches,
-                   int window) {
+                   int window, bool curve) {
   Table table(options);
   proto::ReplayConfig config;
   config.set_max_message_bytes(64 << 20);
@@ -80,6 +81,11 @@ Status BenchSocket(const TableOptions& options,
   config.set_sndhwm(100);
   config.set_rcvhwm(100);
   transport::Context context;
+  if (curve) {
+    XG_ASSIGN_OR_RETURN(transport::CurveSettings keys,
+                        transport::EphemeralCurveSettings());
+    XG_RETURN_IF_ERROR(context.UseCurve(std::move(keys)));
+  }
   XG_ASSIGN_OR_RETURN(auto service,
                       ReplayService::Create(config, "tcp://127.0.0.1:*", &table,
                                             &context, &std::cerr));
@@ -187,7 +193,7 @@ Status Main(int argc, char** argv) {
       "Measures replay insert/sample rates and bytes per transition.");
   int64_t transitions = 20000, capacity = 5000, batch = 64, batches = 2000;
   int64_t stack = 3, size = 96, chunk = 50, png_level = 6, episode = 300;
-  bool prioritized = false, socket = false;
+  bool prioritized = false, socket = false, curve = false;
   int64_t in_flight = 8;
   flags.AddInt("transitions", &transitions, "transitions to insert");
   flags.AddInt("capacity", &capacity, "table capacity (transitions)");
@@ -205,6 +211,9 @@ Status Main(int argc, char** argv) {
   flags.AddBool("socket", &socket,
                 "also measure through the ZeroMQ service on loopback");
   flags.AddInt("window", &in_flight, "socket mode: requests in flight");
+  flags.AddBool("curve", &curve,
+                "socket mode: CURVE-encrypted and authenticated, as "
+                "run_local_cluster.sh --secure");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -326,7 +335,7 @@ Status Main(int argc, char** argv) {
             << " bytes)\n";
   if (socket) {
     XG_RETURN_IF_ERROR(BenchSocket(options, chunks, transitions, batch, batches,
-                                   static_cast<int>(in_flight)));
+                                   static_cast<int>(in_flight), curve));
   }
   return Status::Ok();
 }

@@ -86,6 +86,7 @@ Status Main(int argc, char** argv) {
               << std::endl;
   }
   transport::Context context;
+  XG_RETURN_IF_ERROR(transport::ConfigureContext(config.endpoints(), &context));
   XG_ASSIGN_OR_RETURN(
       auto service,
       ReplayService::Create(config.replay(), config.endpoints().replay(),

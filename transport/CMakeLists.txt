@@ -3,6 +3,9 @@
 # helper shared by every process.
 xgdrl_add_library(xgdrl_transport
   SOURCES socket.cc envelope.cc frame_codec.cc config_loader.cc shutdown.cc
-          control_auth.cc weights_subscriber.cc role_command_line.cc
+          control_auth.cc weights_subscriber.cc role_command_line.cc curve.cc
+          zap_handler.cc
   DEPS xgdrl_common xgdrl_proto PkgConfig::ZMQ
   PRIVATE_DEPS opencv_core opencv_imgcodecs)
+
+xgdrl_add_binary(xgdrl-keygen SOURCES keygen_main.cc DEPS xgdrl_transport)

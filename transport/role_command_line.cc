@@ -50,6 +50,9 @@ RoleCommandLine::RoleCommandLine(FlagSet* flags,
         e.name, &values_[i],
         e.help + " (default: endpoints." + FieldName(e.field) + ")");
   }
+  flags_->AddBool("insecure", &insecure_,
+                  "allow binding beyond loopback without CURVE "
+                  "(endpoints.allow_insecure)");
 }
 
 StatusOr<std::optional<proto::RunConfig>> RoleCommandLine::Parse(int argc,
@@ -65,6 +68,7 @@ StatusOr<std::optional<proto::RunConfig>> RoleCommandLine::Parse(int argc,
       Set(endpoints_[i].field, values_[i], config.mutable_endpoints());
     }
   }
+  if (insecure_) config.mutable_endpoints()->set_allow_insecure(true);
   return std::optional<proto::RunConfig>(std::move(config));
 }
 

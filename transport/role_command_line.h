@@ -1,6 +1,7 @@
 // The command-line prologue every role's main shares: --config FILE and
 // --set overrides (config_loader.h), one flag per endpoint the role may be
-// given on the command line (an empty value leaves the config's), --help.
+// given on the command line (an empty value leaves the config's),
+// --insecure (endpoints.allow_insecure) and --help.
 //
 //   FlagSet flags("xgdrl-replay", "...");
 //   RoleCommandLine cli(&flags, {{"endpoint", EndpointField::kReplay,
@@ -50,6 +51,7 @@ class RoleCommandLine {
   ConfigFlags config_flags_;
   std::vector<EndpointFlag> endpoints_;
   std::vector<std::string> values_;  // parallel to endpoints_
+  bool insecure_ = false;
 };
 
 }  // namespace xgdrl::transport

@@ -1,6 +1,7 @@
 #include "transport/socket.h"
 
 #include <cerrno>
+#include <iostream>
 
 namespace xgdrl::transport {
 namespace {
@@ -79,14 +80,77 @@ StatusOr<Socket> Socket::Create(Context* context, SocketKind kind,
     if (!options.routing_id.empty()) {
       socket.set(zmq::sockopt::routing_id, options.routing_id);
     }
-    return Socket(std::move(socket), kind);
+    return Socket(std::move(socket), kind, context);
   } catch (const zmq::error_t& e) {
     return StatusFromZmqError(e, std::string("create ") + SocketKindName(kind));
   }
 }
 
+Context::Context(int io_threads) : context_(io_threads) {}
+
+Context::~Context() = default;
+
+Status Context::UseCurve(CurveSettings settings) {
+  if (curve_) return FailedPreconditionError("CURVE is already configured");
+  curve_ = std::move(settings);
+  return Status::Ok();
+}
+
+Status Context::StartZapHandler() {
+  MutexLock lock(&zap_mu_);
+  if (zap_ != nullptr) return Status::Ok();
+  zap_log_ = std::make_unique<LogSink>(
+      &std::cerr, std::string(program_invocation_short_name) + ": ");
+  XG_ASSIGN_OR_RETURN(zap_, ZapHandler::Start(&context_, curve_->authorized,
+                                              zap_log_.get()));
+  return Status::Ok();
+}
+
+uint64_t Context::curve_refusals() const {
+  MutexLock lock(&zap_mu_);
+  return zap_ ? zap_->refused() : 0;
+}
+
+Status ConfigureContext(const proto::Endpoints& endpoints, Context* context) {
+  context->set_allow_insecure(endpoints.allow_insecure());
+  XG_ASSIGN_OR_RETURN(std::optional<CurveSettings> curve,
+                      LoadCurveSettings(endpoints.curve()));
+  if (curve) XG_RETURN_IF_ERROR(context->UseCurve(std::move(*curve)));
+  return Status::Ok();
+}
+
+namespace {
+bool IsInproc(const std::string& endpoint) {
+  return endpoint.rfind("inproc://", 0) == 0;
+}
+// The transports another host can reach (an unknown one is libzmq's error).
+bool IsNetworkTransport(const std::string& endpoint) {
+  for (const char* scheme : {"tcp://", "ws://", "wss://", "udp://", "pgm://",
+                             "epgm://", "norm://", "tipc://", "vmci://"}) {
+    if (endpoint.rfind(scheme, 0) == 0) return true;
+  }
+  return false;
+}
+}  // namespace
+
 Status Socket::Bind(const std::string& endpoint) {
+  const CurveSettings* curve = context_->curve();
+  if (curve == nullptr && IsNetworkTransport(endpoint) &&
+      !IsLoopbackEndpoint(endpoint) && !context_->allow_insecure()) {
+    return FailedPreconditionError(
+        "refusing to bind " + endpoint +
+        " beyond loopback without CURVE: anyone who reaches it could read the "
+        "weights or inject data. Set endpoints.curve (xgdrl-keygen; "
+        "run_local_cluster.sh --secure), or pass --insecure");
+  }
   try {
+    if (curve != nullptr && !IsInproc(endpoint)) {
+      // Before the bind: no handshake may run without the handler.
+      XG_RETURN_IF_ERROR(context_->StartZapHandler());
+      socket_.set(zmq::sockopt::curve_server, true);
+      socket_.set(zmq::sockopt::curve_secretkey, curve->server.secret_key);
+      socket_.set(zmq::sockopt::zap_domain, "xgdrl");
+    }
     socket_.bind(endpoint);
     return Status::Ok();
   } catch (const zmq::error_t& e) {
@@ -95,7 +159,13 @@ Status Socket::Bind(const std::string& endpoint) {
 }
 
 Status Socket::Connect(const std::string& endpoint) {
+  const CurveSettings* curve = context_->curve();
   try {
+    if (curve != nullptr && !IsInproc(endpoint)) {
+      socket_.set(zmq::sockopt::curve_serverkey, curve->server_public_key);
+      socket_.set(zmq::sockopt::curve_publickey, curve->client.public_key);
+      socket_.set(zmq::sockopt::curve_secretkey, curve->client.secret_key);
+    }
     socket_.connect(endpoint);
     return Status::Ok();
   } catch (const zmq::error_t& e) {

@@ -17,11 +17,18 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 #include <zmq.hpp>
 
+#include "common/log_sink.h"
+#include "common/mutex.h"
 #include "common/status.h"
+#include "proto/config.pb.h"
+#include "transport/curve.h"
+#include "transport/zap_handler.h"
 
 namespace xgdrl::transport {
 
@@ -47,17 +54,46 @@ struct SocketOptions {
   std::string routing_id;
 };
 
-// Owns a zmq::context_t. Thread-safe.
+// Owns a zmq::context_t and the security policy of every socket made on it:
+//   - after UseCurve, every tcp/ipc socket speaks CURVE: Bind makes it a
+//     server (a ZAP handler admits only the authorised client keys), Connect
+//     a client of the servers' key. inproc sockets stay plain.
+//   - without CURVE, Bind refuses an address beyond loopback
+//     (FailedPrecondition) unless set_allow_insecure(true).
+// Configure it before making sockets. Thread-safe once configured.
 class Context {
  public:
-  explicit Context(int io_threads = 1) : context_(io_threads) {}
+  explicit Context(int io_threads = 1);
+  ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
   zmq::context_t& zmq() { return context_; }
 
+  // Error: a second call. The ZAP handler starts with the first CURVE bind
+  // (a client-only context has none); refusals are logged to stderr.
+  Status UseCurve(CurveSettings settings);
+  void set_allow_insecure(bool allow) { allow_insecure_ = allow; }
+
+  const CurveSettings* curve() const { return curve_ ? &*curve_ : nullptr; }
+  bool allow_insecure() const { return allow_insecure_; }
+  // Peers the ZAP handler refused (0 without CURVE).
+  uint64_t curve_refusals() const;
+
  private:
-  zmq::context_t context_;
+  friend class Socket;
+  Status StartZapHandler();  // idempotent
+
+  zmq::context_t context_;  // declared first: closed after the handler
+  std::optional<CurveSettings> curve_;
+  bool allow_insecure_ = false;
+  mutable Mutex zap_mu_;
+  std::unique_ptr<LogSink> zap_log_ XG_GUARDED_BY(zap_mu_);
+  std::unique_ptr<ZapHandler> zap_ XG_GUARDED_BY(zap_mu_);
 };
+
+// Applies endpoints.curve (files read now) and endpoints.allow_insecure to a
+// fresh context. Errors: LoadCurveSettings's and UseCurve's.
+Status ConfigureContext(const proto::Endpoints& endpoints, Context* context);
 
 // A message received on a ROUTER: the sender's identity and its frames.
 struct RoutedMessage {
@@ -79,6 +115,7 @@ class Socket {
   SocketKind kind() const { return kind_; }
 
   // "tcp://127.0.0.1:*" binds an ephemeral port; read it with LastEndpoint().
+  // Both apply the context's security policy (see Context).
   Status Bind(const std::string& endpoint);
   Status Connect(const std::string& endpoint);
   // The endpoint last bound or connected, with the resolved port.
@@ -103,13 +140,14 @@ class Socket {
   static constexpr size_t kMaxFrames = 8;
 
  private:
-  Socket(zmq::socket_t socket, SocketKind kind)
-      : socket_(std::move(socket)), kind_(kind) {}
+  Socket(zmq::socket_t socket, SocketKind kind, Context* context)
+      : socket_(std::move(socket)), kind_(kind), context_(context) {}
   // Receives the frames of a message whose first frame is ready.
   StatusOr<std::vector<zmq::message_t>> ReceiveReady();
 
   zmq::socket_t socket_;
   SocketKind kind_;
+  Context* context_;  // not owned
 };
 
 // Converts a libzmq exception into a Status (see the table above).

@@ -25,16 +25,18 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay)
   add_dependencies(learning_tests xgdrl-replay xgdrl-learner xgdrl-actor)
 endif()
 
-# run_local_cluster.sh with the explainer: why --actor and resources.csv.
+# run_local_cluster.sh with the explainer: why --actor and resources.csv;
+# with --secure, every server refusing peers without the client key.
 if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
    TARGET xgdrl-explainer AND TARGET xgdrl-explain)
   xgdrl_add_test(explainer_cluster_tests
     SOURCES explainer_cluster_test.cc
-    DEPS xgdrl_common xgdrl_transport
+    DEPS xgdrl_common xgdrl_transport xgdrl_monitoring
     LABELS integration
     TIMEOUT 300)
   target_compile_definitions(explainer_cluster_tests PRIVATE
     XGDRL_EXPLAIN_BIN="$<TARGET_FILE:xgdrl-explain>")
   add_dependencies(explainer_cluster_tests xgdrl-replay xgdrl-learner
-                   xgdrl-actor xgdrl-explainer xgdrl-explain xgdrl-accounting)
+                   xgdrl-actor xgdrl-explainer xgdrl-explain xgdrl-accounting
+                   xgdrl-keygen)
 endif()

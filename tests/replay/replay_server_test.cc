@@ -122,6 +122,27 @@ std::vector<uint8_t> ExpectedStack(
   return out;
 }
 
+// A server told to bind beyond loopback without CURVE does not start; with
+// --insecure it does (docs/security.md).
+TEST(ReplayServerSecurityTest, RefusesToBindBeyondLoopbackWithoutCurve) {
+  const std::string log = ::testing::TempDir() + "/replay_insecure_" +
+                          std::to_string(getpid()) + ".log";
+  {
+    xgdrl::testing::ChildProcess refused(
+        {XGDRL_REPLAY_BIN, "--config", "orchestration/configs/smoke.textproto",
+         "--endpoint", "tcp://0.0.0.0:*"},
+        log);
+    EXPECT_EQ(refused.Wait(20), 1);
+  }
+  const std::string text = xgdrl::testing::ReadFile(log);
+  EXPECT_NE(text.find("beyond loopback without CURVE"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("--insecure"), std::string::npos) << text;
+  ServerProcess open({"--endpoint", "tcp://0.0.0.0:*", "--insecure"});
+  EXPECT_NE(open.Endpoint(), "");
+  EXPECT_EQ(open.Terminate(), 0);
+}
+
 TEST(ReplayServerTest, TransitionsSentOverTheSocketEqualTransitionsStored) {
   ServerProcess server({});
   const std::string endpoint = server.Endpoint();
