@@ -162,7 +162,7 @@ void ExplainerService::Reject(const std::string& identity, uint64_t request_id,
   Reply(identity, monitoring::MakeExplainError(request_id, status));
 }
 
-void ExplainerService::HandleRequest(const transport::RoutedMessage& message) {
+void ExplainerService::HandleRequest(transport::RoutedMessage& message) {
   if (message.frames.size() != 1) {
     Reject(message.identity, 0,
            InvalidArgumentError("expected one frame per message, got " +
@@ -176,8 +176,8 @@ void ExplainerService::HandleRequest(const transport::RoutedMessage& message) {
     Reject(message.identity, 0, request.status());
     return;
   }
-  std::optional<proto::ExplainEnvelope> reply =
-      Dispatch(message.identity, *request);
+  std::optional<proto::ExplainEnvelope> reply = Dispatch(
+      message.identity, *request, transport::PeerAddress(message.frames[0]));
   if (reply.has_value()) {
     if (reply->body_case() == proto::ExplainEnvelope::kError) ++errors_;
     Reply(message.identity, *reply);
@@ -194,7 +194,8 @@ Status ExplainerService::Enqueue(const std::string& identity, EpisodeJob job) {
 }
 
 std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
-    const std::string& identity, const proto::ExplainEnvelope& request) {
+    const std::string& identity, const proto::ExplainEnvelope& request,
+    const std::string& peer) {
   const uint64_t id = request.request_id();
   auto error = [id](const Status& s) {
     return monitoring::MakeExplainError(id, s);
@@ -204,7 +205,8 @@ std::optional<proto::ExplainEnvelope> ExplainerService::Dispatch(
   switch (request.body_case()) {
     case proto::ExplainEnvelope::kResourceReport: {
       ++reports_;
-      Status s = ledger_->Record(request.resource_report(), UnixSeconds());
+      Status s =
+          ledger_->Record(request.resource_report(), UnixSeconds(), peer);
       if (!s.ok()) {
         log_.Line() << "resource report dropped: " << s;
       }

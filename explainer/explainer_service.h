@@ -95,11 +95,12 @@ class ExplainerService {
  private:
   ExplainerService(const ExplainerOptions& options,
                    std::unique_ptr<ExplainerCore> core);
-  void HandleRequest(const transport::RoutedMessage& message);
+  void HandleRequest(transport::RoutedMessage& message);
   // The reply to a request, or nullopt when the worker will answer (or the
-  // message is one-way).
+  // message is one-way). `peer`: the sender's address (transport::PeerAddress).
   std::optional<proto::ExplainEnvelope> Dispatch(
-      const std::string& identity, const proto::ExplainEnvelope& request);
+      const std::string& identity, const proto::ExplainEnvelope& request,
+      const std::string& peer);
   void RecordActorState(const proto::ActorState& state);
   proto::ExplainerStatus CurrentStatus() const;
   // Hands an episode job to the worker with the newest weights.

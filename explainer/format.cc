@@ -10,18 +10,20 @@ namespace {
 
 std::string Row(const proto::ResourceRow& row) {
   const proto::ResourceReport& r = row.report();
-  char line[256];
+  char line[384];
   std::snprintf(line, sizeof(line),
-                "%-10s %5u %8u %8.1f %10.1f %10.1f %10.1f %7u %16.3f\n",
+                "%-10s %5u %8u %8.1f %10.1f %10.1f %10.1f %7u %16.3f  %s %s\n",
                 r.role().c_str(), r.role_index(), r.pid(), r.cpu_percent(),
                 r.rss_bytes() / 1048576.0, r.peak_rss_bytes() / 1048576.0,
-                r.vms_bytes() / 1048576.0, r.threads(), row.unix_time_s());
+                r.vms_bytes() / 1048576.0, r.threads(), row.unix_time_s(),
+                r.host().empty() ? "-" : r.host().c_str(),
+                row.peer().empty() ? "-" : row.peer().c_str());
   return line;
 }
 
 const char* kResourceHeader =
     "role       index      pid   cpu_%    rss_MiB   peak_MiB    vms_MiB "
-    "threads      unix_time_s\n";
+    "threads      unix_time_s  host peer\n";
 
 }  // namespace
 

@@ -12,6 +12,18 @@ namespace xgdrl::explainer {
 namespace {
 
 // Roles go into a CSV cell unquoted: keep them to a safe alphabet.
+// Host names and peer addresses go into the CSV unquoted.
+bool SafeHost(const std::string& host) {
+  if (host.size() > 64) return false;
+  for (char c : host) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' ||
+          c == '_' || c == '-' || c == ':')) {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool SafeRole(const std::string& role) {
   if (role.empty() || role.size() > 32) return false;
   for (char c : role) {
@@ -59,14 +71,19 @@ Status ResourceLedger::RotateCsv() {
 }
 
 Status ResourceLedger::Record(const proto::ResourceReport& report,
-                              double unix_time_s) {
+                              double unix_time_s, const std::string& peer) {
   if (!SafeRole(report.role())) {
     return InvalidArgumentError(
         "resource report role must be 1..32 of [A-Za-z0-9_-]");
   }
+  if (!SafeHost(report.host())) {
+    return InvalidArgumentError(
+        "resource report host must be 0..64 of [A-Za-z0-9._-]");
+  }
   proto::ResourceRow row;
   row.set_unix_time_s(unix_time_s);
   *row.mutable_report() = report;
+  row.set_peer(SafeHost(peer) ? peer : "?");
   ++rows_;
   const auto key =
       std::make_tuple(report.role(), report.role_index(), report.pid());
@@ -79,12 +96,13 @@ Status ResourceLedger::Record(const proto::ResourceReport& report,
   if (csv_.is_open()) {
     char line[512];
     const int n = std::snprintf(
-        line, sizeof(line), "%.3f,%s,%u,%u,%.2f,%llu,%llu,%llu,%u\n",
+        line, sizeof(line), "%.3f,%s,%u,%u,%.2f,%llu,%llu,%llu,%u,%s,%s\n",
         unix_time_s, report.role().c_str(), report.role_index(), report.pid(),
         report.cpu_percent(),
         static_cast<unsigned long long>(report.rss_bytes()),
         static_cast<unsigned long long>(report.peak_rss_bytes()),
-        static_cast<unsigned long long>(report.vms_bytes()), report.threads());
+        static_cast<unsigned long long>(report.vms_bytes()), report.threads(),
+        report.host().c_str(), row.peer().c_str());
     if (csv_bytes_ + static_cast<uint64_t>(n) > max_csv_bytes_) {
       XG_RETURN_IF_ERROR(RotateCsv());
     }

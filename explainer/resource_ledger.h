@@ -5,7 +5,9 @@
 //
 // resources.csv columns (header written when the file is new or empty):
 //   unix_time_s,role,role_index,pid,cpu_percent,rss_bytes,peak_rss_bytes,
-//   vms_bytes,threads
+//   vms_bytes,threads,host,peer
+// host is what the process says (its gethostname), peer the address its
+// report came from (ResourceRow.peer).
 // cpu_percent: of one core since the process's previous report (100 = one
 // core); memory in bytes; vms is the virtual size (the paper's measure).
 //
@@ -39,8 +41,10 @@ class ResourceLedger {
 
   static constexpr size_t kMaxProcesses = 1024;
 
-  // InvalidArgument for a report without a role (nothing recorded).
-  Status Record(const proto::ResourceReport& report, double unix_time_s);
+  // InvalidArgument for a report without a role or with an unsafe host
+  // (nothing recorded). `peer`: where it came from ("" if not known).
+  Status Record(const proto::ResourceReport& report, double unix_time_s,
+                const std::string& peer = "");
 
   // current rows (ordered by role, index, pid), optional history (newest
   // max_history_rows, oldest first), csv path and total count.
@@ -51,7 +55,7 @@ class ResourceLedger {
 
   static constexpr const char* kCsvHeader =
       "unix_time_s,role,role_index,pid,cpu_percent,rss_bytes,peak_rss_bytes,"
-      "vms_bytes,threads";
+      "vms_bytes,threads,host,peer";
 
  private:
   ResourceLedger(std::string csv_path, size_t max_history,

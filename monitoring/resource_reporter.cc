@@ -1,10 +1,29 @@
 #include "monitoring/resource_reporter.h"
 
+#include <unistd.h>
+
+#include <cctype>
 #include <utility>
 
 #include "proto/explain.pb.h"
 
 namespace xgdrl::monitoring {
+namespace {
+
+// gethostname, cut to what the ledger accepts (64 of [A-Za-z0-9._-]).
+std::string HostName() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof(name) - 1) != 0) return "";
+  std::string host;
+  for (const char* c = name; *c != '\0' && host.size() < 64; ++c) {
+    const bool safe = std::isalnum(static_cast<unsigned char>(*c)) ||
+                      *c == '.' || *c == '_' || *c == '-';
+    host.push_back(safe ? *c : '_');
+  }
+  return host;
+}
+
+}  // namespace
 
 StatusOr<std::unique_ptr<ResourceReporter>> ResourceReporter::Create(
     const ResourceReporterOptions& options) {
@@ -55,6 +74,7 @@ proto::ResourceReport ResourceReporter::ToReport(const ResourceUsage& usage,
   report.set_peak_rss_bytes(static_cast<uint64_t>(usage.peak_rss_bytes));
   report.set_vms_bytes(static_cast<uint64_t>(usage.vms_bytes));
   report.set_threads(static_cast<uint32_t>(usage.threads));
+  report.set_host(HostName());
   return report;
 }
 

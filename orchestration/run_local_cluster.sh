@@ -7,6 +7,7 @@
 #          [--episodes M | --duration SECONDS] [--config FILE] [--run-dir DIR]
 #          [--set field=value ...] [--base-port P] [--no-build]
 #          [--progress-period SECONDS] [--calibration FILE] [--secure]
+#          [--bind-host ADDR] [--remote-actors M]
 #
 #   --actors N         actor processes (default 2)
 #   --episodes M       stop after M finished episodes in total, counted by the
@@ -29,6 +30,12 @@
 #                      (xgdrl-keygen --cluster RUN_DIR/keys); a peer without
 #                      the client key is refused by every server. Query the
 #                      explainer with --set $(cat RUN_DIR/keys/curve.sets)
+#   --bind-host ADDR   the servers bind ADDR instead of 127.0.0.1 (an address
+#                      of this host the actors' hosts reach); beyond loopback
+#                      this implies --secure
+#   --remote-actors M  M more actors (ids N..N+M-1) run elsewhere: on a host
+#                      sharing RUN_DIR, orchestration/run_actors.sh --run-dir
+#                      RUN_DIR --first-id N --count M (--actors 0 is allowed)
 #
 # With validation.every_s > 0 in the preset (or --set), the newest
 # learner.ckpt is scored every every_s seconds by xgdrl-eval on
@@ -78,6 +85,8 @@ BUILD=1
 PROGRESS_PERIOD=10
 CALIBRATION=""
 SECURE=0
+BIND_HOST=127.0.0.1
+REMOTE_ACTORS=0
 SETS=()
 
 usage() { sed -n '2,53p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
@@ -95,6 +104,8 @@ while [ $# -gt 0 ]; do
     --no-build) BUILD=0; shift ;;
     --calibration) CALIBRATION="${2:-}"; shift 2 ;;
     --secure) SECURE=1; shift ;;
+    --bind-host) BIND_HOST="${2:-}"; shift 2 ;;
+    --remote-actors) REMOTE_ACTORS="${2:-}"; shift 2 ;;
     --set)
       shift
       while [ $# -gt 0 ] && [[ "$1" != --* ]]; do SETS+=("$1"); shift; done ;;
@@ -102,7 +113,15 @@ while [ $# -gt 0 ]; do
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
-[[ "$ACTORS" =~ ^[1-9][0-9]*$ ]] || die "--actors needs a positive integer"
+[[ "$ACTORS" =~ ^[0-9]+$ ]] || die "--actors needs a whole number"
+[[ "$REMOTE_ACTORS" =~ ^[0-9]+$ ]] || die "--remote-actors needs a whole number"
+[ $((ACTORS + REMOTE_ACTORS)) -ge 1 ] || die "no actors: give --actors or --remote-actors"
+[[ "$BIND_HOST" =~ ^[A-Za-z0-9.:_-]+$ ]] || die "--bind-host needs an address"
+case "$BIND_HOST" in
+  127.* | localhost) ;;
+  *) [ "$SECURE" = 1 ] || echo "run_local_cluster.sh: --bind-host $BIND_HOST is beyond loopback: using --secure"
+     SECURE=1 ;;
+esac
 [ -z "$EPISODES" ] || [[ "$EPISODES" =~ ^[1-9][0-9]*$ ]] || die "--episodes needs a positive integer"
 [ -z "$DURATION" ] || [[ "$DURATION" =~ ^[1-9][0-9]*$ ]] || die "--duration needs a positive integer (seconds)"
 [ -z "$EPISODES" ] || [ -z "$DURATION" ] || die "give --episodes or --duration, not both"
@@ -148,6 +167,10 @@ mkdir -p "$STATUS_DIR" || die "cannot create $STATUS_DIR"
 # CHECKPOINT or SHUTDOWN to the replay and the learner (endpoints.
 # control_token_file); any other peer gets PERMISSION_DENIED.
 TOKEN_FILE="$RUN_DIR/control.token"
+rm -f "$RUN_DIR/actors.args"  # an earlier invocation's endpoints
+# Counter files of earlier invocations: their frames are not this one's.
+declare -A OLD_COUNTERS
+for f in "$RUN_DIR"/accounting/actor-*.counters; do [ -f "$f" ] && OLD_COUNTERS[$f]=1; done
 (umask 077 && head -c 24 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$TOKEN_FILE") ||
   die "cannot write $TOKEN_FILE"
 
@@ -175,7 +198,7 @@ SET_ARGS=()
 if [ ${#SETS[@]} -gt 0 ]; then SET_ARGS=(--set "${SETS[@]}"); fi
 LOGS="$RUN_DIR/logs"
 endpoint() {  # endpoint INDEX: a fixed port from --base-port, or a free one
-  if [ -n "$BASE_PORT" ]; then echo "tcp://127.0.0.1:$((BASE_PORT + $1))"; else echo "tcp://127.0.0.1:*"; fi
+  if [ -n "$BASE_PORT" ]; then echo "tcp://$BIND_HOST:$((BASE_PORT + $1))"; else echo "tcp://$BIND_HOST:*"; fi
 }
 # While INT/TERM are trapped the supervisor uses no $(...): bash 5.2 can
 # lose its trap ("trap: unexpected EOF while looking for matching `)'") when
@@ -296,8 +319,8 @@ if [ -n "$EPISODES" ] && [ -f "$RUN_DIR/episodes.csv" ]; then
   fi
 fi
 
-free_port() {  # a TCP port free on 127.0.0.1 right now
-  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+free_port() {  # a TCP port free on BIND_HOST right now
+  python3 -c 'import socket, sys; s = socket.socket(); s.bind((sys.argv[1], 0)); print(s.getsockname()[1])' "$BIND_HOST"
 }
 # Bind addresses (and the weights port the explainer needs) are chosen
 # before signals are trapped: no $(...) after this point (see capture).
@@ -306,7 +329,7 @@ for k in 0 1 2 3; do BIND[$k]="$(endpoint "$k")"; done
 WEIGHTS_BIND="${BIND[1]}"
 if [ -x "$BIN/xgdrl-explainer" ] && [ -z "$BASE_PORT" ]; then
   port="$(free_port)" || die "cannot choose a weights port (python3 needed)"
-  WEIGHTS_BIND="tcp://127.0.0.1:$port"
+  WEIGHTS_BIND="tcp://$BIND_HOST:$port"
 fi
 
 on_signal() { echo; echo "run_local_cluster.sh: stopping (signal)"; STOP_REASON="interrupted"; }
@@ -322,7 +345,7 @@ STOP_REASON=""
 EXPLAINER_EP="(not built)"
 # The replay logs every stored chunk (replay.wal) and checkpoints every 10
 # minutes, so a crashed replay restarts with every acknowledged transition.
-CLUSTER_SETS=("actor.num_actors=$ACTORS" "endpoints.control_token_file=$TOKEN_FILE"
+CLUSTER_SETS=("actor.num_actors=$((ACTORS + REMOTE_ACTORS))" "endpoints.control_token_file=$TOKEN_FILE"
               "replay.chunk_log_path=$RUN_DIR/replay.wal" "replay.checkpoint_period_s=600"
               "${CURVE_SETS[@]}")
 ROLE_SETS=("${CLUSTER_SETS[@]}" "${SETS[@]}" "endpoints.explainer=")  # no explainer: no reports
@@ -370,6 +393,13 @@ wait_for_status learner stats || {
   tail -5 "$LOGS/learner.log" >&2; stop_all; exit 1; }
 STATS_EP="$VALUE"
 wait_for_status learner weights; WEIGHTS_EP="$VALUE"
+# What actors elsewhere need (orchestration/run_actors.sh): one argument a
+# line, written once the servers are up.
+if [ "$REMOTE_ACTORS" -gt 0 ]; then
+  printf '%s\n' --config "$CONFIG" "${ROLE_ARGS[@]}" --replay "$REPLAY_EP" \
+    --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP" > "$RUN_DIR/.actors.args"
+  mv "$RUN_DIR/.actors.args" "$RUN_DIR/actors.args"
+fi
 
 # Restarts reuse the bound endpoints, so every peer reconnects by itself
 # (ZeroMQ), and resume from the role's checkpoint.
@@ -413,7 +443,6 @@ schedule_restart() {  # schedule_restart NAME RC PID
 }
 
 # --- actors ---------------------------------------------------------------
-COUNTER_FILES=()  # of the actor incarnations this invocation started
 start_actor() {  # start_actor ID: next incarnation of actor ID
   local id="$1" file="$RUN_DIR/actor-$1.incarnation" inc=0
   [ -f "$file" ] && { read -r inc < "$file"; inc=$((inc + 1)); }
@@ -422,7 +451,6 @@ start_actor() {  # start_actor ID: next incarnation of actor ID
     "${ROLE_ARGS[@]}" --actor-id "$id" --incarnation "$inc" --max-episodes 0 \
     --replay "$REPLAY_EP" --weights "$WEIGHTS_EP" --learner-stats "$STATS_EP" \
     --counters-file "$RUN_DIR/accounting/actor-$id.$inc.counters"
-  COUNTER_FILES+=("$RUN_DIR/accounting/actor-$id.$inc.counters")
 }
 ROLES=(replay learner)
 [ -n "${PID[explainer]:-}" ] && ROLES+=(explainer)
@@ -436,11 +464,13 @@ episodes_done() {  # rows of the learner's episodes.csv (header excluded)
 }
 # Env frames stepped by the actors since this invocation started: the sum
 # of kEnvFrames (accounting/actor_counters.h: value 10, at byte 8 * (2 + 10))
-# over the counter files of the incarnations it started (COUNTER_FILES).
+# over the counter files of the incarnations started since, here or by
+# run_actors.sh elsewhere.
 frames_done() {
   local f v total=0
-  for f in "${COUNTER_FILES[@]}"; do
+  for f in "$RUN_DIR"/accounting/actor-*.counters; do
     [ -f "$f" ] || continue
+    [ -n "${OLD_COUNTERS[$f]:-}" ] && continue
     od -An -t u8 -j 96 -N 8 "$f" > "$SCRATCH.frames" 2>/dev/null || continue
     read -r v < "$SCRATCH.frames"
     total=$((total + ${v:-0}))
@@ -467,10 +497,12 @@ RESUMED_TEXT=""; [ "$RESUMED" = 1 ] && RESUMED_TEXT=" (resumed: $EPISODES_AT_STA
 if [ -n "$EPISODES" ]; then BUDGET_TEXT="$EPISODES episodes"
 elif [ -n "$DURATION" ]; then BUDGET_TEXT="$DURATION s"
 else BUDGET_TEXT="the preset's (learner.max_env_frames / max_wall_time_s)"; fi
+ACTORS_TEXT="$ACTORS actors"
+[ "$REMOTE_ACTORS" = 0 ] || ACTORS_TEXT="$ACTORS actors here, $REMOTE_ACTORS elsewhere (orchestration/run_actors.sh --run-dir $RUN_DIR --first-id $ACTORS --count $REMOTE_ACTORS)"
 VALIDATION_TEXT=off
 [ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE -> $RUN_DIR/best.ckpt"
 cat <<EOF
-xgdrl local cluster: $ACTORS actors, config $CONFIG
+xgdrl local cluster: $ACTORS_TEXT, config $CONFIG
   run dir    $RUN_DIR$RESUMED_TEXT
   replay     $REPLAY_EP
   weights    $WEIGHTS_EP

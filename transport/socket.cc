@@ -45,6 +45,11 @@ const char* SocketKindName(SocketKind kind) {
   return "?";
 }
 
+std::string PeerAddress(zmq::message_t& frame) {
+  const char* value = zmq_msg_gets(frame.handle(), "Peer-Address");
+  return value == nullptr ? "" : value;
+}
+
 Status StatusFromZmqError(const zmq::error_t& error, const std::string& what) {
   std::string message = what + ": " + error.what();
   switch (error.num()) {

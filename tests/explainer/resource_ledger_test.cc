@@ -67,5 +67,33 @@ TEST(ResourceLedgerTest, CurrentRowsHistoryAndTheCsvAreBounded) {
   std::remove((csv + ".1").c_str());
 }
 
+// Each row says which host a process names and which address its report
+// came from; a host that could break the CSV is refused.
+TEST(ResourceLedgerTest, RowsCarryTheHostAndThePeerAddress) {
+  const std::string csv = ::testing::TempDir() + "/ledger_host_" +
+                          std::to_string(::getpid()) + ".csv";
+  std::remove(csv.c_str());
+  auto ledger = ResourceLedger::Open(csv);
+  ASSERT_TRUE(ledger.ok()) << ledger.status();
+  proto::ResourceReport actor = Report("actor", 7);
+  actor.set_host("node-2.cluster");
+  ASSERT_TRUE((*ledger)->Record(actor, 1.0, "10.77.0.2").ok());
+  proto::ResourceReport bad = Report("actor", 8);
+  bad.set_host("evil,1,2\n");
+  EXPECT_EQ((*ledger)->Record(bad, 2.0, "10.77.0.2").code(),
+            StatusCode::kInvalidArgument);
+  const proto::ResourcesReply reply = (*ledger)->Reply(false, 0);
+  ASSERT_EQ(reply.current_size(), 1);
+  EXPECT_EQ(reply.current(0).report().host(), "node-2.cluster");
+  EXPECT_EQ(reply.current(0).peer(), "10.77.0.2");
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_EQ(row.substr(row.size() - 25), ",node-2.cluster,10.77.0.2") << row;
+  EXPECT_FALSE(std::getline(in, row));  // nothing of the refused one
+  std::remove(csv.c_str());
+}
+
 }  // namespace
 }  // namespace xgdrl::explainer

@@ -40,3 +40,15 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
                    xgdrl-actor xgdrl-explainer xgdrl-explain xgdrl-accounting
                    xgdrl-keygen)
 endif()
+
+# Two network namespaces joined by a veth pair: servers in one, actors in
+# the other, over CURVE (label netns; skipped without root).
+if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
+   TARGET xgdrl-explainer AND TARGET xgdrl-keygen)
+  add_test(NAME NetnsClusterTest
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/netns_cluster_test.sh
+            ${CMAKE_BINARY_DIR}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(NetnsClusterTest PROPERTIES
+    LABELS "integration;netns" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
