@@ -16,8 +16,8 @@ namespace {
 bool SafeHost(const std::string& host) {
   if (host.size() > 64) return false;
   for (char c : host) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' ||
-          c == '_' || c == '-' || c == ':')) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
+          c == '-' || c == ':')) {
       return false;
     }
   }

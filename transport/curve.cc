@@ -51,8 +51,8 @@ StatusOr<KeyFile> ParseKeyFile(const std::string& path) {
     name.erase(name.find_last_not_of(" \t") + 1);
     std::string value = eq == std::string::npos ? "" : line.substr(eq + 1);
     value.erase(0, value.find_first_not_of(" \t"));
-    const bool quoted = value.size() >= 2 && value.front() == '"' &&
-                        value.back() == '"';
+    const bool quoted =
+        value.size() >= 2 && value.front() == '"' && value.back() == '"';
     if (quoted) value = value.substr(1, value.size() - 2);
     std::string* slot = name == "public-key"   ? &file.public_key
                         : name == "secret-key" ? &file.secret_key
@@ -73,8 +73,8 @@ StatusOr<KeyFile> ParseKeyFile(const std::string& path) {
 
 Status WriteNewFile(const std::string& path, const std::string& text,
                     mode_t mode) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC,
-                        mode);
+  const int fd =
+      ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode);
   if (fd < 0) {
     if (errno == EEXIST) {
       return FailedPreconditionError(path + " exists; not overwritten");
@@ -146,10 +146,10 @@ Status WriteCurvePublicKeyFile(const std::string& dir, const std::string& name,
                                const std::string& public_key) {
   XG_RETURN_IF_ERROR(CheckKeyName(name));
   if (!IsZ85Key(public_key)) return InvalidArgumentError("not a Z85 key");
-  return WriteNewFile(dir + "/" + name + ".key",
-                      "# xgdrl CURVE public key '" + name + "'\n" +
-                          PublicLine(public_key),
-                      0644);
+  return WriteNewFile(
+      dir + "/" + name + ".key",
+      "# xgdrl CURVE public key '" + name + "'\n" + PublicLine(public_key),
+      0644);
 }
 
 StatusOr<CurveKeyPair> ReadCurveKeyPair(const std::string& path) {

@@ -49,10 +49,10 @@ StatusOr<std::set<std::string>> ReadAuthorizedKeys(const std::string& dir);
 
 // Everything a process needs to speak CURVE, from the files of a CurveConfig.
 struct CurveSettings {
-  CurveKeyPair server;                  // a server socket's identity
-  std::string server_public_key;        // what a client expects to meet
-  CurveKeyPair client;                  // a client socket's identity
-  std::set<std::string> authorized;     // client public keys a server admits
+  CurveKeyPair server;               // a server socket's identity
+  std::string server_public_key;     // what a client expects to meet
+  CurveKeyPair client;               // a client socket's identity
+  std::set<std::string> authorized;  // client public keys a server admits
 };
 
 // In memory, no files: a fresh server pair and one admitted client pair (for

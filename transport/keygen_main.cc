@@ -83,7 +83,6 @@ Status Main(int argc, char** argv) {
 }  // namespace xgdrl::transport
 
 int main(int argc, char** argv) {
-  return xgdrl::RunToolMain("xgdrl-keygen", [&] {
-    return xgdrl::transport::Main(argc, argv);
-  });
+  return xgdrl::RunToolMain("xgdrl-keygen",
+                            [&] { return xgdrl::transport::Main(argc, argv); });
 }

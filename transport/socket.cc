@@ -106,8 +106,8 @@ Status Context::StartZapHandler() {
   if (zap_ != nullptr) return Status::Ok();
   zap_log_ = std::make_unique<LogSink>(
       &std::cerr, std::string(program_invocation_short_name) + ": ");
-  XG_ASSIGN_OR_RETURN(zap_, ZapHandler::Start(&context_, curve_->authorized,
-                                              zap_log_.get()));
+  XG_ASSIGN_OR_RETURN(
+      zap_, ZapHandler::Start(&context_, curve_->authorized, zap_log_.get()));
   return Status::Ok();
 }
 

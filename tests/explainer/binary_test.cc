@@ -93,8 +93,8 @@ TEST(ExplainerBinaryTest, LedgerClientAndServiceDown) {
     std::stringstream in(line);
     for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
     ASSERT_EQ(cells.size(), 11u) << line;
-    EXPECT_FALSE(cells[9].empty()) << line;      // its host name
-    EXPECT_EQ(cells[10], "127.0.0.1") << line;   // the address it came from
+    EXPECT_FALSE(cells[9].empty()) << line;     // its host name
+    EXPECT_EQ(cells[10], "127.0.0.1") << line;  // the address it came from
     EXPECT_EQ(cells[1], "explainer");
     EXPECT_EQ(cells[3], pid);
     const double rss = std::stod(cells[5]), vms = std::stod(cells[7]);

@@ -159,8 +159,7 @@ TEST(ExplainerClusterTest, SecureClusterRefusesPeersWithoutTheClientKey) {
   std::string text;
   const std::string ep = "(tcp://127\\.0\\.0\\.1:[0-9]+)";
   auto banner = script.WaitFor("replay +" + ep + "\n +weights +" + ep +
-                                   "\n +stats +" + ep + "\n +explainer +" +
-                                   ep,
+                                   "\n +stats +" + ep + "\n +explainer +" + ep,
                                120, &text);
   ASSERT_TRUE(banner) << text;
   const std::string replay = (*banner)[1], weights = (*banner)[2],
@@ -171,10 +170,18 @@ TEST(ExplainerClusterTest, SecureClusterRefusesPeersWithoutTheClientKey) {
       << script.Log();
 
   // A member's query, with the run's keys: answered.
-  std::vector<std::string> why_args = {
-      XGDRL_EXPLAIN_BIN, "why",    "--actor",  "0",       "--json",
-      "--endpoint",      explainer, "--timeout", "2000",   "--config",
-      "orchestration/configs/smoke.textproto", "--set"};
+  std::vector<std::string> why_args = {XGDRL_EXPLAIN_BIN,
+                                       "why",
+                                       "--actor",
+                                       "0",
+                                       "--json",
+                                       "--endpoint",
+                                       explainer,
+                                       "--timeout",
+                                       "2000",
+                                       "--config",
+                                       "orchestration/configs/smoke.textproto",
+                                       "--set"};
   for (const std::string& set : CurveSets(run_dir)) why_args.push_back(set);
   int rc = -1;
   std::string answer;

@@ -134,15 +134,15 @@ TEST(CurveKeysTest, SettingsAreAllOrNothing) {
 }
 
 TEST(CurveLoopbackTest, OnlyAddressesNoOtherHostReaches) {
-  for (const char* e : {"tcp://127.0.0.1:5550", "tcp://127.1.2.3:*",
-                        "tcp://localhost:80", "tcp://[::1]:9", "ipc:///tmp/x",
-                        "inproc://jobs"}) {
+  for (const char* e :
+       {"tcp://127.0.0.1:5550", "tcp://127.1.2.3:*", "tcp://localhost:80",
+        "tcp://[::1]:9", "ipc:///tmp/x", "inproc://jobs"}) {
     EXPECT_TRUE(IsLoopbackEndpoint(e)) << e;
   }
-  for (const char* e : {"tcp://*:5550", "tcp://0.0.0.0:5550",
-                        "tcp://10.0.0.1:5550", "tcp://127.evil.example:1",
-                        "tcp://eth0:5550", "tcp://127.0.0.1;10.0.0.1:5",
-                        "tcp://[::]:5550", "udp://127.0.0.1:1"}) {
+  for (const char* e :
+       {"tcp://*:5550", "tcp://0.0.0.0:5550", "tcp://10.0.0.1:5550",
+        "tcp://127.evil.example:1", "tcp://eth0:5550",
+        "tcp://127.0.0.1;10.0.0.1:5", "tcp://[::]:5550", "udp://127.0.0.1:1"}) {
     EXPECT_FALSE(IsLoopbackEndpoint(e)) << e;
   }
 }
@@ -171,7 +171,8 @@ TEST(CurveSocketTest, ServerAdmitsOnlyListedClientKeys) {
   ASSERT_TRUE(server_context.UseCurve(Load(keys.member)).ok());
   ASSERT_TRUE(member_context.UseCurve(Load(keys.member)).ok());
   ASSERT_TRUE(stranger_context.UseCurve(Load(keys.stranger)).ok());
-  StatusOr<Socket> router = Socket::Create(&server_context, SocketKind::kRouter);
+  StatusOr<Socket> router =
+      Socket::Create(&server_context, SocketKind::kRouter);
   ASSERT_TRUE(router.ok());
   // CURVE may bind beyond loopback; the test connects on loopback only.
   ASSERT_TRUE(router->Bind("tcp://0.0.0.0:*").ok());
@@ -192,7 +193,8 @@ TEST(CurveSocketTest, ServerAdmitsOnlyListedClientKeys) {
   }
   EXPECT_GE(server_context.curve_refusals(), 1u);  // the stranger, by ZAP
 
-  StatusOr<Socket> member = Socket::Create(&member_context, SocketKind::kDealer);
+  StatusOr<Socket> member =
+      Socket::Create(&member_context, SocketKind::kDealer);
   ASSERT_TRUE(member.ok());
   ASSERT_TRUE(member->Connect(endpoint).ok());
   ASSERT_TRUE(member->Send("hello").ok());

@@ -20,10 +20,9 @@ class HandshakeMonitor {
   HandshakeMonitor(zmq::context_t& context, zmq::socket_t& socket,
                    const std::string& name)
       : address_("inproc://monitor-" + name), pair_(context, ZMQ_PAIR) {
-    const int events = ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
+    const int events =
+        ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+        ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
     if (zmq_socket_monitor(socket.handle(), address_.c_str(), events) != 0) {
       throw zmq::error_t();
     }
