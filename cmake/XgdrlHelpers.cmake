@@ -29,6 +29,10 @@ function(xgdrl_add_binary name)
 endfunction()
 
 # xgdrl_add_test(name SOURCES x_test.cc DEPS lib... [LABELS l] [TIMEOUT s])
+# One label per test (gtest_discover_tests splits a list): unit, integration,
+# slow, and unit-concurrent / integration-concurrent for tests that run
+# threads; ctest -L takes a regex, so -L unit also selects unit-concurrent
+# and run_tests.sh --sanitize thread selects -L concurrent.
 # One GoogleTest binary per call; each TEST becomes one ctest case.
 function(xgdrl_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})

@@ -5,7 +5,7 @@
 #   --sanitize address,undefined  builds into build-address-undefined/ with
 #       ASan and UBSan and runs the unit and integration labels there;
 #   --sanitize thread             TSan (build-thread/) over the tests that
-#       run threads: the label concurrent.
+#       run threads: the labels unit-concurrent and integration-concurrent.
 #   Any finding fails its test. Without --sanitize: the Release build/ and
 #   every test.
 set -euo pipefail

@@ -6,7 +6,7 @@ xgdrl_add_test(eval_metrics_tests
 xgdrl_add_test(eval_evaluator_tests
   SOURCES evaluator_test.cc
   DEPS xgdrl_eval xgdrl_learner xgdrl_transport
-  LABELS unit concurrent)
+  LABELS unit-concurrent)
 
 # Spawns the real xgdrl-eval (a few short episodes).
 xgdrl_add_test(eval_binary_tests
@@ -20,4 +20,4 @@ add_dependencies(eval_binary_tests xgdrl-eval)
 xgdrl_add_test(eval_success_fit_tests
   SOURCES success_fit_test.cc
   DEPS xgdrl_eval xgdrl_learner xgdrl_transport
-  LABELS unit concurrent)
+  LABELS unit-concurrent)

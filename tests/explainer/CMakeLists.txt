@@ -9,7 +9,7 @@ xgdrl_add_test(explainer_unit_tests
 xgdrl_add_test(explainer_service_tests
   SOURCES service_test.cc ground_truth_test.cc test_util.cc
   DEPS xgdrl_explainer
-  LABELS integration concurrent)
+  LABELS integration-concurrent)
 
 # Spawns the real xgdrl-explainer and xgdrl-explain binaries.
 xgdrl_add_test(explainer_binary_tests

@@ -1,7 +1,7 @@
 xgdrl_add_test(nn_tests
   SOURCES layers_test.cc adam_loss_test.cc network_test.cc
   DEPS xgdrl_nn
-  LABELS unit concurrent)
+  LABELS unit-concurrent)
 target_compile_options(nn_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 xgdrl_add_test(nn_io_tests

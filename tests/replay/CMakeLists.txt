@@ -8,7 +8,7 @@ xgdrl_add_test(replay_tests
 xgdrl_add_test(replay_server_tests
   SOURCES replay_server_test.cc
   DEPS xgdrl_replay
-  LABELS integration concurrent)
+  LABELS integration-concurrent)
 target_compile_definitions(replay_server_tests PRIVATE
   XGDRL_REPLAY_BIN="$<TARGET_FILE:xgdrl-replay>")
 add_dependencies(replay_server_tests xgdrl-replay)

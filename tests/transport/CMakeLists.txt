@@ -3,4 +3,4 @@ xgdrl_add_test(transport_tests
           config_loader_test.cc shutdown_test.cc role_command_line_test.cc
           curve_test.cc
   DEPS xgdrl_transport
-  LABELS unit concurrent)
+  LABELS unit-concurrent)
