@@ -44,6 +44,8 @@ function(xgdrl_add_test name)
   endif()
   if(XGDRL_SANITIZE)
     math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 4")  # sanitized code runs slower
+    # ... and so do the deadlines a test waits on (XGDRL_TEST_TIME_SCALE).
+    target_compile_definitions(${name} PRIVATE XGDRL_TEST_TIME_SCALE=4)
   endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

@@ -210,12 +210,17 @@ TEST(ExplainerServiceTest, FakeActorIdsCannotGrowTheLiveActorTable) {
   RunningService service(TestConfig(), "");
   auto client = ExplainClient::Connect(&context, service.endpoint());
   ASSERT_TRUE(client.ok());
-  auto dealer =
-      transport::Socket::Create(&context, transport::SocketKind::kDealer);
-  ASSERT_TRUE(dealer.ok());
-  ASSERT_TRUE(dealer->Connect(service.endpoint()).ok());
   const uint32_t first = 1000;
   const uint32_t count = ExplainerService::kMaxLiveActors + 100;
+  // Room for every state in the queue, and time: a slow (sanitized) service
+  // must not make a send time out, which is not what this test is about.
+  transport::SocketOptions options;
+  options.send_hwm = static_cast<int>(count) + 10;
+  options.send_timeout_ms = 30000;
+  auto dealer = transport::Socket::Create(
+      &context, transport::SocketKind::kDealer, options);
+  ASSERT_TRUE(dealer.ok());
+  ASSERT_TRUE(dealer->Connect(service.endpoint()).ok());
   const proto::FrameSet frames = MakeFrames(4);
   for (uint32_t id = first; id < first + count; ++id) {
     proto::ExplainEnvelope e;

@@ -28,6 +28,12 @@
 namespace xgdrl::learner {
 namespace {
 
+#ifndef XGDRL_TEST_TIME_SCALE
+#define XGDRL_TEST_TIME_SCALE 1
+#endif
+// Sanitized builds run several times slower: their deadlines stretch.
+constexpr int kTimeScale = XGDRL_TEST_TIME_SCALE;
+
 using std::chrono::milliseconds;
 using Subprocess = xgdrl::testing::ChildProcess;
 using xgdrl::testing::TokenAfter;
@@ -332,7 +338,7 @@ class TrainedLearnerTest : public ::testing::Test {
     sub_ = new transport::Socket(Subscribe(context_, cluster_->weights_ep));
     versions_ = new std::vector<uint64_t>;
     auto trained = ReceiveWeightsUntil(
-        sub_, milliseconds(60000), versions_,
+        sub_, milliseconds(60000 * kTimeScale), versions_,
         [](const proto::WeightsUpdate& w) { return w.learner_step() >= 600; });
     trained_ = trained ? new proto::WeightsUpdate(*trained) : nullptr;
     cluster_->learner->Signal(SIGTERM);
