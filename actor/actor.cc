@@ -104,9 +104,9 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   // The explainer (if configured) gets this actor's resource reports and,
   // about every 0.25 s, its latest state. Both never block the loop.
   if (!ep.explainer().empty()) {
-    XG_ASSIGN_OR_RETURN(
-        actor->reporter_,
-        monitoring::StartClusterReporter(config, "actor", options.actor_id));
+    XG_ASSIGN_OR_RETURN(actor->reporter_,
+                        monitoring::StartClusterReporter(
+                            config, *context, "actor", options.actor_id));
     monitoring::ActorStatePublisherOptions po;
     po.endpoint = ep.explainer();
     po.actor_id = options.actor_id;

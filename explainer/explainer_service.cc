@@ -162,7 +162,7 @@ void ExplainerService::Reject(const std::string& identity, uint64_t request_id,
   Reply(identity, monitoring::MakeExplainError(request_id, status));
 }
 
-void ExplainerService::HandleRequest(transport::RoutedMessage& message) {
+void ExplainerService::HandleRequest(const transport::RoutedMessage& message) {
   if (message.frames.size() != 1) {
     Reject(message.identity, 0,
            InvalidArgumentError("expected one frame per message, got " +

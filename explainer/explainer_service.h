@@ -95,7 +95,7 @@ class ExplainerService {
  private:
   ExplainerService(const ExplainerOptions& options,
                    std::unique_ptr<ExplainerCore> core);
-  void HandleRequest(transport::RoutedMessage& message);
+  void HandleRequest(const transport::RoutedMessage& message);
   // The reply to a request, or nullopt when the worker will answer (or the
   // message is one-way). `peer`: the sender's address (transport::PeerAddress).
   std::optional<proto::ExplainEnvelope> Dispatch(

@@ -85,7 +85,7 @@ Status Main(int argc, char** argv) {
             << std::endl;
   // The cluster's resource ledger (kept by the explainer, if configured).
   XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
-                      monitoring::StartClusterReporter(config, "learner"));
+                      monitoring::StartClusterReporter(config, context, "learner"));
   const Status run =
       learner->Run([] { return transport::ShutdownRequested(); });
   std::cout << "xgdrl-learner: stopped at step " << learner->step()

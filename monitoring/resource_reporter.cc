@@ -124,8 +124,8 @@ void ResourceReporter::Loop() {
 }
 
 StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
-    const proto::RunConfig& config, const std::string& role,
-    uint32_t role_index) {
+    const proto::RunConfig& config, const transport::Context& context,
+    const std::string& role, uint32_t role_index) {
   if (config.endpoints().explainer().empty()) {
     return std::unique_ptr<ResourceReporter>();
   }
@@ -135,8 +135,7 @@ StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
   options.role_index = role_index;
   const double period = config.actor().resource_report_period_s();
   options.period_s = period > 0 ? period : 10;
-  XG_ASSIGN_OR_RETURN(options.curve,
-                      transport::LoadCurveSettings(config.endpoints().curve()));
+  if (context.curve() != nullptr) options.curve = *context.curve();
   XG_ASSIGN_OR_RETURN(std::unique_ptr<ResourceReporter> reporter,
                       ResourceReporter::Create(options));
   reporter->Start();

@@ -89,10 +89,12 @@ class ResourceReporter {
 
 // A cluster process's reporter, started: to config.endpoints().explainer()
 // every actor.resource_report_period_s seconds (10 when unset). nullptr (and
-// OK) when the config names no explainer.
+// OK) when the config names no explainer. Its socket uses the CURVE keys
+// of `context` (the process's, configured by transport::ConfigureContext), so
+// the key files are read once per process.
 StatusOr<std::unique_ptr<ResourceReporter>> StartClusterReporter(
-    const proto::RunConfig& config, const std::string& role,
-    uint32_t role_index = 0);
+    const proto::RunConfig& config, const transport::Context& context,
+    const std::string& role, uint32_t role_index = 0);
 
 }  // namespace xgdrl::monitoring
 

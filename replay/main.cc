@@ -102,7 +102,7 @@ Status Main(int argc, char** argv) {
   XG_RETURN_IF_ERROR(write_status("running"));
   // The cluster's resource ledger (kept by the explainer, if configured).
   XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
-                      monitoring::StartClusterReporter(config, "replay"));
+                      monitoring::StartClusterReporter(config, context, "replay"));
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
   const std::string& path = config.replay().checkpoint_path();

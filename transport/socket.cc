@@ -45,7 +45,7 @@ const char* SocketKindName(SocketKind kind) {
   return "?";
 }
 
-std::string PeerAddress(zmq::message_t& frame) {
+std::string PeerAddress(const zmq::message_t& frame) {
   const char* value = zmq_msg_gets(frame.handle(), "Peer-Address");
   return value == nullptr ? "" : value;
 }

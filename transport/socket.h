@@ -152,7 +152,7 @@ class Socket {
 
 // The address a received frame came from ("10.0.0.2"; ZeroMQ's Peer-Address
 // property), or "" when the transport has none (inproc) or it is unknown.
-std::string PeerAddress(zmq::message_t& frame);
+std::string PeerAddress(const zmq::message_t& frame);
 
 // Converts a libzmq exception into a Status (see the table above).
 Status StatusFromZmqError(const zmq::error_t& error, const std::string& what);

@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -39,18 +40,34 @@ int CountMatches(const std::string& text, const std::string& pattern) {
                     std::sregex_iterator()));
 }
 
-TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
-  const std::string dir = TempDir("script");
-  const std::string run_dir = dir + "/run";
+// run_local_cluster.sh in a fresh TempDir(name): the smoke preset for at
+// most 240 s with `flags` first, short episodes and no learner update limit
+// (the smoke preset stops at 200); its output in DIR/script.log.
+struct ScriptRun {
+  std::string dir, run_dir;
+  std::unique_ptr<Process> process;
+};
+ScriptRun StartScript(const std::string& name, std::vector<std::string> flags) {
+  ScriptRun run;
+  run.dir = TempDir(name);
+  run.run_dir = run.dir + "/run";
   const std::string build_dir =
       std::filesystem::path(XGDRL_EXPLAIN_BIN).parent_path().parent_path();
   setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
-  // Short episodes, no learner update limit (the smoke preset stops at 200).
-  Process script(testing::ClusterScriptArgs(
-                     run_dir, 240,
-                     {"--progress-period", "2", "--set", "env.max_frames=60",
-                      "learner.max_updates=0"}),
-                 dir + "/script.log");
+  for (const char* a : {"--progress-period", "2", "--set", "env.max_frames=60",
+                        "learner.max_updates=0"}) {
+    flags.push_back(a);
+  }
+  run.process = std::make_unique<Process>(
+      testing::ClusterScriptArgs(run.run_dir, 240, flags),
+      run.dir + "/script.log");
+  return run;
+}
+
+TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
+  ScriptRun run = StartScript("script", {});
+  const std::string &dir = run.dir, &run_dir = run.run_dir;
+  Process& script = *run.process;
   std::string text;
   auto banner =
       script.WaitFor("explainer +(tcp://127\\.0\\.0\\.1:[0-9]+)", 120, &text);
@@ -146,16 +163,9 @@ bool RefusedAndSilent(transport::Context* context, transport::SocketKind kind,
 // run's keys is answered, and every server refuses a peer without a key or
 // with an unlisted one: no weights, no stored transitions, no ledger rows.
 TEST(ExplainerClusterTest, SecureClusterRefusesPeersWithoutTheClientKey) {
-  const std::string dir = TempDir("secure");
-  const std::string run_dir = dir + "/run";
-  const std::string build_dir =
-      std::filesystem::path(XGDRL_EXPLAIN_BIN).parent_path().parent_path();
-  setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
-  Process script(testing::ClusterScriptArgs(
-                     run_dir, 240,
-                     {"--secure", "--progress-period", "2", "--set",
-                      "env.max_frames=60", "learner.max_updates=0"}),
-                 dir + "/script.log");
+  ScriptRun run = StartScript("secure", {"--secure"});
+  const std::string &dir = run.dir, &run_dir = run.run_dir;
+  Process& script = *run.process;
   std::string text;
   const std::string ep = "(tcp://127\\.0\\.0\\.1:[0-9]+)";
   auto banner = script.WaitFor("replay +" + ep + "\n +weights +" + ep +

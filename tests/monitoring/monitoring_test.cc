@@ -75,8 +75,8 @@ TEST(ResourceReporterTest, MaybeReportHonoursThePeriodAndNeverStalls) {
   EXPECT_EQ((*reporter)->reports(), 1u);  // the first, then the period
   for (int i = 0; i < 50; ++i) ASSERT_TRUE((*reporter)->ReportNow().ok());
   EXPECT_EQ((*reporter)->reports(), 51u);
-  EXPECT_FALSE(ResourceReporter::Create({kDeadEndpoint, "", 0, 1}).ok());
-  EXPECT_FALSE(ResourceReporter::Create({kDeadEndpoint, "x", 0, 0}).ok());
+  EXPECT_FALSE(ResourceReporter::Create({kDeadEndpoint, "", 0, 1, {}}).ok());
+  EXPECT_FALSE(ResourceReporter::Create({kDeadEndpoint, "x", 0, 0, {}}).ok());
 }
 
 TEST(ActorStatePublisherTest, DueEveryPeriodOnTheInjectedClock) {
