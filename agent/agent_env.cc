@@ -45,6 +45,7 @@ StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
   env::EnvOptions options;
   options.render = render;
   options.frame_stack_depth = spec.frame_stack;
+  options.render_options.state_backend = spec.state_backend;
   return env::CarRacingEnv::Create(options);
 }
 

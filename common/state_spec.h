@@ -20,6 +20,9 @@ struct StateSpec {
   int frame_stack = 3;
   int frame_size = 96;
   int num_actions = 12;
+  // The canvas backend that draws each frame (env/render/canvas.h). Not
+  // part of the shape: == ignores it (the backends agree to ~0.001/255).
+  std::string state_backend = "cpu";
 
   // The bounds ValidateStateSpec enforces (and that decoders of peer input
   // may assume after it).

@@ -80,8 +80,7 @@ Status CarRacingEnv::RenderHuman(std::vector<uint8_t>* rgb) {
     return FailedPreconditionError("RenderHuman before Reset");
   XG_RETURN_IF_ERROR(EnsureRenderer());
   rgb->resize(kHumanBytes);
-  renderer_->RenderHuman(sim_.scene(), rgb->data());
-  return Status::Ok();
+  return renderer_->RenderHuman(sim_.scene(), rgb->data());
 }
 
 EnvSnapshot CarRacingEnv::Snapshot() const {

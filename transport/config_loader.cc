@@ -163,6 +163,12 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
               "env.skipped_tile_penalty must be in [0, 1000]"));
   XG_RETURN_IF_ERROR(Require(e.skipped_tile_window() <= 50,
                              "env.skipped_tile_window must be in [0, 50]"));
+  // The names env/render/canvas.h knows (transport does not link env).
+  XG_RETURN_IF_ERROR(Require(e.state_backend().empty() ||
+                                 e.state_backend() == "cpu" ||
+                                 e.state_backend() == "osmesa",
+                             "env.state_backend must be cpu or osmesa, got '" +
+                                 e.state_backend() + "'"));
   return Status::Ok();
 }
 
@@ -172,6 +178,7 @@ StateSpec StateSpecOf(const proto::RunConfig& config) {
   spec.frame_stack = static_cast<int>(e.frame_stack());
   spec.frame_size = static_cast<int>(e.frame_size());
   spec.num_actions = static_cast<int>(e.num_actions());
+  if (!e.state_backend().empty()) spec.state_backend = e.state_backend();
   return spec;
 }
 

@@ -1,6 +1,6 @@
-# Canvas backends (OSMesa) and the CarRacing scene renderer.
+# Canvas backends (OSMesa, CPU) and the CarRacing scene renderer.
 xgdrl_add_library(xgdrl_render
-  SOURCES canvas.cc osmesa_canvas.cc smoothscale.cc renderer.cc
+  SOURCES canvas.cc cpu_canvas.cc osmesa_canvas.cc smoothscale.cc renderer.cc
     synthetic_scene.cc
   DEPS xgdrl_common
   PRIVATE_DEPS PkgConfig::OSMESA)

@@ -24,8 +24,10 @@
 //   "osmesa": Mesa's off-screen GL (llvmpipe/softpipe). Before the first
 //             context it sets LP_NUM_THREADS=0 (unless already set), so
 //             llvmpipe rasterises in the calling thread: one core per canvas.
+//   "cpu":    a scanline rasteriser in plain C++ (cpu_canvas.h), the same
+//             sampling rule; no context, no shader JIT, no read-back.
 // GL/OSMesa types never appear in this header, so another backend (EGL
-// surfaceless, a CPU rasteriser) can slot in under a new name.
+// surfaceless, say) can slot in under a new name.
 //
 // Not thread-safe: use a canvas from one thread at a time. Several canvases
 // may live in one thread.
@@ -107,6 +109,9 @@ class Canvas {
                               const std::vector<Vertex>& vertices) = 0;
 
  private:
+  // One output row of the 2x2 box average (sample rows a and b).
+  void AverageRow2x2(const uint8_t* a, const uint8_t* b, uint8_t* dst) const;
+
   int width_;
   int height_;
   int supersample_;
@@ -114,9 +119,14 @@ class Canvas {
   Rgb clear_;
   std::vector<Vertex> vertices_;
   int queued_polygons_ = 0;
-  std::vector<uint8_t> average_;    // sample sum -> rounded mean
+  std::array<uint8_t, 256> lut_;    // SetOutputLut's table
+  std::vector<uint8_t> average_;    // sample sum -> lut_[rounded mean]
   std::vector<uint32_t> row_sums_;  // ReadRgb scratch
 };
+
+// True for the names CreateCanvas knows; the list for error messages.
+bool IsCanvasBackend(const std::string& name);
+std::string KnownCanvasBackends();
 
 // Creates a canvas; InvalidArgument for an unknown backend or bad sizes,
 // Unavailable when the backend's context cannot be created.

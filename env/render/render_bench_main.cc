@@ -41,10 +41,11 @@ Scene ScriptedScene(const xgdrl::env::SyntheticRoad& road, int frame) {
 xgdrl::Status RunBench(int argc, char** argv) {
   xgdrl::FlagSet flags("xgdrl-render-bench",
                        "Prints median us/frame of the state and human views.");
-  std::string backend = "osmesa";
+  std::string backend = "osmesa", human_backend = "osmesa";
   int64_t frames = 2000, human_frames = 200, supersample = 2;
   bool no_offset = false;
-  flags.AddString("backend", &backend, "canvas backend");
+  flags.AddString("backend", &backend, "state canvas backend (osmesa, cpu)");
+  flags.AddString("human_backend", &human_backend, "600x400 canvas backend");
   flags.AddInt("frames", &frames, "state frames to time");
   flags.AddInt("human_frames", &human_frames, "human frames to time");
   flags.AddInt("state_supersample", &supersample,
@@ -56,7 +57,8 @@ xgdrl::Status RunBench(int argc, char** argv) {
     return xgdrl::Status::Ok();
   }
   xgdrl::env::RenderOptions options;
-  options.backend = backend;
+  options.state_backend = backend;
+  options.human_backend = human_backend;
   options.state_supersample = static_cast<int>(supersample);
   options.smoothscale_offset = !no_offset;
   XG_ASSIGN_OR_RETURN(auto renderer,
@@ -70,7 +72,8 @@ xgdrl::Status RunBench(int argc, char** argv) {
       const Scene scene = ScriptedScene(road, static_cast<int>(f));
       const auto t0 = std::chrono::steady_clock::now();
       if (human_view) {
-        renderer->RenderHuman(scene, human.data());
+        const xgdrl::Status s = renderer->RenderHuman(scene, human.data());
+        XG_CHECK(s.ok()) << s;
       } else {
         renderer->RenderState(scene, state.data());
       }

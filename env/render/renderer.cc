@@ -235,14 +235,12 @@ void DrawFrame(const Scene& scene, bool draw_skids, Canvas* canvas) {
 
 class CanvasSceneRenderer : public SceneRenderer {
  public:
-  CanvasSceneRenderer(std::unique_ptr<Canvas> state,
-                      std::unique_ptr<Canvas> human, bool offset)
-      : state_(std::move(state)), human_(std::move(human)) {
-    if (offset) {
+  CanvasSceneRenderer(const RenderOptions& options,
+                      std::unique_ptr<Canvas> state)
+      : options_(options), state_(std::move(state)) {
+    if (options_.smoothscale_offset) {
       state_->SetOutputLut(
           SmoothscaleFlatLut(1000, 800, kStateWidth, kStateHeight));
-      human_->SetOutputLut(
-          SmoothscaleFlatLut(1000, 800, kHumanWidth, kHumanHeight));
     }
   }
 
@@ -251,14 +249,25 @@ class CanvasSceneRenderer : public SceneRenderer {
     state_->ReadRgb(out);
   }
 
-  void RenderHuman(const Scene& scene, uint8_t* out) override {
+  Status RenderHuman(const Scene& scene, uint8_t* out) override {
+    if (human_ == nullptr) {
+      XG_ASSIGN_OR_RETURN(
+          human_, CreateCanvas({options_.human_backend, kHumanWidth,
+                                kHumanHeight, options_.human_supersample}));
+      if (options_.smoothscale_offset) {
+        human_->SetOutputLut(
+            SmoothscaleFlatLut(1000, 800, kHumanWidth, kHumanHeight));
+      }
+    }
     DrawFrame(scene, /*draw_skids=*/true, human_.get());
     human_->ReadRgb(out);
+    return Status::Ok();
   }
 
  private:
+  RenderOptions options_;
   std::unique_ptr<Canvas> state_;
-  std::unique_ptr<Canvas> human_;
+  std::unique_ptr<Canvas> human_;  // created by the first RenderHuman
 };
 
 }  // namespace
@@ -269,17 +278,17 @@ void DrawSceneOnCanvas(const Scene& scene, bool draw_skids, Canvas* canvas) {
 
 StatusOr<std::unique_ptr<SceneRenderer>> SceneRenderer::Create(
     const RenderOptions& options) {
-  CanvasOptions state{options.backend, kStateWidth, kStateHeight,
+  if (!IsCanvasBackend(options.human_backend)) {
+    return InvalidArgumentError("unknown canvas backend '" +
+                                options.human_backend +
+                                "' (known: " + KnownCanvasBackends() + ")");
+  }
+  CanvasOptions state{options.state_backend, kStateWidth, kStateHeight,
                       options.state_supersample};
   XG_ASSIGN_OR_RETURN(std::unique_ptr<Canvas> state_canvas,
                       CreateCanvas(state));
-  CanvasOptions human{options.backend, kHumanWidth, kHumanHeight,
-                      options.human_supersample};
-  XG_ASSIGN_OR_RETURN(std::unique_ptr<Canvas> human_canvas,
-                      CreateCanvas(human));
   return std::unique_ptr<SceneRenderer>(
-      new CanvasSceneRenderer(std::move(state_canvas), std::move(human_canvas),
-                              options.smoothscale_offset));
+      new CanvasSceneRenderer(options, std::move(state_canvas)));
 }
 
 }  // namespace xgdrl::env

@@ -1,6 +1,6 @@
 // SceneRenderer: turns a Scene into the images an agent and a person see.
 //
-//   auto r = SceneRenderer::Create();          // OSMesa backend by default
+//   auto r = SceneRenderer::Create();          // backends: RenderOptions
 //   std::vector<uint8_t> obs(kStateBytes);
 //   (*r)->RenderState(scene, obs.data());      // 96x96x3 RGB, HxWx3
 //
@@ -17,7 +17,11 @@
 // score uses 7-segment digits of freesansbold-42's size and place, not its
 // glyphs.
 //
-// Not thread-safe: one renderer per thread (each owns its GL contexts).
+// The human view's canvas is created on the first RenderHuman, so a
+// renderer that only draws states never starts the human backend (with the
+// "cpu" state backend, no GL context exists at all).
+//
+// Not thread-safe: one renderer per thread (each owns its canvases).
 #ifndef XGDRL_ENV_RENDER_RENDERER_H_
 #define XGDRL_ENV_RENDER_RENDERER_H_
 
@@ -38,7 +42,12 @@ inline constexpr int kHumanHeight = 400;
 inline constexpr int kHumanBytes = kHumanWidth * kHumanHeight * 3;
 
 struct RenderOptions {
-  std::string backend = "osmesa";  // canvas backend name (see canvas.h)
+  // Canvas backends (canvas.h). The 96x96 state is drawn by the "cpu"
+  // scanline rasteriser by default (~2.5x faster than "osmesa", to a mean
+  // abs diff of 0.0006/255: tests/env/state_backend_parity_test.cc); the
+  // 600x400 view and the videos stay on OSMesa.
+  std::string state_backend = "cpu";
+  std::string human_backend = "osmesa";
   // Samples per output pixel along each axis. Gymnasium's state pixel is the
   // mean of ~10.4 x 8.3 pixels of a 1000x800 drawing; 2x2 puts the mean
   // absolute difference to that at ~0.5/255 (3x3: ~0.3/255, at ~1.6x the
@@ -58,8 +67,8 @@ class SceneRenderer {
  public:
   virtual ~SceneRenderer() = default;
 
-  // Fails with a clear Status when the backend is unknown or its context
-  // cannot be created.
+  // Fails with a clear Status when a backend is unknown or the state
+  // canvas cannot be created.
   static StatusOr<std::unique_ptr<SceneRenderer>> Create(
       const RenderOptions& options = {});
 
@@ -67,8 +76,9 @@ class SceneRenderer {
   virtual void RenderState(const Scene& scene, uint8_t* out) = 0;
 
   // Writes kHumanBytes bytes (400 rows x 600 columns x RGB): Gymnasium's
-  // rgb_array view, with skid trails.
-  virtual void RenderHuman(const Scene& scene, uint8_t* out) = 0;
+  // rgb_array view, with skid trails. Creating the human canvas (first
+  // call) may fail; later calls do not.
+  virtual Status RenderHuman(const Scene& scene, uint8_t* out) = 0;
 };
 
 // Queues the scene's frame on `canvas` (after Clear; ReadRgb is the caller's),

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "common/flags.h"
@@ -17,6 +18,7 @@
 #include "env/env_wrappers.h"
 #include "env/image/image.h"
 #include "env/image/video_writer.h"
+#include "env/render/canvas.h"
 #include "env/track_io.h"
 
 namespace xgdrl::env {
@@ -218,7 +220,7 @@ void PrintRate(std::ostream& out, const std::string& what, double wall,
                double cpu) {
   char line[200];
   std::snprintf(line, sizeof(line),
-                "%-34s %9.0f steps/s  (%6.1f us/step; %9.0f per CPU-s)\n",
+                "%-45s %9.0f steps/s  (%6.1f us/step; %9.0f per CPU-s)\n",
                 what.c_str(), wall, 1e6 / wall, cpu);
   out << line;
 }
@@ -282,56 +284,59 @@ Status RunBench(const BenchOptions& o, std::ostream& out) {
     }
     char line[200];
     std::snprintf(line, sizeof(line),
-                  "%-34s %9.2f ms/restore (%.2f ms per CPU)\n",
+                  "%-45s %9.2f ms/restore (%.2f ms per CPU)\n",
                   "restore of a 500-step snapshot:", 1e3 / Median(rates.wall),
                   1e3 / Median(rates.cpu));
     out << line;
   }
 
-  EnvOptions env_options;
-  env_options.frame_stack_depth = 3;  // the paper's state, as measured before
-  XG_ASSIGN_OR_RETURN(std::unique_ptr<CarRacingEnv> env,
-                      CarRacingEnv::Create(env_options));
-  // Physics + the 96x96 state image every step.
-  {
-    uint64_t episode = 0;
-    XG_RETURN_IF_ERROR(env->Reset(o.seed));
-    RandomActions policy(DeriveSeed(o.seed, {2}));
-    Rates rates;
-    for (int i = 0; i < o.repeats; ++i) {
-      XG_RETURN_IF_ERROR(TimeRun(
-          run_seconds,
-          [&]() -> StatusOr<std::pair<int, bool>> {
-            XG_ASSIGN_OR_RETURN(StepResult r, env->Step(policy.Next()));
-            return std::make_pair(1, r.done());
-          },
-          [&] { return env->Reset(o.seed + ++episode); }, &rates));
+  for (const std::string& backend : o.backends) {
+    EnvOptions env_options;
+    env_options.frame_stack_depth = 3;  // the paper's state, as measured before
+    env_options.render_options.state_backend = backend;
+    XG_ASSIGN_OR_RETURN(std::unique_ptr<CarRacingEnv> env,
+                        CarRacingEnv::Create(env_options));
+    const std::string tag = " [" + backend + "]";
+    // Physics + the 96x96 state image every step.
+    {
+      uint64_t episode = 0;
+      XG_RETURN_IF_ERROR(env->Reset(o.seed));
+      RandomActions policy(DeriveSeed(o.seed, {2}));
+      Rates rates;
+      for (int i = 0; i < o.repeats; ++i) {
+        XG_RETURN_IF_ERROR(TimeRun(
+            run_seconds,
+            [&]() -> StatusOr<std::pair<int, bool>> {
+              XG_ASSIGN_OR_RETURN(StepResult r, env->Step(policy.Next()));
+              return std::make_pair(1, r.done());
+            },
+            [&] { return env->Reset(o.seed + ++episode); }, &rates));
+      }
+      PrintRate(out, "physics + state image every step" + tag + ":",
+                Median(rates.wall), Median(rates.cpu));
     }
-    PrintRate(out, "physics + state image every step:", Median(rates.wall),
-              Median(rates.cpu));
-  }
-  // Frame skip: repeat each action, render the last step only.
-  {
-    uint64_t episode = 0;
-    XG_RETURN_IF_ERROR(env->Reset(o.seed));
-    FrameSkipEnv skip(env.get(), o.frame_skip);
-    RandomActions policy(DeriveSeed(o.seed, {3}));
-    Rates rates;
-    for (int i = 0; i < o.repeats; ++i) {
-      XG_RETURN_IF_ERROR(TimeRun(
-          run_seconds,
-          [&]() -> StatusOr<std::pair<int, bool>> {
-            XG_ASSIGN_OR_RETURN(SkipStepResult r, skip.Step(policy.Next()));
-            return std::make_pair(r.env_steps, r.done());
-          },
-          [&] { return env->Reset(o.seed + ++episode); }, &rates));
+    // Frame skip: repeat each action, render the last step only.
+    {
+      uint64_t episode = 0;
+      XG_RETURN_IF_ERROR(env->Reset(o.seed));
+      FrameSkipEnv skip(env.get(), o.frame_skip);
+      RandomActions policy(DeriveSeed(o.seed, {3}));
+      Rates rates;
+      for (int i = 0; i < o.repeats; ++i) {
+        XG_RETURN_IF_ERROR(TimeRun(
+            run_seconds,
+            [&]() -> StatusOr<std::pair<int, bool>> {
+              XG_ASSIGN_OR_RETURN(SkipStepResult r, skip.Step(policy.Next()));
+              return std::make_pair(r.env_steps, r.done());
+            },
+            [&] { return env->Reset(o.seed + ++episode); }, &rates));
+      }
+      const std::string k = std::to_string(o.frame_skip);
+      PrintRate(out, "frame skip " + k + " (env steps)" + tag + ":",
+                Median(rates.wall), Median(rates.cpu));
+      PrintRate(out, "frame skip " + k + " (agent steps)" + tag + ":",
+                Median(rates.calls_wall), Median(rates.calls_cpu));
     }
-    const std::string k = std::to_string(o.frame_skip);
-    PrintRate(out, "frame skip " + k + " (env steps):", Median(rates.wall),
-              Median(rates.cpu));
-    PrintRate(out,
-              "frame skip " + k + " (agent steps):", Median(rates.calls_wall),
-              Median(rates.calls_cpu));
   }
   return Status::Ok();
 }
@@ -433,6 +438,9 @@ int BenchMain(int argc, char** argv, std::ostream& out, std::ostream& err) {
   flags.AddInt("repeats", &repeats, "runs per mode (the median is printed)");
   flags.AddInt("frame-skip", &frame_skip, "action repeat of the third mode");
   flags.AddInt("seed", &seed, "first track seed (>= 0)");
+  std::string backends = "osmesa,cpu";
+  flags.AddString("backends", &backends,
+                  "state canvas backends to time, comma-separated");
   Status s = flags.Parse(argc, argv, 2);
   if (!s.ok()) return Fail(err, s, 2);
   if (flags.help_requested()) {
@@ -445,6 +453,18 @@ int BenchMain(int argc, char** argv, std::ostream& out, std::ostream& err) {
   o.repeats = static_cast<int>(std::min<int64_t>(repeats, 1000));
   o.frame_skip = static_cast<int>(std::min<int64_t>(frame_skip, 1000));
   o.seed = static_cast<uint64_t>(seed);
+  o.backends.clear();
+  std::stringstream list(backends);
+  for (std::string name; std::getline(list, name, ',');) {
+    if (!IsCanvasBackend(name)) {
+      return Fail(
+          err,
+          InvalidArgumentError("--backends: unknown backend '" + name +
+                               "' (known: " + KnownCanvasBackends() + ")"),
+          2);
+    }
+    o.backends.push_back(name);
+  }
   s = RunBench(o, out);
   if (!s.ok()) {
     return Fail(err, s, s.code() == StatusCode::kInvalidArgument ? 2 : 1);

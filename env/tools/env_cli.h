@@ -54,12 +54,15 @@ struct BenchOptions {
   int repeats = 5;
   int frame_skip = 3;  // actions repeated, only the last step rendered
   uint64_t seed = 0;
+  // State canvas backends to time the rendered modes on, each in turn.
+  std::vector<std::string> backends = {"osmesa", "cpu"};
 };
 
-// Prints median steps/s of: physics only; physics + state image each step;
-// frame skip (env steps/s and agent steps/s); and ms per Restore of a
-// 500-step snapshot (a sim one step past it). Random actions, resets
-// included. Pin to one core (taskset -c 0) for comparable figures.
+// Prints median steps/s of: physics only; ms per Restore of a 500-step
+// snapshot (a sim one step past it); then, per state backend, physics +
+// state image each step and frame skip (env steps/s and agent steps/s). Random
+// actions, resets included. Pin to one core (taskset -c 0) for comparable
+// figures.
 Status RunBench(const BenchOptions& options, std::ostream& out);
 
 // The whole command line ("xgdrl-env <command> [flags]"); returns the exit

@@ -9,7 +9,7 @@ xgdrl_add_test(env_sim_tests
   LABELS unit)
 
 xgdrl_add_test(env_facade_tests
-  SOURCES car_racing_env_test.cc
+  SOURCES car_racing_env_test.cc state_backend_parity_test.cc
   DEPS xgdrl_env
   LABELS unit)
 

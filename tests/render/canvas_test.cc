@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
+#include <random>
 #include <vector>
 
 namespace xgdrl::env {
@@ -14,8 +16,9 @@ inline void PrintTo(const Rgb& c, std::ostream* os) {
 
 namespace {
 
-std::unique_ptr<Canvas> MakeCanvas(int w, int h, int ss) {
-  auto canvas = CreateCanvas({"osmesa", w, h, ss});
+std::unique_ptr<Canvas> MakeCanvas(int w, int h, int ss,
+                                   const std::string& backend = "osmesa") {
+  auto canvas = CreateCanvas({backend, w, h, ss});
   EXPECT_TRUE(canvas.ok()) << canvas.status();
   return std::move(canvas).value();
 }
@@ -47,7 +50,15 @@ TEST(CanvasTest, SetsLlvmpipeSingleThreaded) {
   EXPECT_STREQ(threads, "0");
 }
 
-TEST(CanvasTest, PixelFrameIsYDownTopRowFirst) {
+// The behaviour every backend must share.
+class CanvasBackendTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<Canvas> MakeCanvas(int w, int h, int ss) {
+    return ::xgdrl::env::MakeCanvas(w, h, ss, GetParam());
+  }
+};
+
+TEST_P(CanvasBackendTest, PixelFrameIsYDownTopRowFirst) {
   auto c = MakeCanvas(16, 8, 1);
   c->Clear({10, 20, 30});
   Rect(c.get(), 0, 0, 4, 2, {255, 0, 0});  // top-left 4x2 pixels
@@ -60,7 +71,7 @@ TEST(CanvasTest, PixelFrameIsYDownTopRowFirst) {
   EXPECT_EQ(At(img, 16, 15, 7), (Rgb{10, 20, 30}));
 }
 
-TEST(CanvasTest, PaintsInOrderWithTransformAndNoSeams) {
+TEST_P(CanvasBackendTest, PaintsInOrderWithTransformAndNoSeams) {
   auto c = MakeCanvas(10, 10, 1);
   c->Clear({0, 0, 0});
   Affine2 scale2;  // caller units of 2 pixels
@@ -84,7 +95,7 @@ TEST(CanvasTest, PaintsInOrderWithTransformAndNoSeams) {
   }
 }
 
-TEST(CanvasTest, CullsPolygonsOutsideTheCanvas) {
+TEST_P(CanvasBackendTest, CullsPolygonsOutsideTheCanvas) {
   auto c = MakeCanvas(10, 10, 2);
   c->Clear({0, 0, 0});
   Rect(c.get(), 20, 0, 30, 5, {255, 255, 255});   // right of the canvas
@@ -97,7 +108,7 @@ TEST(CanvasTest, CullsPolygonsOutsideTheCanvas) {
   EXPECT_EQ(c->queued_polygons(), 0);
 }
 
-TEST(CanvasTest, SupersamplingAveragesCoverage) {
+TEST_P(CanvasBackendTest, SupersamplingAveragesCoverage) {
   auto c = MakeCanvas(4, 4, 2);
   c->Clear({0, 0, 0});
   Rect(c.get(), 0, 0, 0.5f, 1, {200, 100, 0});     // left half of pixel (0,0)
@@ -108,6 +119,57 @@ TEST(CanvasTest, SupersamplingAveragesCoverage) {
   EXPECT_EQ(At(img, 4, 1, 0), (Rgb{50, 25, 0}));
   EXPECT_EQ(At(img, 4, 2, 0), (Rgb{0, 0, 0}));
 }
+
+// The 2x2 path of ReadRgb (vectorised where the CPU has AVX-512 VBMI)
+// against a plain rounded box average, through a tone table, of the same
+// polygons drawn at twice the size with one sample per pixel. Width 101
+// leaves a remainder after blocks of 8 pixels.
+TEST_P(CanvasBackendTest, TwoByTwoAverageEqualsTheBoxAverageOfADoubleDrawing) {
+  for (int w : {96, 101}) {
+    const int h = 40;
+    auto fine = MakeCanvas(2 * w, 2 * h, 1);
+    auto coarse = MakeCanvas(w, h, 2);
+    std::array<uint8_t, 256> lut;
+    for (int v = 0; v < 256; ++v) lut[v] = static_cast<uint8_t>(255 - v / 2);
+    coarse->SetOutputLut(lut);
+    std::mt19937 rng(w);
+    std::uniform_real_distribution<float> x(-5.0f, w + 5.0f),
+        y(-5.0f, h + 5.0f);
+    fine->Clear({200, 17, 130});
+    coarse->Clear({200, 17, 130});
+    Affine2 twice;
+    twice.xx = twice.yy = 2;
+    fine->SetTransform(twice);
+    for (int i = 0; i < 60; ++i) {
+      const Vec2 tri[3] = {
+          {x(rng), y(rng)}, {x(rng), y(rng)}, {x(rng), y(rng)}};
+      const Rgb color{static_cast<uint8_t>(rng()), static_cast<uint8_t>(rng()),
+                      static_cast<uint8_t>(rng())};
+      fine->FillPolygon(tri, 3, color);
+      coarse->FillPolygon(tri, 3, color);
+    }
+    std::vector<uint8_t> big(4 * w * h * 3), got(w * h * 3);
+    fine->ReadRgb(big.data());
+    coarse->ReadRgb(got.data());
+    for (int row = 0; row < h; ++row) {
+      for (int col = 0; col < w; ++col) {
+        for (int c = 0; c < 3; ++c) {
+          int sum = 0;
+          for (int dy = 0; dy < 2; ++dy) {
+            for (int dx = 0; dx < 2; ++dx) {
+              sum += big[((2 * row + dy) * 2 * w + 2 * col + dx) * 3 + c];
+            }
+          }
+          ASSERT_EQ(got[(row * w + col) * 3 + c], lut[(sum + 2) / 4])
+              << "w " << w << " col " << col << " row " << row << " c " << c;
+        }
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, CanvasBackendTest,
+                         ::testing::Values("osmesa", "cpu"));
 
 }  // namespace
 }  // namespace xgdrl::env

@@ -35,9 +35,12 @@ Rgb At(const Image& img, int col, int row, int width = kStateWidth) {
   return {p[0], p[1], p[2]};
 }
 
-std::unique_ptr<SceneRenderer> MakeRenderer(bool offset = true) {
+std::unique_ptr<SceneRenderer> MakeRenderer(
+    bool offset = true, const std::string& backend = "osmesa") {
   RenderOptions options;
   options.smoothscale_offset = offset;
+  options.state_backend = backend;
+  options.human_backend = backend;
   auto renderer = SceneRenderer::Create(options);
   EXPECT_TRUE(renderer.ok()) << renderer.status();
   return std::move(renderer).value();
@@ -78,13 +81,25 @@ const SyntheticRoad& LoopRoad() {
 }
 
 TEST(RendererTest, UnknownBackendIsAnError) {
-  RenderOptions options;
-  options.backend = "nope";
-  EXPECT_EQ(SceneRenderer::Create(options).status().code(),
+  RenderOptions state;
+  state.state_backend = "nope";
+  EXPECT_EQ(SceneRenderer::Create(state).status().code(),
+            StatusCode::kInvalidArgument);
+  RenderOptions human;  // refused at Create, not at the first RenderHuman
+  human.human_backend = "nope";
+  EXPECT_EQ(SceneRenderer::Create(human).status().code(),
             StatusCode::kInvalidArgument);
 }
 
-TEST(RendererTest, CarIsCentredAtColumn48Row72FacingUp) {
+// The renderer's behaviour on every state backend.
+class RendererBackendTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<SceneRenderer> MakeRenderer(bool offset = true) {
+    return ::xgdrl::env::MakeRenderer(offset, GetParam());
+  }
+};
+
+TEST_P(RendererBackendTest, CarIsCentredAtColumn48Row72FacingUp) {
   auto r = MakeRenderer();
   for (float angle : {0.0f, 1.0f, 2.5f, -2.0f}) {
     // A white marker 10 units ahead of the car and a blue one 5.5 behind.
@@ -117,7 +132,7 @@ TEST(RendererTest, CarIsCentredAtColumn48Row72FacingUp) {
   }
 }
 
-TEST(RendererTest, FlatColoursCarryTheSmoothscaleOffset) {
+TEST_P(RendererBackendTest, FlatColoursCarryTheSmoothscaleOffset) {
   const Scene scene = MakeCarScene(&StraightRoad().quads, {{25, 25}, 0}, 2.0);
   for (bool offset : {true, false}) {
     auto r = MakeRenderer(offset);
@@ -140,7 +155,7 @@ TEST(RendererTest, FlatColoursCarryTheSmoothscaleOffset) {
   }
 }
 
-TEST(RendererTest, BarRowsAreBlackExceptIndicatorsAndScore) {
+TEST_P(RendererBackendTest, BarRowsAreBlackExceptIndicatorsAndScore) {
   auto r = MakeRenderer();
   Scene scene = MakeCarScene(&StraightRoad().quads, {{0, 0}, 0}, 2.0);
   const Image img = State(r.get(), scene);
@@ -171,7 +186,7 @@ int Sum(const Image& img, int c0, int c1, int r0, int r1, int channel) {
   return s;
 }
 
-TEST(RendererTest, IndicatorsFollowSpeedSteeringAbsAndGyro) {
+TEST_P(RendererBackendTest, IndicatorsFollowSpeedSteeringAbsAndGyro) {
   auto r = MakeRenderer();
   Scene scene = MakeCarScene(&StraightRoad().quads, {{0, 0}, 0}, 2.0);
   // Speed bar: x 125-150 of 1000 -> columns 12-14, grows up from row 93.6.
@@ -213,7 +228,7 @@ TEST(RendererTest, IndicatorsFollowSpeedSteeringAbsAndGyro) {
   EXPECT_EQ(Sum(img, 60, 72, 86, 92, 0), 0);
 }
 
-TEST(RendererTest, ZoomInShowsLessDetailAndABlackBorder) {
+TEST_P(RendererBackendTest, ZoomInShowsLessDetailAndABlackBorder) {
   auto r = MakeRenderer();
   auto red_pixels = [](const Image& img) {
     int n = 0;
@@ -237,7 +252,7 @@ TEST(RendererTest, ZoomInShowsLessDetailAndABlackBorder) {
   EXPECT_GE(red_pixels(full), 12);
 }
 
-TEST(RendererTest, SameSceneSameBitsAcrossInstances) {
+TEST_P(RendererBackendTest, SameSceneSameBitsAcrossInstances) {
   auto a = MakeRenderer();
   auto b = MakeRenderer();
   const Scene s1 =
@@ -255,8 +270,9 @@ TEST(RendererTest, SameSceneSameBitsAcrossInstances) {
 
 // Mean absolute difference (in 1/255) of the state image against an area
 // average of the same scene drawn at 1000x800 without anti-aliasing.
-double ErrorAgainstReference(const Scene& scene, bool pygame_filter) {
-  auto r = MakeRenderer(/*offset=*/pygame_filter);
+double ErrorAgainstReference(const Scene& scene, bool pygame_filter,
+                             const std::string& backend) {
+  auto r = MakeRenderer(/*offset=*/pygame_filter, backend);
   const Image state = State(r.get(), scene);
   auto big = CreateCanvas({"osmesa", 1000, 800, 1});
   EXPECT_TRUE(big.ok());
@@ -276,7 +292,7 @@ double ErrorAgainstReference(const Scene& scene, bool pygame_filter) {
   return sum / kStateBytes;
 }
 
-TEST(RendererTest, AntiAliasingMatchesAnAreaAveragedHighResDrawing) {
+TEST_P(RendererBackendTest, AntiAliasingMatchesAnAreaAveragedHighResDrawing) {
   const SyntheticRoad& loop = LoopRoad();
   struct Case {
     const char* name;
@@ -295,22 +311,22 @@ TEST(RendererTest, AntiAliasingMatchesAnAreaAveragedHighResDrawing) {
       {"rotated", rotated},
   };
   for (const Case& c : cases) {
-    const double area = ErrorAgainstReference(c.scene, false);
-    const double pygame = ErrorAgainstReference(c.scene, true);
+    const double area = ErrorAgainstReference(c.scene, false, GetParam());
+    const double pygame = ErrorAgainstReference(c.scene, true, GetParam());
     EXPECT_LT(area, 3.0) << c.name;
     EXPECT_LT(pygame, 3.0) << c.name;
     EXPECT_GT(area + pygame, 0.0) << c.name;  // not comparing with itself
   }
 }
 
-TEST(RendererTest, HumanViewIs600x400WithSkidTrails) {
+TEST_P(RendererBackendTest, HumanViewIs600x400WithSkidTrails) {
   auto r = MakeRenderer();
   std::vector<SkidTrail> skids(1);
   for (int i = 0; i <= 10; ++i) skids[0].points.push_back({-20.0f, 10.0f + i});
   Scene scene = MakeCarScene(&StraightRoad().quads, {{0, 0}, 0}, 2.0);
   scene.skids = &skids;
   Image human(kHumanBytes);
-  r->RenderHuman(scene, human.data());
+  ASSERT_TRUE(r->RenderHuman(scene, human.data()).ok());
   // Car centre: (500, 600) of 1000x800 -> (300, 300) of 600x400.
   EXPECT_TRUE(IsHullRed(At(human, 300, 300, kHumanWidth)));
   // The trail at x = -20: 500 - 20*16.2 = 176 -> column 105.6; y = 15 ->
@@ -321,6 +337,9 @@ TEST(RendererTest, HumanViewIs600x400WithSkidTrails) {
   const Image state = State(r.get(), scene);
   EXPECT_FALSE(At(state, in_state.x, in_state.y) == kBlackPx);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, RendererBackendTest,
+                         ::testing::Values("osmesa", "cpu"));
 
 }  // namespace
 }  // namespace xgdrl::env

@@ -134,5 +134,21 @@ TEST(ConfigLoaderTest, StateSpecOfIsTheEnvSectionsShape) {
             std::string::npos);
 }
 
+// The state canvas: cpu unless the config names osmesa; anything else is
+// refused with the field's name.
+TEST(ConfigLoaderTest, StateBackendDefaultsToCpuAndUnknownNamesAreRefused) {
+  auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(StateSpecOf(*c).state_backend, "cpu");
+  ASSERT_TRUE(ApplyConfigOverride("env.state_backend=osmesa", &*c).ok());
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+  EXPECT_EQ(StateSpecOf(*c).state_backend, "osmesa");
+  ASSERT_TRUE(ApplyConfigOverride("env.state_backend=vulkan", &*c).ok());
+  const Status s = ValidateEnvConfig(*c);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("env.state_backend"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("vulkan"), std::string::npos) << s;
+}
+
 }  // namespace
 }  // namespace xgdrl::transport
