@@ -16,9 +16,9 @@ xgdrl_add_library(xgdrl_explainer
 target_compile_options(xgdrl_explainer PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 xgdrl_add_binary(xgdrl-explainer SOURCES explainer_main.cc
-  DEPS xgdrl_explainer)
+  DEPS xgdrl_explainer xgdrl_eval)
 xgdrl_add_binary(xgdrl-explain SOURCES explain_main.cc DEPS xgdrl_explainer)
 xgdrl_add_binary(xgdrl-explainer-bench SOURCES bench_main.cc
-  DEPS xgdrl_explainer)
+  DEPS xgdrl_explainer xgdrl_eval)
 xgdrl_add_binary(xgdrl-ground-truth-bench SOURCES ground_truth_bench_main.cc
-  DEPS xgdrl_explainer)
+  DEPS xgdrl_explainer xgdrl_eval)

@@ -27,19 +27,24 @@ proto::ExplainEnvelope EpisodeWorker::Answer(const EpisodeJob& job,
   return std::move(reply).value();
 }
 
-StatusOr<nn::Network*> EpisodeWorker::BatchQ(
-    const proto::WeightsUpdate& weights) {
-  if (batch_q_ == nullptr || batch_q_version_ != policy_.version()) {
+StatusOr<std::vector<nn::Network*>> EpisodeWorker::BatchQ(
+    const proto::WeightsUpdate& weights, size_t copies) {
+  if (batch_q_version_ != policy_.version()) batch_q_.clear();
+  if (batch_q_.size() < copies) {
     proto::NnWeights q;
     if (!q.ParseFromString(weights.network())) {
       return DataLossError("WeightsUpdate.network: not an NnWeights");
     }
-    StatusOr<std::unique_ptr<nn::Network>> net = nn::NetworkFromProto(q);
-    if (!net.ok()) return net.status().WithContext("Q-network");
-    batch_q_ = std::move(net).value();
+    while (batch_q_.size() < copies) {
+      StatusOr<std::unique_ptr<nn::Network>> net = nn::NetworkFromProto(q);
+      if (!net.ok()) return net.status().WithContext("Q-network");
+      batch_q_.push_back(std::move(net).value());
+    }
     batch_q_version_ = policy_.version();
   }
-  return batch_q_.get();
+  std::vector<nn::Network*> out;
+  for (size_t i = 0; i < copies; ++i) out.push_back(batch_q_[i].get());
+  return out;
 }
 
 StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
@@ -123,16 +128,21 @@ StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
                                           proto::WHY, std::nullopt, goal));
   *e.mutable_state() = info;
   const auto start = std::chrono::steady_clock::now();
-  XG_ASSIGN_OR_RETURN(nn::Network * q, BatchQ(*job.weights));
-  // One env per concurrent rollout, each restored from the same snapshot
-  // (a Box2D world cannot be copied).
-  const size_t width =
-      std::min<size_t>(settings.rollout_envs, size_t{r.rollouts_per_action()} *
-                                                  settings.state.num_actions);
+  // Threads x envs, one env per concurrent rollout, each restored from the
+  // same snapshot (a Box2D world cannot be copied).
+  const size_t rollouts =
+      size_t{r.rollouts_per_action()} * settings.state.num_actions;
+  const size_t threads =
+      std::max<size_t>(1, std::min(settings.ground_truth_threads, rollouts));
+  const size_t width = std::max<size_t>(
+      1, std::min(settings.rollout_envs, (rollouts + threads - 1) / threads));
+  XG_ASSIGN_OR_RETURN(std::vector<nn::Network*> qs,
+                      BatchQ(*job.weights, threads));
   std::vector<RestoredEpisode> extra;
-  extra.reserve(width);
-  std::vector<RestoredEpisode*> starts = {&*restored};
-  for (size_t i = 1; i < width; ++i) {
+  extra.reserve(threads * width);
+  std::vector<RolloutWorker> workers(threads);
+  workers[0].starts = {&*restored};
+  for (size_t i = 1; i < threads * width; ++i) {
     if (rollout_envs_.size() < i) {
       XG_ASSIGN_OR_RETURN(std::unique_ptr<env::CarRacingEnv> created,
                           agent::CreateEnv(settings.state));
@@ -142,10 +152,11 @@ StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
         RestoredEpisode::Restore(snapshot, limits, rollout_envs_[i - 1].get());
     if (!again.ok()) return again.status().WithContext("snapshot");
     extra.push_back(std::move(again).value());
-    starts.push_back(&extra.back());
+    workers[i / width].starts.push_back(&extra.back());
   }
+  for (size_t t = 0; t < threads; ++t) workers[t].q = qs[t];
   XG_ASSIGN_OR_RETURN(GroundTruthResult result,
-                      RunGroundTruthLockstep(starts, q, options));
+                      RunGroundTruthParallel(workers, options));
   proto::GroundTruthReply* gt = reply.mutable_ground_truth();
   gt->set_weights_version(policy_.version());
   gt->set_epsilon(options.epsilon);

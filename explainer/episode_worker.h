@@ -2,9 +2,9 @@
 // explanations of snapshot states and all ground truth (Monte-Carlo
 // rollouts of each action, explainer/ground_truth.h). It owns what that
 // takes, created on first use and kept: the env that replays the episode
-// (an OSMesa renderer), a copy of the policy's networks at the job's
-// weights, the lockstep rollouts' extra envs and a batch copy of the
-// Q-network.
+// (and its state renderer), a copy of the policy's networks at the job's
+// weights, the rollouts' extra envs and, per ground-truth thread, a batch
+// copy of the Q-network.
 //
 // Ground truth can take minutes; Answer checks `cancel` between rollout
 // steps and returns a CANCELLED error reply once it is set, so a shutdown
@@ -43,14 +43,16 @@ class EpisodeWorker {
  private:
   StatusOr<proto::ExplainEnvelope> Run(const EpisodeJob& job,
                                        const std::atomic<bool>* cancel);
-  // The batch Q-network at the policy's version (parsed once per version).
-  StatusOr<nn::Network*> BatchQ(const proto::WeightsUpdate& weights);
+  // The batch Q-networks at the policy's version, one per ground-truth
+  // thread (parsed once per version).
+  StatusOr<std::vector<nn::Network*>> BatchQ(
+      const proto::WeightsUpdate& weights, size_t copies);
 
   ExplainerCore* core_;
   agent::LocalPolicy policy_;
   std::unique_ptr<env::CarRacingEnv> env_;
   std::vector<std::unique_ptr<env::CarRacingEnv>> rollout_envs_;
-  std::unique_ptr<nn::Network> batch_q_;
+  std::vector<std::unique_ptr<nn::Network>> batch_q_;
   uint64_t batch_q_version_ = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "explainer/explainer_core.h"
 
 #include <algorithm>
+#include <thread>
 #include <utility>
 
 #include "common/least_recent.h"
@@ -58,6 +59,13 @@ StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config) {
   s.frame_skip = config.env().frame_skip();
   s.max_frames = config.env().max_frames();
   s.track_dir = config.explainer().track_dir();
+  if (c.ground_truth_threads() > 64) {
+    return InvalidArgumentError("explainer.ground_truth_threads above 64");
+  }
+  s.ground_truth_threads =
+      c.ground_truth_threads() > 0
+          ? c.ground_truth_threads()
+          : std::max(1u, std::thread::hardware_concurrency());
   return s;
 }
 

@@ -45,6 +45,11 @@ struct ExplainerSettings {
   // than 1 (46 vs 48 s for K = 64; physics and rendering dominate), so 1,
   // the plain sequential rollouts; raise it where batched inference pays.
   size_t rollout_envs = 1;
+  // Threads stepping the rollouts (explainer.ground_truth_threads; 0
+  // resolves to one per core), each with rollout_envs envs and its own
+  // Q-network copy: ~16 MiB more resident per thread with OSMesa states,
+  // ~2 MiB with the cpu backend.
+  size_t ground_truth_threads = 1;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
   StateSpec state;

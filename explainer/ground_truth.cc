@@ -1,10 +1,12 @@
 #include "explainer/ground_truth.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <optional>
 #include <random>
+#include <thread>
 
 #include "common/seed.h"
 #include "env/action.h"
@@ -99,32 +101,51 @@ struct RolloutEnd {
   double ret = 0;
 };
 
-StatusOr<GroundTruthResult> RunLockstep(
-    const std::vector<RestoredEpisode*>& starts, const GreedyFn& greedy,
-    const GroundTruthOptions& options) {
-  std::vector<int> first = options.first_actions;
-  if (first.empty()) {
-    for (int a = 0; a < options.state.num_actions; ++a) first.push_back(a);
+// The rollouts of one request, shared by the workers that run them: each
+// takes the next index and writes only its own ends[rollout].
+struct RolloutQueue {
+  explicit RolloutQueue(const GroundTruthOptions& options)
+      : first(options.first_actions) {
+    if (first.empty()) {
+      for (int a = 0; a < options.state.num_actions; ++a) first.push_back(a);
+    }
+    // Deterministic rollouts (epsilon 0) are simulated once per action.
+    k_per_action = options.epsilon == 0 ? 1 : options.rollouts_per_action;
+    total = k_per_action * static_cast<int>(first.size());
+    ends.resize(total);
   }
-  // Deterministic rollouts (epsilon 0) are simulated once per action.
-  const int k_per_action =
-      options.epsilon == 0 ? 1 : options.rollouts_per_action;
-  const int total = k_per_action * static_cast<int>(first.size());
+
+  std::vector<int> first;  // first action of rollout r: first[r / k]
+  int k_per_action = 1;
+  int total = 0;
+  std::atomic<int> next{0};
+  // The first worker that failed (-1: none yet); the others then stop.
+  std::atomic<int> first_failure{-1};
+  std::vector<RolloutEnd> ends;
+};
+
+// Runs rollouts from `queue` in lockstep on `starts` until none is left.
+Status RunLockstep(const std::vector<RestoredEpisode*>& starts,
+                   const GreedyFn& greedy, const GroundTruthOptions& options,
+                   RolloutQueue* queue) {
+  const std::vector<int>& first = queue->first;
+  const int k_per_action = queue->k_per_action;
+  const int total = queue->total;
   const size_t input = starts[0]->env()->frames().size();
   std::vector<Slot> slots(std::min<size_t>(starts.size(), total));
   for (size_t i = 0; i < slots.size(); ++i) slots[i].start = starts[i];
 
-  std::vector<RolloutEnd> ends(total);
-  int next = 0;
+  std::vector<RolloutEnd>& ends = queue->ends;
   size_t live = 0;
   auto begin_next = [&](Slot* s) -> Status {
-    if (next >= total) {
+    const int rollout = queue->next.fetch_add(1, std::memory_order_relaxed);
+    if (rollout >= total) {
       s->rollout = -1;
       return Status::Ok();
     }
     XG_RETURN_IF_ERROR(s->start->Rewind());
     s->agent.emplace(s->start->agent_env());
-    s->rollout = next++;
+    s->rollout = rollout;
     const int a = first[s->rollout / k_per_action];
     const int k = s->rollout % k_per_action;
     s->rng.seed(DeriveSeed(options.seed, {uint64_t(a), uint64_t(k)}));
@@ -135,7 +156,7 @@ StatusOr<GroundTruthResult> RunLockstep(
   };
   for (Slot& s : slots) {
     XG_RETURN_IF_ERROR(begin_next(&s));
-    ++live;
+    if (s.rollout >= 0) ++live;
   }
 
   std::vector<float> states(slots.size() * input);
@@ -144,6 +165,9 @@ StatusOr<GroundTruthResult> RunLockstep(
     if (options.cancel != nullptr &&
         options.cancel->load(std::memory_order_relaxed)) {
       return CancelledError("ground truth cancelled (the explainer stops)");
+    }
+    if (queue->first_failure.load(std::memory_order_relaxed) >= 0) {
+      return Status::Ok();  // discarded: the failure is the result
     }
     // Actions: epsilon draws per rollout, then one batch for the greedy.
     greedy_slots.clear();
@@ -185,14 +209,22 @@ StatusOr<GroundTruthResult> RunLockstep(
     }
   }
 
-  // Sums in rollout order, whatever order the rollouts ended in.
+  // Leave the envs where the caller found them.
+  for (RestoredEpisode* start : starts) XG_RETURN_IF_ERROR(start->Rewind());
+  return Status::Ok();
+}
+
+// Sums in rollout order, whatever order (and thread) the rollouts ended in.
+GroundTruthResult Summarize(const RolloutQueue& queue,
+                            const GroundTruthOptions& options) {
   GroundTruthResult result;
+  const int k_per_action = queue.k_per_action;
   const int copies = options.rollouts_per_action / k_per_action;
-  for (size_t i = 0; i < first.size(); ++i) {
+  for (size_t i = 0; i < queue.first.size(); ++i) {
     ActionOutcome outcome;
-    outcome.action = first[i];
+    outcome.action = queue.first[i];
     for (int k = 0; k < k_per_action; ++k) {
-      const RolloutEnd& e = ends[i * k_per_action + k];
+      const RolloutEnd& e = queue.ends[i * k_per_action + k];
       result.agent_steps += e.steps;
       for (int c = 0; c < copies; ++c) {
         ++outcome.rollouts;
@@ -204,9 +236,35 @@ StatusOr<GroundTruthResult> RunLockstep(
     }
     result.actions.push_back(outcome);
   }
-  // Leave the envs where the caller found them.
-  for (RestoredEpisode* start : starts) XG_RETURN_IF_ERROR(start->Rewind());
   return result;
+}
+
+Status CheckNetwork(const RestoredEpisode& start, const nn::Network* q,
+                    const GroundTruthOptions& options) {
+  if (q == nullptr) return FailedPreconditionError("no Q-network weights yet");
+  const int64_t input = static_cast<int64_t>(start.env()->frames().size());
+  const nn::NetConfig& c = q->config();
+  if (input != options.state.input_size() ||
+      c.in_channels != options.state.frame_stack ||
+      c.in_size != options.state.frame_size ||
+      c.num_actions != options.state.num_actions) {
+    return InvalidArgumentError(
+        "the Q-network " + c.ToString() + " does not fit the env's " +
+        std::to_string(input) + "-float states or states of " +
+        options.state.ToString());
+  }
+  return Status::Ok();
+}
+
+GreedyFn BatchGreedy(nn::Network* q, int num_actions) {
+  return [q, num_actions](const float* states, int n, int* out) {
+    // num_actions x n, one column per state.
+    const nn::ConstMatrixMapT<float> values = q->Forward(states, n);
+    for (int j = 0; j < n; ++j) {
+      out[j] = FirstMax(values.data() + int64_t{j} * num_actions, num_actions);
+    }
+    return Status::Ok();
+  };
 }
 
 }  // namespace
@@ -225,36 +283,54 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
     }
     return Status::Ok();
   };
-  return RunLockstep({start}, greedy, options);
+  RolloutQueue queue(options);
+  XG_RETURN_IF_ERROR(RunLockstep({start}, greedy, options, &queue));
+  return Summarize(queue, options);
 }
 
 StatusOr<GroundTruthResult> RunGroundTruthLockstep(
     const std::vector<RestoredEpisode*>& starts, nn::Network* q,
     const GroundTruthOptions& options) {
-  if (starts.empty()) return InvalidArgumentError("no rollout envs");
-  XG_RETURN_IF_ERROR(CheckRequest(*starts[0], options));
-  if (q == nullptr) return FailedPreconditionError("no Q-network weights yet");
-  const int64_t input = static_cast<int64_t>(starts[0]->env()->frames().size());
-  const nn::NetConfig& c = q->config();
-  if (input != options.state.input_size() ||
-      c.in_channels != options.state.frame_stack ||
-      c.in_size != options.state.frame_size ||
-      c.num_actions != options.state.num_actions) {
-    return InvalidArgumentError(
-        "the Q-network " + c.ToString() + " does not fit the env's " +
-        std::to_string(input) + "-float states or states of " +
-        options.state.ToString());
+  return RunGroundTruthParallel({RolloutWorker{starts, q}}, options);
+}
+
+StatusOr<GroundTruthResult> RunGroundTruthParallel(
+    const std::vector<RolloutWorker>& workers,
+    const GroundTruthOptions& options) {
+  if (workers.empty()) return InvalidArgumentError("no rollout workers");
+  for (const RolloutWorker& w : workers) {
+    if (w.starts.empty()) return InvalidArgumentError("no rollout envs");
   }
-  const int num_actions = options.state.num_actions;
-  GreedyFn greedy = [q, num_actions](const float* states, int n, int* out) {
-    // num_actions x n, one column per state.
-    const nn::ConstMatrixMapT<float> values = q->Forward(states, n);
-    for (int j = 0; j < n; ++j) {
-      out[j] = FirstMax(values.data() + int64_t{j} * num_actions, num_actions);
+  XG_RETURN_IF_ERROR(CheckRequest(*workers[0].starts[0], options));
+  for (size_t i = 0; i < workers.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (workers[i].q == workers[j].q) {
+        return InvalidArgumentError(
+            "ground-truth workers share a Q-network (each needs its own)");
+      }
     }
-    return Status::Ok();
+    XG_RETURN_IF_ERROR(
+        CheckNetwork(*workers[i].starts[0], workers[i].q, options));
+  }
+  RolloutQueue queue(options);
+  const int num_actions = options.state.num_actions;
+  std::vector<Status> status(workers.size());
+  auto run = [&](size_t i) {
+    status[i] =
+        RunLockstep(workers[i].starts, BatchGreedy(workers[i].q, num_actions),
+                    options, &queue);
+    int none = -1;
+    if (!status[i].ok()) {
+      queue.first_failure.compare_exchange_strong(none, static_cast<int>(i));
+    }
   };
-  return RunLockstep(starts, greedy, options);
+  std::vector<std::thread> threads;
+  for (size_t i = 1; i < workers.size(); ++i) threads.emplace_back(run, i);
+  run(0);
+  for (std::thread& t : threads) t.join();
+  const int failed = queue.first_failure.load();
+  if (failed >= 0) return status[failed];
+  return Summarize(queue, options);
 }
 
 }  // namespace xgdrl::explainer

@@ -37,6 +37,12 @@
 // not exceed max_agent_steps, or the request is refused up front
 // (OutOfRange) before any work.
 //
+// Threads (RunGroundTruthParallel): each worker is a thread with its own
+// envs and its own Q-network copy, taking the next pending rollout from a
+// shared counter. Since a rollout is a pure function of its index, and the
+// sums are taken in rollout order afterwards, the result is bitwise that of
+// one thread.
+//
 // The 95% Wilson score interval is reported with each empirical
 // probability. Not thread-safe (uses the borrowed envs and networks).
 #ifndef XGDRL_EXPLAINER_GROUND_TRUTH_H_
@@ -112,6 +118,21 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
 // InvalidArgument for no starts or a network of the wrong shape.
 StatusOr<GroundTruthResult> RunGroundTruthLockstep(
     const std::vector<RestoredEpisode*>& starts, nn::Network* q,
+    const GroundTruthOptions& options);
+
+// One thread's share of a parallel run: its restored envs (the same
+// snapshot as every other worker's) and its own Q-network (borrowed; no
+// two workers may share one, nor one env).
+struct RolloutWorker {
+  std::vector<RestoredEpisode*> starts;
+  nn::Network* q = nullptr;
+};
+
+// The same rollouts (the same result, bitwise) on one thread per worker;
+// worker 0 runs on the calling thread. Errors as RunGroundTruthLockstep:
+// the first worker's failure is returned once every thread has stopped.
+StatusOr<GroundTruthResult> RunGroundTruthParallel(
+    const std::vector<RolloutWorker>& workers,
     const GroundTruthOptions& options);
 
 }  // namespace xgdrl::explainer

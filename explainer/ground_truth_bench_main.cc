@@ -1,11 +1,13 @@
 // xgdrl-ground-truth-bench: speed and memory of the Monte-Carlo ground truth.
 // Restores a snapshot --start-steps agent steps into an episode (gas, then
 // alternating steering) under --config's env, with a seeded paper-shaped
-// Q-network, and runs the K x 12 rollouts one at a time (RunGroundTruth,
-// batch-1 inference: --mode sequential) and/or in lockstep on --envs envs
-// (RunGroundTruthLockstep: --mode lockstep). Prints seconds, rollouts/s,
-// agent steps/s, the resident memory each env adds, and whether both modes
-// gave the same result (--mode both).
+// Q-network or a trained one (--checkpoint, whose recorded config then
+// gives the env and the state), and runs the K x actions rollouts one at a
+// time (RunGroundTruth, batch-1 inference: --mode sequential) and/or on
+// threads (RunGroundTruthParallel: --mode lockstep, once per --workers
+// count, each worker with --envs envs in lockstep). Prints seconds,
+// rollouts/s, agent steps/s, the resident memory each env adds, and whether
+// every run gave the same result.
 #include <unistd.h>
 
 #include <chrono>
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +24,7 @@
 #include "common/flags.h"
 #include "common/tool_main.h"
 #include "env/car_racing_env.h"
+#include "eval/checkpoint_weights.h"
 #include "explainer/episode_restore.h"
 #include "explainer/ground_truth.h"
 #include "nn/io/proto_convert.h"
@@ -41,7 +45,7 @@ double ResidentMiB() {
   return double(resident) * sysconf(_SC_PAGESIZE) / (1 << 20);
 }
 
-void Print(const char* mode, const GroundTruthResult& r, int envs,
+void Print(const char* mode, const GroundTruthResult& r, int workers, int envs,
            double seconds) {
   int rollouts = 0, finished = 0;
   for (const ActionOutcome& o : r.actions) {
@@ -49,10 +53,11 @@ void Print(const char* mode, const GroundTruthResult& r, int envs,
     finished += o.lap_finished;
   }
   std::printf(
-      "%-10s envs %3d  %5d rollouts  %8llu agent steps  %7.1f s  "
+      "%-10s threads %2d x envs %2d  %5d rollouts  %8llu agent steps  %7.1f s  "
       "%7.2f rollouts/s  %7.0f agent steps/s  (%d laps)\n",
-      mode, envs, rollouts, static_cast<unsigned long long>(r.agent_steps),
-      seconds, rollouts / seconds, r.agent_steps / seconds, finished);
+      mode, workers, envs, rollouts,
+      static_cast<unsigned long long>(r.agent_steps), seconds,
+      rollouts / seconds, r.agent_steps / seconds, finished);
 }
 
 bool Same(const GroundTruthResult& a, const GroundTruthResult& b) {
@@ -67,17 +72,37 @@ bool Same(const GroundTruthResult& a, const GroundTruthResult& b) {
   return true;
 }
 
+// "1,2" -> {1, 2}; InvalidArgument for anything but positive integers.
+StatusOr<std::vector<int>> ParseCounts(const std::string& list,
+                                       const std::string& flag) {
+  std::vector<int> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1 || v > 64) {
+      return InvalidArgumentError(flag + ": '" + item +
+                                  "' is not a count in 1..64");
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  if (out.empty()) return InvalidArgumentError(flag + " is empty");
+  return out;
+}
+
 Status Main(int argc, char** argv) {
   FlagSet flags("xgdrl-ground-truth-bench",
-                "Monte-Carlo ground truth: sequential vs lockstep speed.");
-  int64_t rollouts = 64, start_steps = 50, envs = 16, horizon = 0, seed = 1,
+                "Monte-Carlo ground truth: sequential and threaded speed.");
+  int64_t rollouts = 64, start_steps = 50, envs = 1, horizon = 0, seed = 1,
           track_seed = 0, threads = 1;
   double epsilon = 0.05;
-  std::string mode = "lockstep",
+  std::string mode = "lockstep", workers_list = "1,2", checkpoint,
               config_path = "orchestration/configs/paper.textproto";
   flags.AddInt("rollouts", &rollouts, "K, rollouts per action");
   flags.AddInt("start-steps", &start_steps, "agent steps of the snapshot");
-  flags.AddInt("envs", &envs, "lockstep envs (one rollout each)");
+  flags.AddInt("envs", &envs, "lockstep envs per worker (one rollout each)");
+  flags.AddString("workers", &workers_list,
+                  "lockstep: rollout threads to time, comma-separated");
   flags.AddInt("horizon", &horizon, "agent steps per rollout (0: to the end)");
   flags.AddInt("seed", &seed, "rollout and network seed");
   flags.AddInt("track-seed", &track_seed, "track of the snapshot");
@@ -85,7 +110,10 @@ Status Main(int argc, char** argv) {
                "lockstep: threads of each batched Forward");
   flags.AddDouble("epsilon", &epsilon, "epsilon of the explained policy");
   flags.AddString("mode", &mode, "lockstep, sequential or both");
-  flags.AddString("config", &config_path, "run config (its env section)");
+  flags.AddString("config", &config_path,
+                  "run config (its env section), without --checkpoint");
+  flags.AddString("checkpoint", &checkpoint,
+                  "learner checkpoint: its Q-network and recorded config");
   XG_RETURN_IF_ERROR(flags.Parse(argc, argv));
   if (flags.help_requested()) {
     std::cout << flags.Usage();
@@ -98,8 +126,18 @@ Status Main(int argc, char** argv) {
     return InvalidArgumentError(
         "--rollouts, --envs, --threads >= 1, --start-steps >= 0");
   }
-  XG_ASSIGN_OR_RETURN(proto::RunConfig config,
-                      transport::LoadRunConfigFile(config_path));
+  XG_ASSIGN_OR_RETURN(const std::vector<int> worker_counts,
+                      ParseCounts(workers_list, "--workers"));
+  proto::RunConfig config;
+  proto::WeightsUpdate update;
+  if (!checkpoint.empty()) {
+    XG_ASSIGN_OR_RETURN(config, eval::ToolRunConfig({}, checkpoint));
+    XG_ASSIGN_OR_RETURN(eval::CheckpointWeights w,
+                        eval::LoadCheckpointWeights(config, checkpoint));
+    update = std::move(w.weights);
+  } else {
+    XG_ASSIGN_OR_RETURN(config, transport::LoadRunConfigFile(config_path));
+  }
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   const StateSpec spec = transport::StateSpecOf(config);
   proto::EpisodeSnapshot snapshot;
@@ -109,16 +147,21 @@ Status Main(int argc, char** argv) {
   }
   *snapshot.mutable_env() = config.env();
 
-  nn::NetConfig q_config = nn::PaperQConfig();  // sized for the config's state
-  q_config.in_channels = spec.frame_stack;
-  q_config.in_size = spec.frame_size;
-  q_config.num_actions = spec.num_actions;
-  XG_ASSIGN_OR_RETURN(auto q, nn::Network::Create(q_config, seed));
-  proto::WeightsUpdate update;
-  update.set_version(1);
-  update.set_network(nn::WeightsToProto(*q).SerializeAsString());
+  if (checkpoint.empty()) {
+    nn::NetConfig q_config = nn::PaperQConfig();  // sized for the state
+    q_config.in_channels = spec.frame_stack;
+    q_config.in_size = spec.frame_size;
+    q_config.num_actions = spec.num_actions;
+    XG_ASSIGN_OR_RETURN(auto q, nn::Network::Create(q_config, seed));
+    update.set_version(1);
+    update.set_network(nn::WeightsToProto(*q).SerializeAsString());
+  }
   agent::LocalPolicy policy(spec);
   XG_RETURN_IF_ERROR(policy.Install(update).status());
+  proto::NnWeights q_weights;
+  if (!q_weights.ParseFromString(update.network())) {
+    return DataLossError("the Q-network weights do not parse");
+  }
 
   SnapshotLimits limits;
   limits.state = spec;
@@ -133,7 +176,10 @@ Status Main(int argc, char** argv) {
   const double rss0 = ResidentMiB();
   std::vector<std::unique_ptr<env::CarRacingEnv>> env_pool;
   std::vector<RestoredEpisode> restored;
-  const int n_envs = mode == "sequential" ? 1 : static_cast<int>(envs);
+  int max_workers = 1;
+  for (int w : worker_counts) max_workers = std::max(max_workers, w);
+  const int n_envs =
+      mode == "sequential" ? 1 : max_workers * static_cast<int>(envs);
   restored.reserve(n_envs);
   const auto restore_begin = Clock::now();
   for (int i = 0; i < n_envs; ++i) {
@@ -147,38 +193,61 @@ Status Main(int argc, char** argv) {
       std::chrono::duration<double>(Clock::now() - restore_begin).count();
   std::printf(
       "state: track %lld, %d agent steps in, %d agent steps left; K = %lld, "
-      "epsilon %.3g; worst case %llu agent steps\n",
+      "epsilon %.3g; worst case %llu agent steps; %s net, %s states\n",
       static_cast<long long>(track_seed), restored[0].agent_steps(),
       restored[0].remaining_agent_steps(), static_cast<long long>(rollouts),
       epsilon,
       static_cast<unsigned long long>(
-          GroundTruthCost(options, restored[0].remaining_agent_steps())));
+          GroundTruthCost(options, restored[0].remaining_agent_steps())),
+      checkpoint.empty() ? "an untrained" : "the checkpoint's",
+      spec.state_backend.c_str());
   std::printf(
       "%d envs: +%.1f MiB resident (%.1f MiB each), restored in %.2f s\n",
       n_envs, ResidentMiB() - rss0, (ResidentMiB() - rss0) / n_envs, restore_s);
 
-  GroundTruthResult sequential, lockstep;
+  std::vector<GroundTruthResult> results;
   if (mode != "lockstep") {
     const auto t0 = Clock::now();
-    XG_ASSIGN_OR_RETURN(sequential,
+    XG_ASSIGN_OR_RETURN(GroundTruthResult sequential,
                         RunGroundTruth(&restored[0], &policy, options));
-    Print("sequential", sequential, 1,
+    Print("sequential", sequential, 1, 1,
           std::chrono::duration<double>(Clock::now() - t0).count());
+    results.push_back(std::move(sequential));
   }
   if (mode != "sequential") {
-    nn::ThreadPool pool(static_cast<int>(threads));
-    q->set_thread_pool(&pool);
-    std::vector<RestoredEpisode*> starts;
-    for (RestoredEpisode& r : restored) starts.push_back(&r);
-    const auto t0 = Clock::now();
-    XG_ASSIGN_OR_RETURN(lockstep,
-                        RunGroundTruthLockstep(starts, q.get(), options));
-    Print("lockstep", lockstep, n_envs,
-          std::chrono::duration<double>(Clock::now() - t0).count());
-    q->set_thread_pool(nullptr);
+    std::vector<std::unique_ptr<nn::Network>> nets;
+    std::vector<std::unique_ptr<nn::ThreadPool>> pools;
+    for (int t = 0; t < max_workers; ++t) {
+      XG_ASSIGN_OR_RETURN(auto net, nn::NetworkFromProto(q_weights));
+      if (threads > 1) {
+        pools.push_back(
+            std::make_unique<nn::ThreadPool>(static_cast<int>(threads)));
+        net->set_thread_pool(pools.back().get());
+      }
+      nets.push_back(std::move(net));
+    }
+    for (int count : worker_counts) {
+      std::vector<RolloutWorker> workers(count);
+      for (int t = 0; t < count; ++t) {
+        for (int e = 0; e < envs; ++e) {
+          workers[t].starts.push_back(&restored[t * envs + e]);
+        }
+        workers[t].q = nets[t].get();
+      }
+      const auto t0 = Clock::now();
+      XG_ASSIGN_OR_RETURN(GroundTruthResult r,
+                          RunGroundTruthParallel(workers, options));
+      Print("lockstep", r, count, static_cast<int>(envs),
+            std::chrono::duration<double>(Clock::now() - t0).count());
+      results.push_back(std::move(r));
+    }
+    for (auto& net : nets) net->set_thread_pool(nullptr);
   }
-  if (mode == "both") {
-    std::printf("same result: %s\n", Same(sequential, lockstep) ? "yes" : "NO");
+  if (results.size() > 1) {
+    bool same = true;
+    for (const GroundTruthResult& r : results)
+      same = same && Same(results[0], r);
+    std::printf("same result in every run: %s\n", same ? "yes" : "NO");
   }
   std::printf("resident at the end: %.1f MiB\n", ResidentMiB());
   return Status::Ok();

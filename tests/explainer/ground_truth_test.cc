@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -395,6 +396,83 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   EXPECT_EQ(
       RunGroundTruthLockstep({&restored[0]}, q12->get(), o).status().code(),
       StatusCode::kInvalidArgument);
+}
+
+// Threads: each worker with its own envs and network copy, sharing the
+// rollouts of one request, give bitwise the one-thread result, and a
+// network shared between workers is refused.
+TEST(GroundTruthTest, ThreadsGiveBitwiseTheOneThreadResult) {
+  constexpr int kWorkers = 3, kEnvsPerWorker = 2;
+  std::vector<std::unique_ptr<env::CarRacingEnv>> envs;
+  std::vector<RestoredEpisode> restored;
+  restored.reserve(kWorkers * kEnvsPerWorker);
+  for (int i = 0; i < kWorkers * kEnvsPerWorker; ++i) {
+    auto env = agent::CreateEnv(StateSpec{});
+    ASSERT_TRUE(env.ok());
+    envs.push_back(std::move(env).value());
+    auto r = RestoredEpisode::Restore(FixedSnapshot(), {}, envs.back().get());
+    ASSERT_TRUE(r.ok()) << r.status();
+    restored.push_back(std::move(r).value());
+  }
+  const proto::WeightsUpdate weights = testing::MakeWeights(1, 11);
+  agent::LocalPolicy policy(StateSpec{});
+  ASSERT_TRUE(policy.Install(weights).ok());
+  proto::NnWeights net_proto;
+  ASSERT_TRUE(net_proto.ParseFromString(weights.network()));
+  std::vector<std::unique_ptr<nn::Network>> nets;
+  for (int t = 0; t < kWorkers; ++t) {
+    auto q = nn::NetworkFromProto(net_proto);
+    ASSERT_TRUE(q.ok());
+    nets.push_back(std::move(q).value());
+  }
+
+  GroundTruthOptions o;
+  o.rollouts_per_action = 4;
+  o.seed = 5;
+  o.epsilon = 0.25;
+  o.horizon_steps = 12;
+  auto one = RunGroundTruth(&restored[0], &policy, o);
+  ASSERT_TRUE(one.ok()) << one.status();
+
+  for (int count : {1, 2, kWorkers}) {
+    for (int width : {1, kEnvsPerWorker}) {
+      std::vector<RolloutWorker> workers(count);
+      for (int t = 0; t < count; ++t) {
+        for (int e = 0; e < width; ++e) {
+          workers[t].starts.push_back(&restored[t * kEnvsPerWorker + e]);
+        }
+        workers[t].q = nets[t].get();
+      }
+      auto many = RunGroundTruthParallel(workers, o);
+      ASSERT_TRUE(many.ok()) << many.status();
+      EXPECT_EQ(many->agent_steps, one->agent_steps) << count << "x" << width;
+      ASSERT_EQ(many->actions.size(), one->actions.size());
+      for (size_t a = 0; a < one->actions.size(); ++a) {
+        const ActionOutcome& x = many->actions[a];
+        const ActionOutcome& y = one->actions[a];
+        EXPECT_EQ(x.rollouts, y.rollouts);
+        EXPECT_EQ(x.lap_finished, y.lap_finished);
+        EXPECT_EQ(x.cut_by_horizon, y.cut_by_horizon);
+        EXPECT_EQ(x.sum_steps, y.sum_steps)
+            << count << "x" << width << " " << a;
+        // Bitwise: the same doubles summed in the same order.
+        EXPECT_EQ(std::memcmp(&x.sum_return, &y.sum_return, sizeof(double)), 0)
+            << count << "x" << width << " " << a;
+      }
+    }
+  }
+  // Every env is back at the start state.
+  for (size_t i = 0; i < envs.size(); ++i) {
+    std::vector<uint8_t> pixels(envs[i]->frames().size());
+    envs[i]->frames().WriteUint8(pixels.data());
+    EXPECT_EQ(pixels, restored[i].pixels()) << i;
+  }
+  std::vector<RolloutWorker> sharing = {{{&restored[0]}, nets[0].get()},
+                                        {{&restored[2]}, nets[0].get()}};
+  EXPECT_EQ(RunGroundTruthParallel(sharing, o).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(RunGroundTruthParallel({}, o).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 // A subset of first actions gets exactly the full request's rollouts for
