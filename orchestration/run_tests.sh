@@ -25,6 +25,12 @@ fi
 
 # clang-14 for the thread-safety analysis test (tests/thread_safety).
 "$ROOT/orchestration/install_deps.sh" clang-14
+# slurm-wlm and munge for SlurmClusterTest, a test Slurm on this machine.
+# Optional: where they cannot be installed, that test skips itself.
+if [ -z "$SANITIZE" ]; then
+  "$ROOT/orchestration/install_deps.sh" slurm-wlm munge ||
+    echo "run_tests.sh: slurm-wlm and munge not installed; SlurmClusterTest will be skipped" >&2
+fi
 
 if [ -z "$SANITIZE" ]; then
   BUILD_DIR="${XGDRL_BUILD_DIR:-$ROOT/build}"

@@ -52,3 +52,18 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
   set_tests_properties(NetnsClusterTest PROPERTIES
     LABELS "integration;netns" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+
+# The Slurm launcher (orchestration/slurm/) on a Slurm of two slurmd that
+# the test brings up on this machine: a heterogeneous job, the explainer
+# asked from outside it, scancel with checkpoints, a resubmission resuming
+# (label slurm only, so the sanitized pass, -L 'unit|integration', leaves it
+# out; skipped without root or without slurm-wlm and munge).
+if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
+   TARGET xgdrl-explainer AND TARGET xgdrl-explain AND TARGET xgdrl-keygen)
+  add_test(NAME SlurmClusterTest
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/slurm_cluster_test.sh
+            ${CMAKE_BINARY_DIR}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(SlurmClusterTest PROPERTIES
+    LABELS "slurm" TIMEOUT 360 SKIP_RETURN_CODE 77)
+endif()
