@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cstring>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+
+#include "transport/png_writer.h"
 
 namespace xgdrl::transport {
+
+std::string FrameShape(uint32_t h, uint32_t w) {
+  return std::to_string(h) + "x" + std::to_string(w);
+}
+
 namespace {
 
 constexpr uint8_t kPngSignature[8] = {0x89, 'P',  'N',  'G',
@@ -15,10 +20,6 @@ constexpr uint8_t kPngColorGray = 0;
 uint32_t ReadBigEndian32(const uint8_t* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) |
          (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-
-std::string Shape(uint32_t h, uint32_t w) {
-  return std::to_string(h) + "x" + std::to_string(w);
 }
 
 // The PNG IHDR chunk directly follows the signature: length(4) "IHDR"(4)
@@ -33,8 +34,8 @@ Status CheckPngHeader(const std::string& data, uint32_t height,
   const uint32_t png_width = ReadBigEndian32(p + 16);
   const uint32_t png_height = ReadBigEndian32(p + 20);
   if (png_width != width || png_height != height) {
-    return InvalidArgumentError("PNG is " + Shape(png_height, png_width) +
-                                ", expected " + Shape(height, width));
+    return InvalidArgumentError("PNG is " + FrameShape(png_height, png_width) +
+                                ", expected " + FrameShape(height, width));
   }
   if (p[24] != 8 || p[25] != kPngColorGray) {
     return InvalidArgumentError("PNG is not 8-bit gray");
@@ -56,19 +57,10 @@ Status EncodeGrayFrame(const uint8_t* pixels, uint32_t height, uint32_t width,
       frame->set_data(pixels, size);
       return Status::Ok();
     case proto::FRAME_PNG_GRAY8: {
-      // cv::Mat borrows the pixels; imencode only reads them.
-      cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_8UC1,
-                    const_cast<uint8_t*>(pixels));
-      std::vector<uint8_t> png;
-      try {
-        if (!cv::imencode(".png", image, png,
-                          {cv::IMWRITE_PNG_COMPRESSION, png_level})) {
-          return InternalError("PNG encoding failed");
-        }
-      } catch (const cv::Exception& e) {
-        return InternalError(std::string("PNG encoding failed: ") + e.what());
+      if (height == 0 || width == 0) {
+        return InvalidArgumentError("an empty frame has no PNG");
       }
-      frame->set_data(png.data(), png.size());
+      frame->set_data(EncodePngGray8(pixels, height, width, png_level));
       return Status::Ok();
     }
     default:
@@ -81,8 +73,9 @@ Status ValidateFrameHeader(const proto::Frame& frame, uint32_t height,
                            uint32_t width) {
   if (frame.height() != height || frame.width() != width) {
     return InvalidArgumentError("frame " + std::to_string(frame.frame_id()) +
-                                " is " + Shape(frame.height(), frame.width()) +
-                                ", expected " + Shape(height, width));
+                                " is " +
+                                FrameShape(frame.height(), frame.width()) +
+                                ", expected " + FrameShape(height, width));
   }
   switch (frame.encoding()) {
     case proto::FRAME_RAW_GRAY8:
@@ -98,53 +91,6 @@ Status ValidateFrameHeader(const proto::Frame& frame, uint32_t height,
       return InvalidArgumentError("unknown frame encoding " +
                                   std::to_string(frame.encoding()));
   }
-}
-
-Status DecodeGrayFrame(const proto::Frame& frame, uint32_t height,
-                       uint32_t width, std::vector<uint8_t>* pixels) {
-  XG_RETURN_IF_ERROR(ValidateFrameHeader(frame, height, width));
-  const size_t size = size_t{height} * width;
-  if (frame.encoding() == proto::FRAME_RAW_GRAY8) {
-    pixels->assign(frame.data().begin(), frame.data().end());
-    return Status::Ok();
-  }
-  cv::Mat image;
-  try {
-    const cv::Mat buffer(1, static_cast<int>(frame.data().size()), CV_8UC1,
-                         const_cast<char*>(frame.data().data()));
-    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return InvalidArgumentError(std::string("PNG decode failed: ") + e.what());
-  }
-  if (image.empty() || image.type() != CV_8UC1 ||
-      image.rows != static_cast<int>(height) ||
-      image.cols != static_cast<int>(width) || !image.isContinuous()) {
-    return InvalidArgumentError(
-        "PNG frame " + std::to_string(frame.frame_id()) +
-        " does not decode to " + Shape(height, width) + " gray");
-  }
-  pixels->assign(image.data, image.data + size);
-  return Status::Ok();
-}
-
-Status DecodeStack(const proto::SampleBatch& batch,
-                   const google::protobuf::RepeatedField<uint32_t>& indices,
-                   uint32_t height, uint32_t width, std::vector<uint8_t>* out) {
-  const size_t frame_size = size_t{height} * width;
-  out->resize(frame_size * indices.size());
-  std::vector<uint8_t> pixels;
-  for (int i = 0; i < indices.size(); ++i) {
-    if (indices[i] >= static_cast<uint32_t>(batch.frames_size())) {
-      return InvalidArgumentError("frame index " + std::to_string(indices[i]) +
-                                  " outside the batch's " +
-                                  std::to_string(batch.frames_size()) +
-                                  " frames");
-    }
-    XG_RETURN_IF_ERROR(
-        DecodeGrayFrame(batch.frames(indices[i]), height, width, &pixels));
-    std::copy(pixels.begin(), pixels.end(), out->begin() + i * frame_size);
-  }
-  return Status::Ok();
 }
 
 Status CompressFrameToPng(int png_level, proto::Frame* frame) {

@@ -1,5 +1,7 @@
 // Encoding of 8-bit gray observation frames for the wire and for storage
-// (proto::Frame, FRAME_RAW_GRAY8 or FRAME_PNG_GRAY8).
+// (proto::Frame, FRAME_RAW_GRAY8 or FRAME_PNG_GRAY8). PNG encoding is
+// transport/png_writer.h (zlib only); decoding is OpenCV's, in
+// frame_decode.cc, so an encoder-only process never loads imgcodecs.
 //
 // Decoding validates everything a peer controls before allocating: declared
 // and actual dimensions must equal the expected ones (a PNG header is checked
@@ -38,6 +40,9 @@ Status DecodeGrayFrame(const proto::Frame& frame, uint32_t height,
 Status DecodeStack(const proto::SampleBatch& batch,
                    const google::protobuf::RepeatedField<uint32_t>& indices,
                    uint32_t height, uint32_t width, std::vector<uint8_t>* out);
+
+// "HxW", for messages.
+std::string FrameShape(uint32_t height, uint32_t width);
 
 // Re-encodes `frame` in place as FRAME_PNG_GRAY8 if it is raw.
 Status CompressFrameToPng(int png_level, proto::Frame* frame);

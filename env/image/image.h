@@ -25,6 +25,10 @@ enum class GrayWeights {
   kPaper,
 };
 
+// InvalidArgument unless width, height >= 1 and rgb holds width*height*3
+// bytes.
+Status CheckRgb(const std::vector<uint8_t>& rgb, int width, int height);
+
 // Writes width*height gray bytes. InvalidArgument if a size is < 1 or the
 // input does not hold width*height*3 bytes.
 Status ToGray(const std::vector<uint8_t>& rgb, int width, int height,

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "env/car_racing_env.h"
@@ -71,6 +73,33 @@ TEST(StateBackendParityTest, CpuMatchesOsmesaWithin1On1000StatesOf10Tracks) {
       "cpu vs osmesa: mean abs diff %.4f/255 over %d states (worst "
       "%.4f, %d identical)\n",
       mean, states, worst, identical);
+}
+
+bool OsmesaMapped() {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    if (line.find("libOSMesa") != std::string::npos) return true;
+  }
+  return false;
+}
+
+// An env on the cpu backend (the actors' default) never loads libOSMesa,
+// and with it Mesa and LLVM; the first human view does. Checked in a fresh
+// process (threadsafe death tests re-execute the binary), since other tests
+// here load it.
+TEST(StateBackendTest, CpuStatesNeverLoadOsmesaUntilAHumanView) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        auto env = MakeEnv("cpu");
+        XG_CHECK(env->Reset(3).ok());
+        for (int i = 0; i < 20; ++i) XG_CHECK(env->Step({0, 0.5f, 0}).ok());
+        if (OsmesaMapped()) std::_Exit(1);
+        std::vector<uint8_t> rgb;
+        XG_CHECK(env->RenderHuman(&rgb).ok());
+        std::_Exit(OsmesaMapped() ? 0 : 2);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace
