@@ -24,7 +24,9 @@ StatusOr<std::optional<proto::RunConfig>> ParseWith(
   for (std::string& a : args) argv.push_back(a.data());
   StatusOr<std::optional<proto::RunConfig>> r =
       cli.Parse(static_cast<int>(argv.size()), argv.data());
-  if (r.ok() && r->has_value()) EXPECT_EQ(own, 3);
+  if (r.ok() && r->has_value()) {
+    EXPECT_EQ(own, 3);
+  }
   return r;
 }
 
