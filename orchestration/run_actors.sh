@@ -15,13 +15,19 @@
 # cluster's own actors do, so its summary accounts for these too. A crashed
 # actor is restarted with a new incarnation after a backoff (1, 2, 4 ... 32 s).
 # SIGINT or SIGTERM stops them (each drains its unacknowledged chunks) and
-# exits 0. Stop these before the cluster, so nothing is left unacknowledged.
+# exits 0, and so does the cluster's stop request: when the cluster stops
+# (its budget, a signal) it first writes DIR/actors.stop, polled here once a
+# second. Either way this script then answers with DIR/actors-K.stopped
+# ("K N": the ids it ran), which the cluster waits for (at most 30 s) before
+# it stops its servers, so nothing is left unacknowledged. Started after the
+# cluster has stopped (actors.args and actors.stop both from that run), it
+# exits at once.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${XGDRL_BUILD_DIR:-$ROOT/build}"
 BIN="$BUILD_DIR/bin"
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_actors.sh: $*" >&2; exit 2; }
 
 RUN_DIR="" COUNT="" FIRST=0 BUILD=1
@@ -49,6 +55,17 @@ for _ in $(seq 1200); do [ -f "$ARGS_FILE" ] && break; sleep 0.1; done
 [ -f "$ARGS_FILE" ] || die "no $ARGS_FILE after 120 s: start the cluster with --remote-actors"
 mapfile -t ACTOR_ARGS < "$ARGS_FILE"
 mkdir -p "$RUN_DIR/logs" "$RUN_DIR/accounting"
+STOP_FILE="$RUN_DIR/actors.stop"  # the cluster's stop request
+LAST=$((FIRST + COUNT - 1))
+answer_stop() {  # the answer to actors.stop, written whole for the cluster
+  echo "$FIRST $COUNT" > "$RUN_DIR/.actors-$FIRST.stopped.$$"
+  mv -f "$RUN_DIR/.actors-$FIRST.stopped.$$" "$RUN_DIR/actors-$FIRST.stopped"
+}
+if [ -f "$STOP_FILE" ]; then
+  echo "run_actors.sh: the cluster of $RUN_DIR is stopping or has stopped ($STOP_FILE); no actors started"
+  answer_stop
+  exit 0
+fi
 
 declare -A PID FAILURES NEXT_START STARTED_AT
 start_actor() {  # start_actor ID: its next incarnation
@@ -65,11 +82,14 @@ start_actor() {  # start_actor ID: its next incarnation
 }
 STOP=0
 trap 'STOP=1' INT TERM
-LAST=$((FIRST + COUNT - 1))
 for id in $(seq "$FIRST" "$LAST"); do start_actor "$id"; FAILURES[$id]=0; done
 echo "run_actors.sh: actors $FIRST..$LAST for $RUN_DIR (logs in $RUN_DIR/logs/)"
 
 while [ "$STOP" = 0 ]; do
+  if [ -f "$STOP_FILE" ]; then
+    echo "run_actors.sh: the cluster asks its actors to stop ($STOP_FILE)"
+    break
+  fi
   for id in "${!PID[@]}"; do
     pid="${PID[$id]}"
     if [ -n "$pid" ] && ! kill -0 "$pid" 2>/dev/null; then
@@ -99,4 +119,6 @@ for id in "${!PID[@]}"; do
   kill -0 "$pid" 2>/dev/null && { echo "run_actors.sh: actor $id did not stop in 15 s; killing it" >&2; kill -KILL "$pid"; }
   wait "$pid" 2>/dev/null
 done
+answer_stop
+echo "run_actors.sh: actors $FIRST..$LAST stopped"
 exit 0

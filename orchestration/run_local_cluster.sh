@@ -35,7 +35,11 @@
 #                      this implies --secure
 #   --remote-actors M  M more actors (ids N..N+M-1) run elsewhere: on a host
 #                      sharing RUN_DIR, orchestration/run_actors.sh --run-dir
-#                      RUN_DIR --first-id N --count M (--actors 0 is allowed)
+#                      RUN_DIR --first-id N --count M (--actors 0 is allowed).
+#                      Any stop asks them to stop first (RUN_DIR/actors.stop)
+#                      and waits, at most 30 s, for their run_actors.sh to
+#                      answer (RUN_DIR/actors-FIRST.stopped), so that they
+#                      drain to a live replay; then the servers stop
 #
 # With validation.every_s > 0 in the preset (or --set), the newest
 # learner.ckpt is scored every every_s seconds by xgdrl-eval on
@@ -89,7 +93,7 @@ BIND_HOST=127.0.0.1
 REMOTE_ACTORS=0
 SETS=()
 
-usage() { sed -n '2,53p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,64p' "$ROOT/orchestration/run_local_cluster.sh" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local_cluster.sh: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -168,6 +172,9 @@ mkdir -p "$STATUS_DIR" || die "cannot create $STATUS_DIR"
 # control_token_file); any other peer gets PERMISSION_DENIED.
 TOKEN_FILE="$RUN_DIR/control.token"
 rm -f "$RUN_DIR/actors.args"  # an earlier invocation's endpoints
+# The remote actors' stop handshake (stop_remote_actors): an earlier
+# invocation's request and answers must not stop or satisfy this one.
+rm -f "$RUN_DIR/actors.stop" "$RUN_DIR/actors.stopped" "$RUN_DIR"/actors-*.stopped
 # Counter files of earlier invocations: their frames are not this one's.
 declare -A OLD_COUNTERS
 for f in "$RUN_DIR"/accounting/actor-*.counters; do [ -f "$f" ] && OLD_COUNTERS[$f]=1; done
@@ -294,6 +301,52 @@ stop_one() {  # stop_one NAME TIMEOUT_S: SIGTERM, wait, SIGKILL if needed
   wait "$pid" 2>/dev/null
   unset "PID[$name]"
   rm -f "$RUN_DIR/$name.pid"
+}
+
+# stop_remote_actors: with --remote-actors, a stop (the budget, a signal, a
+# failure) first asks the actors elsewhere to stop, so that they drain their
+# unacknowledged chunks to a live replay: it writes RUN_DIR/actors.stop,
+# which every run_actors.sh polls (once a second); each stops its actors and
+# answers with RUN_DIR/actors-FIRST.stopped ("FIRST COUNT", the ids it ran).
+# (The Slurm batch script, which knows when its actors' step has ended,
+# answers for all of them with RUN_DIR/actors.stopped.) Waits until every
+# remote actor that ran in this invocation (a counter file of its own) is
+# answered for, polling every 0.2 s, at most REMOTE_STOP_TIMEOUT seconds;
+# past that the servers stop anyway, and what those actors had not seen
+# acknowledged counts as lost. No $(...) here (see capture).
+REMOTE_STOP_TIMEOUT=30
+stop_remote_actors() {
+  [ "$REMOTE_ACTORS" -gt 0 ] && [ -f "$RUN_DIR/actors.args" ] || return 0
+  local k id f first count waiting="" start=$SECONDS
+  local -A answered
+  printf 'stop requested at %(%F %T)T: %s\n' -1 "$STOP_REASON" > "$RUN_DIR/.actors.stop"
+  mv -f "$RUN_DIR/.actors.stop" "$RUN_DIR/actors.stop"
+  echo "run_local_cluster.sh: asking the remote actors to stop ($RUN_DIR/actors.stop)"
+  for ((k = 0; k <= REMOTE_STOP_TIMEOUT * 5; k++)); do
+    [ -f "$RUN_DIR/actors.stopped" ] && waiting="" && break
+    answered=()
+    for f in "$RUN_DIR"/actors-*.stopped; do
+      [ -f "$f" ] || continue
+      first="" count=""
+      read -r first count < "$f"
+      [[ "$first" =~ ^[0-9]+$ && "$count" =~ ^[0-9]+$ ]] || continue
+      for ((id = first; id < first + count; id++)); do answered[$id]=1; done
+    done
+    waiting=""
+    for ((id = ACTORS; id < ACTORS + REMOTE_ACTORS; id++)); do
+      [ -n "${answered[$id]:-}" ] && continue
+      for f in "$RUN_DIR"/accounting/actor-"$id".*.counters; do
+        [ -f "$f" ] && [ -z "${OLD_COUNTERS[$f]:-}" ] && { waiting+=" $id"; break; }
+      done
+    done
+    [ -z "$waiting" ] && break
+    [ "$k" -lt $((REMOTE_STOP_TIMEOUT * 5)) ] && sleep 0.2
+  done
+  if [ -z "$waiting" ]; then
+    echo "run_local_cluster.sh: the remote actors stopped ($((SECONDS - start))s)"
+    return 0
+  fi
+  echo "run_local_cluster.sh: remote actor ids$waiting did not answer $RUN_DIR/actors.stop within ${REMOTE_STOP_TIMEOUT}s (no actors-FIRST.stopped from their run_actors.sh); stopping the servers anyway: what they had not seen acknowledged counts as lost" >&2
 }
 
 stop_all() {
@@ -593,6 +646,7 @@ done
 
 echo "run_local_cluster.sh: stopping ($STOP_REASON)"
 ELAPSED=$((SECONDS - START_TIME))
+stop_remote_actors
 stop_all
 # On a signal a validation in flight is abandoned; otherwise it finishes
 # (bounded by its episodes), and a run that reached its budget validates its

@@ -32,9 +32,14 @@
 #
 # Stopping: `scancel JOBID` sends SIGTERM to the job's processes (then
 # SIGKILL after the cluster's KillWait): each xgdrl process stops on it, the
-# learner and the replay writing their checkpoints, and this script stops the
-# actors' step, then the servers. The time limit does the same 120 s ahead
-# (--signal=B:TERM@120, to this shell only). Submitting again with the same
+# learner and the replay writing their checkpoints; the replay stopping at
+# the same moment as the actors, their last chunks may be lost.
+# `scancel --batch --signal=TERM JOBID` signals this shell alone, which
+# stops the actors' step, then the servers: nothing is lost. The time limit
+# does the same 120 s ahead (--signal=B:TERM@120). The cluster's own budget
+# (--duration, --episodes) also stops the actors first: it asks them to
+# (RUN_DIR/actors.stop), this script stops their step, and the servers stop
+# once it has ended. Submitting again with the same
 # --run-dir resumes the run from its checkpoints (learner.ckpt, replay.ckpt).
 #
 # Needs on every node: the packages of orchestration/install_deps.sh, and
@@ -50,7 +55,7 @@
 set -euo pipefail
 die() { echo "xgdrl.sbatch: $*" >&2; exit 2; }
 for a in "$@"; do
-  case "$a" in -h | --help) sed -n '2,42p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+  case "$a" in -h | --help) sed -n '2,47p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 done
 
 # Slurm runs a copy of this file from its spool directory: the checkout is
@@ -158,9 +163,11 @@ if [ "$STOP" = 0 ] && kill -0 "$CLUSTER" 2> /dev/null; then
   ACTORS_STEP=$!
 fi
 
-# --- wait: for a signal, or for either part to end ------------------------------
+# --- wait: for a signal, for either part to end, or for the servers' stop ------
+# The cluster's own end (its budget) begins with RUN_DIR/actors.stop: it
+# asks the actors to stop and waits for them before it stops its servers.
 while [ "$STOP" = 0 ] && [ -n "$ACTORS_STEP" ] && kill -0 "$CLUSTER" 2> /dev/null &&
-      kill -0 "$ACTORS_STEP" 2> /dev/null; do
+      kill -0 "$ACTORS_STEP" 2> /dev/null && [ ! -f "$RUN_DIR/actors.stop" ]; do
   pause
 done
 # Actors first, so they drain their chunks to a live replay; then the
@@ -169,6 +176,8 @@ done
 # answers SIGTERM by killing its tasks outright. scancel --signal reaches
 # every step's tasks but not this batch shell.
 trap '' TERM INT
+SELF_STOP=0  # the cluster is ending by itself
+[ "$STOP" = 0 ] && [ -f "$RUN_DIR/actors.stop" ] && SELF_STOP=1
 ACTORS_RC=0
 if [ -n "$ACTORS_STEP" ]; then
   if kill -0 "$ACTORS_STEP" 2> /dev/null; then
@@ -176,10 +185,18 @@ if [ -n "$ACTORS_STEP" ]; then
     scancel --quiet --signal=TERM "$SLURM_JOB_ID" || true
   fi
   wait "$ACTORS_STEP" || ACTORS_RC=$?
+  # Every run_actors.sh of the step has exited: the answer to actors.stop
+  # for all of them, written on the servers' node (where a shared file
+  # system shows it to the cluster at once).
+  touch "$RUN_DIR/actors.stopped" || true
 fi
 if kill -0 "$CLUSTER" 2> /dev/null; then
-  echo "xgdrl.sbatch: stopping the servers"
-  kill -TERM "$CLUSTER" 2> /dev/null || true
+  if [ "$SELF_STOP" = 1 ]; then
+    echo "xgdrl.sbatch: the actors stopped; the servers are stopping"
+  else
+    echo "xgdrl.sbatch: stopping the servers"
+    kill -TERM "$CLUSTER" 2> /dev/null || true
+  fi
 fi
 CLUSTER_RC=0; wait "$CLUSTER" || CLUSTER_RC=$?
 echo "xgdrl.sbatch: servers exited $CLUSTER_RC, actors' step $ACTORS_RC"
