@@ -9,15 +9,22 @@
 #      orchestration/slurm/explain.sh;
 #   2. scancel stops it cleanly: every process exits on SIGTERM well before
 #      KillWait, the learner and the replay write their checkpoints, the
-#      accounting balances, no process is left;
+#      accounting balances, no process is left (Slurm signals every process
+#      at once, the replay too: what was in flight may be lost, and is
+#      reported, not checked);
 #   3. a second job on the same run directory resumes from the checkpoints
 #      (the learner's step, the episode count), trains on and ends by its
-#      own --duration, again with nothing left;
+#      own --duration, again with nothing left: the servers ask the actors
+#      to stop first (RUN_DIR/actors.stop) and wait for them, so that end
+#      loses no transition;
 #   4. the fallback, a plain two-node job (orchestration/slurm/
 #      xgdrl-plain.sbatch), runs the servers on the first node and the actors
-#      on the second, resumes, and ends as cleanly;
-#   5. Slurm is torn down (also on failure): its daemons gone, temp dirs
-#      removed. Bounded: about a minute, at most 5 minutes on failures.
+#      on the second, resumes, and ends as cleanly, losing nothing either;
+#   5. SIGTERM to the batch shell alone (scancel --batch, as the time limit
+#      signals it) stops the actors' step, then the servers, with
+#      checkpoints and nothing lost;
+#   6. Slurm is torn down (also on failure): its daemons gone, temp dirs
+#      removed. Bounded: about 1.5 minutes, at most 5 minutes on failures.
 #
 # Usage: tests/integration/slurm_cluster_test.sh BUILD_DIR. Exit 77 (ctest:
 # skipped) without root, or where slurm-wlm and munge are missing and cannot
@@ -116,6 +123,18 @@ check_clean_end() {
   grep -q "(balanced)" "$out" || { show; fail "job $1: the accounting does not balance"; }
   local left; left="$(left_behind)"
   [ -z "$left" ] || { ps -o pid,args -p "$(echo $left | tr ' ' ,)"; fail "job $1 left processes: $left"; }
+  LOST="$(sed -n 's/.* = stored [0-9]* + lost \([0-9]*\), by .*/\1/p' "$out" | tail -1)"
+  [ -n "$LOST" ] || { show; fail "job $1: no accounting line"; }
+}
+# check_budget_end JOB LOST_BEFORE: the job ended by its own budget the
+# lossless way: it asked the actors to stop, they answered before the
+# servers stopped, and the run's lost count (over every job) did not grow.
+check_budget_end() {
+  local out="$WORK/job-$1.out"
+  grep -q "run_local_cluster.sh: asking the remote actors to stop" "$out" &&
+    grep -q "run_local_cluster.sh: the remote actors stopped" "$out" ||
+    { show; fail "job $1: the servers did not wait for the actors at the budget's end"; }
+  [ "$LOST" = "$2" ] || { show; fail "job $1: $((LOST - $2)) transitions lost at the budget's end"; }
 }
 
 # --- 1. a 60 s heterogeneous job trains and answers the submit host ---------
@@ -175,7 +194,8 @@ for ckpt in learner.ckpt replay.ckpt; do
   [ "$RUN_DIR/$ckpt" -nt "$WORK/cancelled.stamp" ] || { show; fail "no $ckpt written at the stop"; }
 done
 check_clean_end "$JOB1" CANCELLED
-echo "scancel: stopped in ${STOP_S}s, checkpoints written at learner step >= $STEP_BEFORE, $EPISODES_BEFORE+ episodes"
+LOST1="$LOST"
+echo "scancel: stopped in ${STOP_S}s, checkpoints written at learner step >= $STEP_BEFORE, $EPISODES_BEFORE+ episodes, $LOST1 transitions lost"
 
 # --- 3. a resubmission resumes ----------------------------------------------
 JOB2="$(submit 20)" || fail "sbatch refused the second job"
@@ -196,6 +216,7 @@ for _ in $(seq 90); do job_gone "$JOB2" && break; tick; done
 job_gone "$JOB2" || { show; fail "job $JOB2 did not end by its --duration"; }
 [ "$(episodes)" -gt "$resumed" ] || { show; fail "no episodes after the resume"; }
 check_clean_end "$JOB2" COMPLETED
+check_budget_end "$JOB2" "$LOST1"
 echo "resubmission: resumed at step $resumed_step with $resumed episodes; $(episodes) at its end"
 
 # --- 4. the fallback: a plain job, one node per group -----------------------
@@ -209,9 +230,37 @@ grep -q "(plain job)" "$OUT3" && grep -q "^  actors     2 on n2$" "$OUT3" ||
 grep -q "(resumed: $EPISODES_BEFORE episodes so far)" "$OUT3" || { show; fail "the plain job did not resume"; }
 [ "$(episodes)" -gt "$EPISODES_BEFORE" ] || { show; fail "no episodes in the plain job"; }
 check_clean_end "$JOB3" COMPLETED
+check_budget_end "$JOB3" "$LOST1"
 echo "plain job: servers on n1, actors on n2, $(episodes) episodes at its end"
 
-# --- 5. Slurm down, nothing left ------------------------------------------------
+# --- 5. the batch shell's own stop: the time limit's path -------------------
+# scancel --batch --signal=TERM reaches the batch shell alone, as the time
+# limit's --signal=B:TERM@120 does: it stops the actors' step, then the
+# servers, with checkpoints, and nothing is lost.
+EPISODES_BEFORE="$(episodes)"
+JOB4="$(submit 60)" || fail "sbatch refused the fourth job"
+OUT4="$WORK/job-$JOB4.out"
+for _ in $(seq 60); do
+  [ "$(episodes)" -gt "$EPISODES_BEFORE" ] && break
+  job_gone "$JOB4" && break
+  tick
+done
+[ "$(job_state "$JOB4")" = RUNNING ] && [ "$(episodes)" -gt "$EPISODES_BEFORE" ] ||
+  { show; fail "job $JOB4 did not train on"; }
+touch "$WORK/signalled.stamp"
+scancel --batch --signal=TERM "$JOB4"
+for _ in $(seq $((KILL_WAIT + 30))); do job_gone "$JOB4" && break; tick; done
+job_gone "$JOB4" || { show; fail "job $JOB4 still in the queue after its batch shell's SIGTERM"; }
+for ckpt in learner.ckpt replay.ckpt; do
+  [ "$RUN_DIR/$ckpt" -nt "$WORK/signalled.stamp" ] || { show; fail "job $JOB4: no $ckpt written at the stop"; }
+done
+check_clean_end "$JOB4" COMPLETED
+grep -A 100 "xgdrl.sbatch: stopping the actors" "$OUT4" | grep -q "xgdrl.sbatch: stopping the servers" ||
+  { show; fail "job $JOB4: its batch shell did not stop the actors, then the servers"; }
+[ "$LOST" = "$LOST1" ] || { show; fail "job $JOB4: $((LOST - LOST1)) transitions lost at the batch shell's stop"; }
+echo "batch shell's SIGTERM: actors, then servers, nothing lost"
+
+# --- 6. Slurm down, nothing left ------------------------------------------------
 orchestration/slurm/local_slurm.sh down "$SLURM_DIR" "$KILL_WAIT"
 for pid in $DAEMONS; do
   kill -0 "$pid" 2> /dev/null && fail "Slurm or munge daemon $pid still running after teardown"
