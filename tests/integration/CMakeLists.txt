@@ -42,9 +42,10 @@ if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
 endif()
 
 # Two network namespaces joined by a veth pair: servers in one, actors in
-# the other, over CURVE (label netns; skipped without root).
+# the other, over CURVE; a stop by SIGTERM and one by --duration, each
+# losing no transition (label netns; skipped without root).
 if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
-   TARGET xgdrl-explainer AND TARGET xgdrl-keygen)
+   TARGET xgdrl-explainer AND TARGET xgdrl-keygen AND TARGET xgdrl-accounting)
   add_test(NAME NetnsClusterTest
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/netns_cluster_test.sh
             ${CMAKE_BINARY_DIR}
@@ -56,10 +57,15 @@ endif()
 # The Slurm launcher (orchestration/slurm/) on a Slurm of two slurmd that
 # the test brings up on this machine: a heterogeneous job, the explainer
 # asked from outside it, scancel with checkpoints, a resubmission resuming
-# (label slurm only, so the sanitized pass, -L 'unit|integration', leaves it
-# out; skipped without root or without slurm-wlm and munge).
+# and ending by its --duration, the plain fallback, the batch shell's own
+# stop; no transition lost at the last three. Label slurm only: the normal
+# pass (run_tests.sh, ctest without -L) runs it, the sanitized passes
+# (-L 'unit|integration', -L concurrent) leave it out. Skipped (77) without
+# root or without slurm-wlm and munge. Its own budget is 200 s, plus up to
+# about 90 s of Slurm teardown, inside the TIMEOUT.
 if(TARGET xgdrl-learner AND TARGET xgdrl-actor AND TARGET xgdrl-replay AND
-   TARGET xgdrl-explainer AND TARGET xgdrl-explain AND TARGET xgdrl-keygen)
+   TARGET xgdrl-explainer AND TARGET xgdrl-explain AND TARGET xgdrl-keygen AND
+   TARGET xgdrl-accounting)
   add_test(NAME SlurmClusterTest
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/integration/slurm_cluster_test.sh
             ${CMAKE_BINARY_DIR}
