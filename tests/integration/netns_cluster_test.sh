@@ -63,7 +63,11 @@ start_both() {
     > "$log" 2>&1 &
   CLUSTER=$!
   # The banner's last line comes after actors.args is written.
-  for _ in $(seq 600); do grep -q '^  validation ' "$log" && break; sleep 0.2; done
+  for _ in $(seq 600); do
+    grep -q '^  validation ' "$log" && break
+    kill -0 "$CLUSTER" 2> /dev/null || break
+    sleep 0.2
+  done
   [ -f "$RUN_DIR/actors.args" ] || { cat "$log"; fail "the servers did not come up"; }
   grep -q "security   CURVE" "$log" || { cat "$log"; fail "no CURVE beyond loopback"; }
   grep -q "replay     tcp://$S_ADDR:" "$log" || { cat "$log"; fail "replay not on $S_ADDR"; }
