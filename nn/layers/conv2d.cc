@@ -4,6 +4,10 @@
 #include <cstring>
 #include <type_traits>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "common/check.h"
 
 namespace xgdrl::nn {
@@ -102,6 +106,63 @@ void SplitRow(const T* __restrict src, int width, int64_t plane_size,
   }
 }
 
+#if defined(__AVX512F__)
+// Output i of phase pw is element 3i + pw of three loaded vectors a|b|c:
+// taken from a|b below 32, else from c.
+struct Split3Tables {
+  alignas(64) int32_t from_ab[3][16];
+  alignas(64) int32_t from_c[3][16];
+  __mmask16 from_c_mask[3];
+};
+constexpr Split3Tables MakeSplit3Tables() {
+  Split3Tables t{};
+  for (int pw = 0; pw < 3; ++pw) {
+    t.from_c_mask[pw] = 0;
+    for (int i = 0; i < 16; ++i) {
+      const int e = 3 * i + pw;
+      t.from_ab[pw][i] = e < 32 ? e : 0;
+      t.from_c[pw][i] = e >= 32 ? e - 32 : 0;
+      if (e >= 32) {
+        t.from_c_mask[pw] =
+            static_cast<__mmask16>(t.from_c_mask[pw] | (1u << i));
+      }
+    }
+  }
+  return t;
+}
+alignas(64) constexpr Split3Tables kSplit3 = MakeSplit3Tables();
+
+// Stride 3 on floats (the paper's first layer): 48 inputs -> 16 outputs of
+// each phase with two permutes per phase, instead of strided scalar moves.
+template <>
+void SplitRow<3, float>(const float* __restrict src, int width,
+                        int64_t plane_size, float* __restrict dst) {
+  const int full = width / 3;
+  int j = 0;
+  for (; j + 16 <= full; j += 16) {
+    const float* s = src + 3 * j;
+    const __m512 a = _mm512_loadu_ps(s);
+    const __m512 b = _mm512_loadu_ps(s + 16);
+    const __m512 c = _mm512_loadu_ps(s + 32);
+    for (int pw = 0; pw < 3; ++pw) {
+      const __m512 low =
+          _mm512_permutex2var_ps(a, _mm512_load_si512(kSplit3.from_ab[pw]), b);
+      const __m512 out =
+          _mm512_mask_permutexvar_ps(low, kSplit3.from_c_mask[pw],
+                                     _mm512_load_si512(kSplit3.from_c[pw]), c);
+      _mm512_storeu_ps(dst + pw * plane_size + j, out);
+    }
+  }
+  for (int pw = 0; pw < 3; ++pw) {
+    float* d = dst + pw * plane_size;
+    for (int k = j; k < full; ++k) d[k] = src[k * 3 + pw];
+  }
+  for (int w = full * 3; w < width; ++w) {
+    dst[(w - full * 3) * plane_size + full] = src[w];
+  }
+}
+#endif
+
 template <typename T>
 void SplitRowAnyStride(const T* src, int width, int s, int64_t plane_size,
                        T* dst) {
@@ -179,7 +240,6 @@ void Conv2D<T>::EnsureScratch(int threads) {
   const size_t qk = size_t{static_cast<size_t>(padded_)} * patch_;
   const size_t planes = PlanesSize();
   for (Scratch& sc : scratch_) {
-    sc.planes.assign(planes, T(0));
     sc.dplanes.assign(planes, T(0));
     sc.patches.resize(qk);
     sc.dpatches.resize(qk);
@@ -192,6 +252,13 @@ void Conv2D<T>::EnsureScratch(int threads) {
     sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
     sc.dbias.resize(filters_);
   }
+}
+
+template <typename T>
+void Conv2D<T>::EnsureBatchPlanes(int n) {
+  const size_t need = size_t{static_cast<size_t>(n)} * PlanesSize();
+  // Grown only: the zeros ToPlanes relies on stay in place.
+  if (batch_planes_.size() < need) batch_planes_.resize(need, T(0));
 }
 
 // Space-to-depth; cells of a plane beyond the input stay zero (they are
@@ -308,6 +375,8 @@ void Conv2D<T>::DirectForward(const T* planes, const T* weight_kf, T* y) const {
 template <typename T>
 void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
   EnsureScratch(NumThreads(pool));
+  EnsureBatchPlanes(n);
+  const size_t planes_size = PlanesSize();
   const int64_t in_size = this->input_shape().size();
   const int64_t out_size = this->output_shape().size();
   const int oh_n = this->output_shape().h;
@@ -323,11 +392,12 @@ void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
     Eigen::Map<MatrixT<T>, 0, Eigen::OuterStride<>> y(
         s.y.data(), padded_, filters_, Eigen::OuterStride<>(ld_));
     for (int i = begin; i < end; ++i) {
-      ToPlanes(in + i * in_size, s.planes.data());
+      T* planes = batch_planes_.data() + i * planes_size;
+      ToPlanes(in + i * in_size, planes);
       if (kDirect) {
-        DirectForward(s.planes.data(), weight_kf_.data(), s.y.data());
+        DirectForward(planes, weight_kf_.data(), s.y.data());
       } else {
-        Im2Col(s.planes.data(), s.patches.data());
+        Im2Col(planes, s.patches.data());
         y.noalias() = a * w;
       }
       T* o = out + i * out_size;
@@ -345,10 +415,14 @@ void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
 // With Y = A W + 1 b^T per sample: dW = sum_i A_i^T dY_i, db = sum_i
 // colsum(dY_i), dA_i = dY_i W^T, and dX_i = col2im(dA_i).
 template <typename T>
-void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
+void Conv2D<T>::Backward(const T* /*in*/, const T* /*out*/, const T* grad_out,
                          int n, T* grad_in, ThreadPool* pool) {
   const int threads = NumThreads(pool);
   EnsureScratch(threads);
+  XG_CHECK(batch_planes_.size() >=
+           size_t{static_cast<size_t>(n)} * PlanesSize())
+      << "Conv2D::Backward without a Forward of the batch";
+  const size_t planes_size = PlanesSize();
   const int64_t in_size = this->input_shape().size();
   const int64_t out_size = this->output_shape().size();
   const int oh_n = this->output_shape().h;
@@ -368,7 +442,8 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
         s.dy.data(), padded_, filters_, Eigen::OuterStride<>(ld_));
     MatrixMapT<T> dw(s.dweight.data(), patch_, filters_);
     for (int i = begin; i < end; ++i) {
-      ToPlanes(in + i * in_size, s.planes.data());
+      // The phase planes of this input, kept by Forward (same in and n).
+      const T* planes = batch_planes_.data() + i * planes_size;
       // dY on the padded grid; the discarded positions stay zero.
       const T* g = grad_out + i * out_size;
       for (int f = 0; f < filters_; ++f) {
@@ -388,12 +463,12 @@ void Conv2D<T>::Backward(const T* in, const T* /*out*/, const T* grad_out,
           for (int f0 = 0; f0 < filters_; f0 += 8) {
             const int fb = std::min(8, filters_ - f0);
             (pair ? kGradFns<2> : kGradFns<1>)[fb - 1](
-                s.planes.data(), slice_offsets_.data(), k0, s.dy.data(), ld_,
-                filters_, f0, s.dw_lanes.data());
+                planes, slice_offsets_.data(), k0, s.dy.data(), ld_, filters_,
+                f0, s.dw_lanes.data());
           }
         }
       } else {
-        Im2Col(s.planes.data(), s.patches.data());
+        Im2Col(planes, s.patches.data());
         dw.noalias() += a.transpose() * dy;
       }
       if (grad_in != nullptr) {

@@ -11,8 +11,9 @@
 // (columns ow >= OW are discarded), so column (c, kh, kw) of the patch
 // matrix A is one contiguous slice of plane (c, kh % s, kw % s) starting at
 // (kh / s) * PW + kw / s. Y = A W (A: OH*PW x C*k*k, W viewed as C*k*k x F
-// column-major) is then already channel-major. A is rebuilt in Backward
-// instead of being kept, so the layer holds only per-thread scratch.
+// column-major) is then already channel-major. Forward keeps every sample's
+// phase planes (n x ~1.1 input sizes) for Backward, which per the Layer
+// contract gets the same input; A is rebuilt in Backward from them.
 //
 // The float forward pass skips A: a register-blocked kernel (blocks of 32
 // positions x up to 8 filters) reads the K slices in place and accumulates
@@ -46,7 +47,6 @@ class Conv2D : public Layer<T> {
 
  private:
   struct Scratch {
-    AlignedVector<T> planes;    // phase planes (+ zero tail for over-reads)
     AlignedVector<T> dplanes;   // gradient w.r.t. the phase planes
     AlignedVector<T> patches;   // A: Q x K, Q = OH * PW
     AlignedVector<T> dpatches;  // dA: Q x K
@@ -61,6 +61,9 @@ class Conv2D : public Layer<T> {
   void Im2Col(const T* planes, T* patches) const;
   void Col2Im(const T* dpatches, T* planes) const;
   void EnsureScratch(int threads);
+  // Room for the phase planes of n samples (zero where ToPlanes never
+  // writes); sample i's are at batch_planes_.data() + i * PlanesSize().
+  void EnsureBatchPlanes(int n);
   size_t PlanesSize() const;
   void DirectForward(const T* planes, const T* weight_kf, T* y) const;
 
@@ -74,6 +77,7 @@ class Conv2D : public Layer<T> {
   const int ld_;       // Q rounded up to the direct kernel's block (32)
   std::vector<int64_t> slice_offsets_;  // start of column k in the planes
   AlignedVector<T> weight_kf_;          // weight as K x F row-major
+  AlignedVector<T> batch_planes_;       // the last Forward's phase planes
   T* weight_ = nullptr;
   T* bias_ = nullptr;
   T* dweight_ = nullptr;
