@@ -4,6 +4,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <iostream>
 
 #include "common/atomic_file.h"
@@ -101,10 +102,17 @@ Status Main(int argc, char** argv) {
   };
   XG_RETURN_IF_ERROR(write_status("running"));
   // The cluster's resource ledger (kept by the explainer, if configured).
-  XG_ASSIGN_OR_RETURN(std::unique_ptr<monitoring::ResourceReporter> reporter,
-                      monitoring::StartClusterReporter(config, context, "replay"));
+  XG_ASSIGN_OR_RETURN(
+      std::unique_ptr<monitoring::ResourceReporter> reporter,
+      monitoring::StartClusterReporter(config, context, "replay"));
   XG_RETURN_IF_ERROR(
       service->Run([] { return transport::ShutdownRequested(); }));
+  if (transport::ShutdownRequested()) {
+    // Stopped by a signal: store what the actors still send (ReplayService::
+    // Drain); a cluster script that stopped them first sees no delay.
+    XG_RETURN_IF_ERROR(service->Drain(std::chrono::milliseconds(300),
+                                      std::chrono::seconds(5)));
+  }
   const std::string& path = config.replay().checkpoint_path();
   if (!path.empty()) {
     XG_RETURN_IF_ERROR(table.SaveCheckpoint(path));

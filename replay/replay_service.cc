@@ -75,6 +75,18 @@ Status ReplayService::Run(const std::function<bool()>& should_stop) {
   return Status::Ok();
 }
 
+Status ReplayService::Drain(milliseconds quiet, milliseconds limit) {
+  const auto end = Clock::now() + limit;
+  auto last = Clock::now();
+  while (Clock::now() < end && Clock::now() - last < quiet) {
+    const uint64_t before = received_;
+    Status s = ServeOnce(std::min(quiet, milliseconds(20)));
+    if (!s.ok() && s.code() != StatusCode::kCancelled) return s;
+    if (received_ != before) last = Clock::now();
+  }
+  return Status::Ok();
+}
+
 Status ReplayService::ServeOnce(milliseconds max_wait) {
   milliseconds wait = max_wait;
   if (!pending_.empty()) {
@@ -107,6 +119,7 @@ Status ReplayService::ServeOnce(milliseconds max_wait) {
 }
 
 void ReplayService::Handle(const transport::RoutedMessage& message) {
+  ++received_;
   if (message.frames.size() != 1) {
     Reject(message.identity, 0,
            InvalidArgumentError("expected 1 payload frame, got " +

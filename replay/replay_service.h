@@ -63,6 +63,14 @@ class ReplayService {
   // One iteration: waits at most max_wait for a message, handles what
   // arrived, answers or expires held sample requests.
   Status ServeOnce(std::chrono::milliseconds max_wait);
+  // After Run, on a stop by signal: keeps serving until no message came for
+  // `quiet`, for at most `limit`. Under a scheduler's scancel every process
+  // of the job gets SIGTERM at once; the actors then flush their last
+  // chunks, and this lets them be stored and acknowledged rather than lost.
+  // Returns at once when nothing arrives (a cluster script stops the actors
+  // first).
+  Status Drain(std::chrono::milliseconds quiet,
+               std::chrono::milliseconds limit);
 
   bool shutdown_requested() const { return shutdown_requested_; }
   uint64_t rejected_messages() const { return rejected_; }
@@ -103,6 +111,7 @@ class ReplayService {
   uint64_t chunk_log_errors_ = 0;
   bool shutdown_requested_ = false;
   uint64_t rejected_ = 0;
+  uint64_t received_ = 0;  // messages handled (Drain watches it)
   uint64_t retry_later_ = 0;
 };
 

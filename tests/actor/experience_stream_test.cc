@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "replay/replay_service.h"
 #include "replay/table.h"
 #include "tests/actor/replay_thread.h"
 #include "transport/envelope.h"
@@ -162,6 +163,34 @@ TEST_F(ExperienceStreamTest, EveryTransitionIsStoredOnceWithItsFrames) {
   // Frames are stored once: 2 episodes of 24 frames, then 2 frames.
   EXPECT_EQ(stats.frames(), 50u);
   EXPECT_EQ(stream.DescribeUnacked(), "none");
+}
+
+// A replay stopped by a signal drains (ReplayService::Drain): chunks an
+// actor sends after the stop, as under a scheduler's scancel that signals
+// every process at once, are stored and acknowledged, not lost.
+TEST_F(ExperienceStreamTest, ADrainingReplayStoresChunksSentAfterItsStop) {
+  const proto::RunConfig config = Config();
+  replay::Table table(replay::TableOptions::FromConfig(config));
+  std::ostringstream replay_log;
+  auto service = replay::ReplayService::Create(
+      config.replay(), "tcp://127.0.0.1:*", &table, &context_, &replay_log);
+  ASSERT_TRUE(service.ok()) << service.status();
+  std::thread replay([&] {
+    // Stopped before the first message; then the drain serves on, until
+    // 3 s pass without one.
+    XG_CHECK((*service)->Run([] { return true; }).ok());
+    XG_CHECK((*service)->Drain(milliseconds(3000), milliseconds(60000)).ok());
+  });
+  transport::Socket socket = Dealer((*service)->endpoint());
+  ExperienceStream stream(Options(), &socket, &log_);
+  Episodes episodes(&stream);
+  Play(&episodes, &stream, 12, /*length=*/100);
+  stream.Flush();
+  const bool idle = PumpUntilIdle(&stream);
+  replay.join();
+  EXPECT_TRUE(idle) << stream.DescribeUnacked();
+  EXPECT_EQ(stream.counters().transitions_acked, 12u);
+  EXPECT_EQ(table.Stats().inserts(), 12u);
 }
 
 TEST_F(ExperienceStreamTest, FullStreamHoldsEverythingUntilTheReplayComes) {
