@@ -190,7 +190,6 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
         " frames for " + std::to_string(n) + " transitions");
   }
   std::unordered_set<uint64_t> ids;
-  std::vector<uint8_t> decoded;
   for (const proto::Frame& f : chunk.frames()) {
     if (!ids.insert(f.frame_id()).second) {
       return InvalidArgumentError(Describe(chunk) + ": frame id " +
@@ -204,17 +203,13 @@ Status Table::ValidateChunk(const proto::TransitionChunk& chunk) const {
                                   std::to_string(f.frame_id()) + " has " +
                                   std::to_string(f.data().size()) + " bytes");
     }
-    // Decoded whole, not only its header: a PNG whose data is garbage would
-    // otherwise be stored and fail every batch that samples it.
-    if (f.encoding() == proto::FRAME_PNG_GRAY8) {
-      XG_RETURN_IF_ERROR(
-          transport::DecodeGrayFrame(f, frame_size_, frame_size_, &decoded)
-              .WithContext(Describe(chunk)));
-    } else {
-      XG_RETURN_IF_ERROR(
-          transport::ValidateFrameHeader(f, frame_size_, frame_size_)
-              .WithContext(Describe(chunk)));
-    }
+    // The header here; the whole PNG only once the chunk is to be stored
+    // (DecodeChunkFrames): a chunk refused RETRY_LATER comes back, often
+    // many times, and decoding its frames each time cost the replay more
+    // than serving the samples.
+    XG_RETURN_IF_ERROR(
+        transport::ValidateFrameHeader(f, frame_size_, frame_size_)
+            .WithContext(Describe(chunk)));
   }
   for (int i = 0; i < n; ++i) {
     const proto::Transition& t = chunk.transitions(i);
@@ -295,6 +290,19 @@ void Table::WriteItemFields(const Item& item, Message* m) {
   if (item.next_lap_left >= 0) m->set_next_lap_left(item.next_lap_left);
 }
 
+Status Table::DecodeChunkFrames(const proto::TransitionChunk& chunk) const {
+  // Decoded whole, not only its header: a PNG whose data is garbage would
+  // otherwise be stored and fail every batch that samples it.
+  std::vector<uint8_t> decoded;
+  for (const proto::Frame& f : chunk.frames()) {
+    if (f.encoding() != proto::FRAME_PNG_GRAY8) continue;
+    XG_RETURN_IF_ERROR(
+        transport::DecodeGrayFrame(f, frame_size_, frame_size_, &decoded)
+            .WithContext(Describe(chunk)));
+  }
+  return Status::Ok();
+}
+
 StatusOr<proto::ChunkAck> Table::InsertChunk(
     const proto::TransitionChunk& chunk) {
   return Insert(chunk, /*from_log=*/false);
@@ -337,6 +345,11 @@ StatusOr<proto::ChunkAck> Table::Insert(const proto::TransitionChunk& chunk,
              !rate_limiter_.CanInsert(size(), n)) {
     ack.set_result(proto::ChunkAck::RETRY_LATER);
   } else {
+    const Status frames = DecodeChunkFrames(chunk);
+    if (!frames.ok()) {
+      if (is_new) streams_.erase(it);  // as if it never came
+      return frames;
+    }
     // Compress before touching the table so that a chunk is stored whole or
     // not at all.
     std::unordered_map<uint64_t, proto::Frame> prepared;

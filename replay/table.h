@@ -166,7 +166,10 @@ class Table {
     uint64_t last_seen = 0;  // stream_clock_ at its latest chunk
   };
 
+  // Structure, ids, sizes and frame headers (cheap: every arrival).
   Status ValidateChunk(const proto::TransitionChunk& chunk) const;
+  // Every PNG frame decodes (once the chunk is to be stored).
+  Status DecodeChunkFrames(const proto::TransitionChunk& chunk) const;
   // from_log: ReinsertLoggedChunk (no rate limit; a new stream starts at
   // the chunk).
   StatusOr<proto::ChunkAck> Insert(const proto::TransitionChunk& chunk,

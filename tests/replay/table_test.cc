@@ -287,6 +287,52 @@ TEST(TableTest, FramesAreDecodedWholeBeforeTheyAreStored) {
   EXPECT_EQ(table.InsertChunk(chunk)->result(), proto::ChunkAck::STORED);
 }
 
+// Frames are decoded only when a chunk is to be stored: a chunk held back
+// by the rate limiter (it comes back again and again) costs no decode, so
+// a garbage PNG is answered RETRY_LATER first and refused only once it
+// would pass; the refused chunk leaves no stream behind.
+TEST(TableTest, RateLimitedChunksAreDecodedOnlyWhenStored) {
+  TableOptions o = SmallOptions(100);
+  o.samples_per_insert = 2;
+  o.min_size_to_sample = 8;
+  o.samples_per_insert_tolerance = 8;
+  Table table(o);
+  ChunkBuilder actor(1, 0, kStack, kSize);
+  proto::TransitionChunk warm = actor.MakeChunk(8, 100);
+  ASSERT_EQ(table.InsertChunk(warm)->result(), proto::ChunkAck::STORED);
+  proto::TransitionChunk c1 = actor.MakeChunk(4, 100);
+  ASSERT_EQ(table.InsertChunk(c1)->result(), proto::ChunkAck::STORED);
+  proto::TransitionChunk next = actor.MakeChunk(4, 100);
+  proto::Frame* f = next.mutable_frames(0);
+  const std::vector<uint8_t> pixels = FramePixels(f->frame_id(), kSize);
+  ASSERT_TRUE(transport::EncodeGrayFrame(pixels.data(), kSize, kSize,
+                                         proto::FRAME_PNG_GRAY8, 6, f)
+                  .ok());
+  proto::TransitionChunk garbage = next;
+  std::string png = garbage.frames(0).data();
+  for (size_t i = 33; i < png.size(); ++i) png[i] = 'x';  // after the IHDR
+  garbage.mutable_frames(0)->set_data(png);
+  EXPECT_EQ(table.InsertChunk(garbage)->result(), proto::ChunkAck::RETRY_LATER);
+  ASSERT_TRUE(table.Sample(16).ok());
+  EXPECT_EQ(table.InsertChunk(garbage).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(table.size(), 12u);
+  EXPECT_EQ(table.InsertChunk(next)->result(), proto::ChunkAck::STORED);
+  EXPECT_EQ(table.size(), 16u);
+
+  EXPECT_EQ(table.Stats().actors_size(), 1);
+
+  // A new stream whose first chunk is refused is forgotten.
+  Table open(SmallOptions(100));  // no rate limit
+  ChunkBuilder stranger(2, 0, kStack, kSize);
+  proto::TransitionChunk bad = stranger.MakeChunk(2, 100);
+  bad.mutable_frames(0)->set_data(png);
+  bad.mutable_frames(0)->set_encoding(proto::FRAME_PNG_GRAY8);
+  EXPECT_EQ(open.InsertChunk(bad).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(open.Stats().actors_size(), 0);
+}
+
 TEST(TableTest, PrioritiesSteerSamplingAndEvictedKeysAreIgnored) {
   TableOptions o = SmallOptions(10);
   o.prioritized = true;
