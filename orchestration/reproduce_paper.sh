@@ -27,7 +27,9 @@
 # Wall time on the 2-core development machine (shared): the learner paces
 # training at one update (2 x 64 samples) per agent step. Measured: run 1
 # (learner on 1 thread, load 3-8) 500 episodes in 1.01 h; run 2 (the
-# preset's 2 threads, quiet machine, ~55 updates/s) in 0.46 h; each
+# preset's 2 threads, quiet machine, ~55 updates/s) in 0.46 h; with 2
+# actors on 2026-12-17, 88k updates at ~50/s, 0.49 h (docs/benchmarks.md,
+# Cluster); each
 # evaluation (100 episodes, 2 workers, 3 calibration episodes, K = 8)
 # 1.5-2.5 min. So 5 runs take ~2.5-5 h. docs/evaluation.md has the figures.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
