@@ -9,9 +9,9 @@
 #      orchestration/slurm/explain.sh;
 #   2. scancel stops it cleanly: every process exits on SIGTERM well before
 #      KillWait, the learner and the replay write their checkpoints, the
-#      accounting balances, no process is left (Slurm signals every process
-#      at once, the replay too: what was in flight may be lost, and is
-#      reported, not checked);
+#      accounting balances, no process is left, and nothing is lost: Slurm
+#      signals every process at once, the replay too, and the replay drains
+#      (ReplayService::Drain) the chunks the actors flush on their SIGTERM;
 #   3. a second job on the same run directory resumes from the checkpoints
 #      (the learner's step, the episode count), trains on and ends by its
 #      own --duration, again with nothing left: the servers ask the actors
@@ -194,8 +194,11 @@ for ckpt in learner.ckpt replay.ckpt; do
   [ "$RUN_DIR/$ckpt" -nt "$WORK/cancelled.stamp" ] || { show; fail "no $ckpt written at the stop"; }
 done
 check_clean_end "$JOB1" CANCELLED
+# The run's first job: its lost count is the run's, and must be 0.
+[ "$LOST" = 0 ] || { show; grep -A 2 " = stored [0-9]* + lost " "$OUT1"
+  fail "job $JOB1: $LOST transitions lost at the plain scancel"; }
 LOST1="$LOST"
-echo "scancel: stopped in ${STOP_S}s, checkpoints written at learner step >= $STEP_BEFORE, $EPISODES_BEFORE+ episodes, $LOST1 transitions lost"
+echo "scancel: stopped in ${STOP_S}s, checkpoints written at learner step >= $STEP_BEFORE, $EPISODES_BEFORE+ episodes, nothing lost"
 
 # --- 3. a resubmission resumes ----------------------------------------------
 JOB2="$(submit 20)" || fail "sbatch refused the second job"
