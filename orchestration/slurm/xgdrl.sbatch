@@ -32,11 +32,13 @@
 #
 # Stopping: `scancel JOBID` sends SIGTERM to the job's processes (then
 # SIGKILL after the cluster's KillWait): each xgdrl process stops on it, the
-# learner and the replay writing their checkpoints; the replay stopping at
-# the same moment as the actors, their last chunks may be lost.
-# `scancel --batch --signal=TERM JOBID` signals this shell alone, which
-# stops the actors' step, then the servers: nothing is lost. The time limit
-# does the same 120 s ahead (--signal=B:TERM@120). The cluster's own budget
+# learner and the replay writing their checkpoints. The replay stops at
+# the same moment as the actors, so it drains first (serves on until 300 ms
+# pass without a message, at most 5 s): the actors' last chunks are stored,
+# nothing is lost. `scancel --batch --signal=TERM JOBID`, the ordered stop,
+# signals this shell alone, which stops the actors' step, then the servers:
+# nothing is lost either. The time limit does the same 120 s ahead
+# (--signal=B:TERM@120). The cluster's own budget
 # (--duration, --episodes) also stops the actors first: it asks them to
 # (RUN_DIR/actors.stop), this script stops their step, and the servers stop
 # once it has ended. Submitting again with the same
@@ -55,7 +57,7 @@
 set -euo pipefail
 die() { echo "xgdrl.sbatch: $*" >&2; exit 2; }
 for a in "$@"; do
-  case "$a" in -h | --help) sed -n '2,47p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+  case "$a" in -h | --help) sed -n '2,49p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 done
 
 # Slurm runs a copy of this file from its spool directory: the checkout is
