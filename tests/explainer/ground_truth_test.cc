@@ -331,22 +331,32 @@ TEST(GroundTruthTest, SnapshotTrackFilesComeFromTheTrackDirOrInline) {
   std::filesystem::remove_all(dir);
 }
 
+// n envs, each with FixedSnapshot() restored on it (the paper's state).
+struct RestoredEnvs {
+  std::vector<std::unique_ptr<env::CarRacingEnv>> envs;
+  std::vector<RestoredEpisode> restored;
+};
+RestoredEnvs RestoreFixedSnapshot(int n) {
+  RestoredEnvs r;
+  r.restored.reserve(n);
+  for (int i = 0; i < n; ++i) {
+    auto env = agent::CreateEnv(StateSpec{});
+    XG_CHECK(env.ok()) << env.status();
+    r.envs.push_back(std::move(env).value());
+    auto episode =
+        RestoredEpisode::Restore(FixedSnapshot(), {}, r.envs.back().get());
+    XG_CHECK(episode.ok()) << episode.status();
+    r.restored.push_back(std::move(episode).value());
+  }
+  return r;
+}
+
 // Lockstep rollouts on any number of envs give bitwise the sequential
 // (batch-1) result: each rollout depends on (seed, action, index) only, and
 // the envs end at the start state.
 TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   constexpr int kEnvs = 5;
-  std::vector<std::unique_ptr<env::CarRacingEnv>> envs;
-  std::vector<RestoredEpisode> restored;
-  restored.reserve(kEnvs);
-  for (int i = 0; i < kEnvs; ++i) {
-    auto env = agent::CreateEnv(StateSpec{});
-    ASSERT_TRUE(env.ok());
-    envs.push_back(std::move(env).value());
-    auto r = RestoredEpisode::Restore(FixedSnapshot(), {}, envs.back().get());
-    ASSERT_TRUE(r.ok()) << r.status();
-    restored.push_back(std::move(r).value());
-  }
+  auto [envs, restored] = RestoreFixedSnapshot(kEnvs);
   const proto::WeightsUpdate weights = testing::MakeWeights(1, 7);
   agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(weights).ok());
@@ -403,17 +413,7 @@ TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
 // network shared between workers is refused.
 TEST(GroundTruthTest, ThreadsGiveBitwiseTheOneThreadResult) {
   constexpr int kWorkers = 3, kEnvsPerWorker = 2;
-  std::vector<std::unique_ptr<env::CarRacingEnv>> envs;
-  std::vector<RestoredEpisode> restored;
-  restored.reserve(kWorkers * kEnvsPerWorker);
-  for (int i = 0; i < kWorkers * kEnvsPerWorker; ++i) {
-    auto env = agent::CreateEnv(StateSpec{});
-    ASSERT_TRUE(env.ok());
-    envs.push_back(std::move(env).value());
-    auto r = RestoredEpisode::Restore(FixedSnapshot(), {}, envs.back().get());
-    ASSERT_TRUE(r.ok()) << r.status();
-    restored.push_back(std::move(r).value());
-  }
+  auto [envs, restored] = RestoreFixedSnapshot(kWorkers * kEnvsPerWorker);
   const proto::WeightsUpdate weights = testing::MakeWeights(1, 11);
   agent::LocalPolicy policy(StateSpec{});
   ASSERT_TRUE(policy.Install(weights).ok());
