@@ -30,11 +30,14 @@ constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
 // Every stored transition adds about one frame; the slack covers episode
 // starts and frames the replay evicted but a batch in flight still holds.
-// Capped at kMaxDecodedFrames (about 40 MB of 96x96 pixels): a replay
-// larger than the cache is sampled almost without repeats (a 16k cache
-// over a 200k replay hits ~8% of frames), so the misses are decoded on
-// demand and the learner's memory does not grow with the replay.
-constexpr uint64_t kMaxDecodedFrames = 4096;
+// Capped at kMaxDecodedFrames (about 75 MB of 96x96 pixels, plus the
+// encoded bytes): a replay larger than the cache is sampled almost without
+// repeats (a 16k cache over a 200k replay hits ~8% of frames), so the misses
+// are decoded on demand and the learner's memory does not grow with the
+// replay. The cap covers the paper preset's 5,000-transition replay (6,393
+// frames): at 4,096 the paper run inflated ~2,300 frames/s, 9% of the
+// learner's time.
+constexpr uint64_t kMaxDecodedFrames = 8192;
 int DecoderCacheFrames(const proto::RunConfig& config) {
   const uint64_t frames =
       config.replay().capacity() + config.replay().capacity() / 8 +
