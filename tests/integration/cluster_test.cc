@@ -68,7 +68,18 @@ ActorAccount ParseStopped(const std::string& log) {
       "acknowledged: (none|[0-9]+ chunks \\(sequences [0-9]+\\.\\.[0-9]+, "
       "([0-9]+) transitions\\) and ([0-9]+) buffered transitions|0 chunks "
       "and ([0-9]+) buffered transitions)");
-  EXPECT_TRUE(std::regex_search(log, m, re)) << log;
+  // On the "stopped:" line only: std::regex recurses once per character a
+  // `.*` spans, and over a long actor log that overflowed the stack.
+  std::string line;
+  const size_t at = log.find("stopped: ");
+  if (at != std::string::npos) {
+    const size_t begin = log.rfind('\n', at);
+    const size_t end = log.find('\n', at);
+    line = log.substr(
+        begin == std::string::npos ? 0 : begin + 1,
+        end == std::string::npos ? std::string::npos : end - (begin + 1));
+  }
+  EXPECT_TRUE(std::regex_search(line, m, re)) << log;
   if (m.empty()) return a;
   a.transitions = std::stoull(m[1]);
   a.acknowledged = std::stoull(m[2]);
