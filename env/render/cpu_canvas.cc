@@ -13,14 +13,20 @@ struct Point {
   float x, y;
 };
 
-// x of the edge (a, b) at height y. The endpoints are put in one order
-// (by y, then x) so the two triangles sharing an edge compute the same x.
-inline float EdgeX(Point a, Point b, float y) {
-  if (b.y < a.y || (b.y == a.y && b.x < a.x)) std::swap(a, b);
-  const float dy = b.y - a.y;
-  if (dy == 0) return a.x;
-  return a.x + (y - a.y) * ((b.x - a.x) / dy);
-}
+// An edge with its endpoints in one order (by y, then x), so the two
+// triangles sharing it compute the same x at every row; the slope is taken
+// once per triangle, not per row.
+struct Edge {
+  Point a;
+  float slope = 0;  // dx/dy; 0 for a horizontal edge
+  Edge(Point p, Point q) {
+    if (q.y < p.y || (q.y == p.y && q.x < p.x)) std::swap(p, q);
+    a = p;
+    const float dy = q.y - p.y;
+    if (dy != 0) slope = (q.x - p.x) / dy;
+  }
+  float XAt(float y) const { return a.x + (y - a.y) * slope; }
+};
 
 // First sample index whose centre (i + 0.5) is >= v: ceil(v - 0.5).
 inline int FirstSampleAtOrAfter(float v) {
@@ -68,11 +74,11 @@ class CpuCanvas : public Canvas {
     const int row_end = std::min(buffer_h_, FirstSampleAtOrAfter(p[2].y));
     if (row_begin >= row_end) return;
     const uint32_t color = Pack(v[0].rgba[0], v[0].rgba[1], v[0].rgba[2]);
+    const Edge long_edge(p[0], p[2]), upper(p[0], p[1]), lower(p[1], p[2]);
     for (int row = row_begin; row < row_end; ++row) {
       const float y = static_cast<float>(row) + 0.5f;
-      const float x_long = EdgeX(p[0], p[2], y);
-      const float x_short =
-          y < p[1].y ? EdgeX(p[0], p[1], y) : EdgeX(p[1], p[2], y);
+      const float x_long = long_edge.XAt(y);
+      const float x_short = y < p[1].y ? upper.XAt(y) : lower.XAt(y);
       const float left = std::min(x_long, x_short);
       const float right = std::max(x_long, x_short);
       const int col_begin = std::max(0, FirstSampleAtOrAfter(left));
