@@ -40,15 +40,16 @@ struct ExplainerSettings {
   // steps in), up to ~3.5 min if every rollout runs to max_frames.
   uint64_t max_rollout_agent_steps = 300000;
   // Ground truth: envs stepped in lockstep (one rollout each, one batched
-  // Q-network Forward per agent step); each extra env adds ~16 MiB resident
-  // (its OSMesa renderer). Measured on the 2-core box: 4 envs no faster
+  // Q-network Forward per agent step); each extra env adds ~0.9 MiB resident
+  // with the cpu state canvas (19 MiB with OSMesa's; xgdrl-ground-truth-
+  // bench prints it). Measured on the 2-core box: 4 envs no faster
   // than 1 (46 vs 48 s for K = 64; physics and rendering dominate), so 1,
   // the plain sequential rollouts; raise it where batched inference pays.
   size_t rollout_envs = 1;
   // Threads stepping the rollouts (explainer.ground_truth_threads; 0
   // resolves to one per core), each with rollout_envs envs and its own
-  // Q-network copy: ~16 MiB more resident per thread with OSMesa states,
-  // ~2 MiB with the cpu backend.
+  // Q-network copy (its env as above; the paper net's copy well under
+  // 1 MiB).
   size_t ground_truth_threads = 1;
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
