@@ -151,7 +151,9 @@ bool RefusedAndSilent(transport::Context* context, transport::SocketKind kind,
   testing::HandshakeMonitor monitor(context->zmq(), socket->raw(), name);
   EXPECT_TRUE(socket->Connect(endpoint).ok());
   for (const std::string& f : frames) EXPECT_TRUE(socket->Send(f).ok());
-  const int handshake = monitor.Next(std::chrono::milliseconds(20000));
+  // Generous: under a loaded ctest -j2 a server's I/O thread has taken over
+  // 20 s to answer a greeting.
+  const int handshake = monitor.Next(std::chrono::milliseconds(60000));
   EXPECT_EQ(handshake, -1) << name << ": the handshake did not fail";
   auto got = socket->Receive(std::chrono::milliseconds(1000));
   EXPECT_EQ(got.status().code(), StatusCode::kDeadlineExceeded)
