@@ -15,6 +15,7 @@
 #ifndef XGDRL_NN_LAYER_H_
 #define XGDRL_NN_LAYER_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,19 @@ class Layer {
 
   // in: input_shape().size() x n; out: output_shape().size() x n.
   virtual void Forward(const T* in, int n, T* out, ThreadPool* pool) = 0;
+
+  // Forward on byte inputs, each standing for the value byte * (1 / 255.f)
+  // (8-bit pixels). Gives bitwise the Forward of those values. False (and
+  // nothing done) if the layer does not take bytes; a layer that does must
+  // not read `in` in the Backward after it (it is then null).
+  virtual bool ForwardBytes(const uint8_t* in, int n, T* out,
+                            ThreadPool* pool) {
+    (void)in;
+    (void)n;
+    (void)out;
+    (void)pool;
+    return false;
+  }
 
   // REQUIRES: the last Forward of this layer was on (in, n, out).
   // grad_out: d loss / d out. Writes the parameter gradients and, if grad_in

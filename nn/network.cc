@@ -105,22 +105,44 @@ void NetworkT<T>::Reserve(int n) {
 }
 
 template <typename T>
-ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
-                                        const T* extras) {
-  XG_CHECK(n >= 1) << "Forward on an empty batch";
-  if (!appends_.empty()) {
-    XG_CHECK(extras != nullptr)
-        << config_.ToString() << " needs " << config_.extra_inputs
-        << " extra inputs per sample";
-    for (AppendInputs<T>* append : appends_) append->set_extras(extras);
-  }
-  Reserve(n);
-  const T* in = states;
-  for (size_t i = 0; i < layers_.size(); ++i) {
+void NetworkT<T>::SetExtras(const T* extras) {
+  if (appends_.empty()) return;
+  XG_CHECK(extras != nullptr)
+      << config_.ToString() << " needs " << config_.extra_inputs
+      << " extra inputs per sample";
+  for (AppendInputs<T>* append : appends_) append->set_extras(extras);
+}
+
+template <typename T>
+ConstMatrixMapT<T> NetworkT<T>::ForwardRest(int n) {
+  const T* in = acts_[0].data();
+  for (size_t i = 1; i < layers_.size(); ++i) {
     layers_[i]->Forward(in, n, acts_[i].data(), pool_);
     in = acts_[i].data();
   }
   return ConstMatrixMapT<T>(acts_.back().data(), num_actions(), n);
+}
+
+template <typename T>
+ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
+                                        const T* extras) {
+  XG_CHECK(n >= 1) << "Forward on an empty batch";
+  SetExtras(extras);
+  Reserve(n);
+  layers_[0]->Forward(states, n, acts_[0].data(), pool_);
+  return ForwardRest(n);
+}
+
+template <typename T>
+ConstMatrixMapT<T> NetworkT<T>::ForwardBytes(const uint8_t* states, int n,
+                                             const T* extras) {
+  XG_CHECK(n >= 1) << "Forward on an empty batch";
+  SetExtras(extras);
+  Reserve(n);
+  // ValidateNetConfig requires a convolution first, and Conv2D takes bytes.
+  XG_CHECK(layers_[0]->ForwardBytes(states, n, acts_[0].data(), pool_))
+      << layers_[0]->name() << " does not take byte inputs";
+  return ForwardRest(n);
 }
 
 template <typename T>
@@ -142,7 +164,11 @@ StatusOr<T> NetworkT<T>::ComputeGradients(const TrainBatchT<T>& b,
                                   std::to_string(i));
     }
   }
-  ConstMatrixMapT<T> y = Forward(b.states, n, b.extras);
+  XG_CHECK((b.states == nullptr) != (b.state_bytes == nullptr))
+      << "a training batch has states or state_bytes";
+  ConstMatrixMapT<T> y = b.states != nullptr
+                             ? Forward(b.states, n, b.extras)
+                             : ForwardBytes(b.state_bytes, n, b.extras);
 
   // A sigmoid head with BCE is differentiated from the logit (the head
   // Dense's output), skipping the sigmoid layer: gradient p - t, no
@@ -171,6 +197,7 @@ StatusOr<T> NetworkT<T>::ComputeGradients(const TrainBatchT<T>& b,
     }
   }
   for (size_t i = top + 1; i-- > 0;) {
+    // With bytes, layer 0 (a Conv2D) gets no input, as ForwardBytes allows.
     const T* in = i == 0 ? b.states : acts_[i - 1].data();
     T* grad_in = i == 0 ? nullptr : act_grads_[i - 1].data();
     layers_[i]->Backward(in, acts_[i].data(), act_grads_[i].data(), n, grad_in,

@@ -34,12 +34,15 @@ namespace xgdrl::nn {
 // One training batch; all pointers borrowed for the call.
 template <typename T>
 struct TrainBatchT {
-  const T* states = nullptr;         // n x input_size
+  const T* states = nullptr;  // n x input_size values, or null: state_bytes
   const int32_t* actions = nullptr;  // n, taken action index
   const T* targets = nullptr;        // n, regression target for that action
   const T* weights = nullptr;        // n importance weights, or null (= 1)
   int n = 0;
   const T* extras = nullptr;  // n x extra_inputs side values (if configured)
+  // Instead of states (exactly one is set): n x input_size bytes, each
+  // standing for byte * (1 / 255.f) (see ForwardBytes).
+  const uint8_t* state_bytes = nullptr;
 };
 
 template <typename T>
@@ -64,6 +67,11 @@ class NetworkT {
   // config().extra_inputs > 0. Returns a view of the outputs, valid until
   // the next Forward or ComputeGradients on this network.
   ConstMatrixMapT<T> Forward(const T* states, int n, const T* extras = nullptr);
+  // Forward on 8-bit states: each byte b stands for b * (1 / 255.f), as the
+  // learner's frames do. Bitwise the Forward of those values; the first
+  // layer (a Conv2D) reads the bytes directly.
+  ConstMatrixMapT<T> ForwardBytes(const uint8_t* states, int n,
+                                  const T* extras = nullptr);
 
   // Forward on batch.states, then the gradient of
   //   L = (1/n) sum_i w_i loss(y_i[a_i], target_i)
@@ -105,6 +113,9 @@ class NetworkT {
   explicit NetworkT(const NetConfig& config);
   void Init(uint64_t seed);
   void Reserve(int n);
+  void SetExtras(const T* extras);
+  // Layers 1.. on layer 0's output.
+  ConstMatrixMapT<T> ForwardRest(int n);
 
   NetConfig config_;
   ThreadPool* pool_ = nullptr;

@@ -15,7 +15,9 @@ StatusOr<float> Trainer::Step(const TrainBatch& batch, float* td_errors) {
   for (int begin = 0; begin < batch.n; begin += mb) {
     const int count = std::min(mb, batch.n - begin);
     TrainBatch part;
-    part.states = batch.states + begin * in;
+    part.states = batch.states != nullptr ? batch.states + begin * in : nullptr;
+    part.state_bytes =
+        batch.state_bytes != nullptr ? batch.state_bytes + begin * in : nullptr;
     part.actions = batch.actions + begin;
     part.targets = batch.targets + begin;
     part.weights = batch.weights != nullptr ? batch.weights + begin : nullptr;

@@ -251,6 +251,7 @@ void Conv2D<T>::EnsureScratch(int threads) {
     }
     sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
     sc.dbias.resize(filters_);
+    sc.row_values.resize(this->input_shape().w);
   }
 }
 
@@ -262,27 +263,43 @@ void Conv2D<T>::EnsureBatchPlanes(int n) {
 }
 
 // Space-to-depth; cells of a plane beyond the input stay zero (they are
-// only ever read for discarded padded positions).
+// only ever read for discarded padded positions). Byte rows are first
+// turned into values in row_values (input width), then split like value
+// rows.
 template <typename T>
-void Conv2D<T>::ToPlanes(const T* in, T* planes) const {
+template <typename Src>
+void Conv2D<T>::ToPlanes(const Src* in, T* planes, T* row_values) const {
   const Shape& is = this->input_shape();
   const int s = stride_;
   const int64_t plane_size = int64_t{plane_h_} * plane_w_;
+  constexpr bool kBytes = std::is_same_v<Src, uint8_t>;
+  static_assert(kBytes || std::is_same_v<Src, T>);
   for (int c = 0; c < is.c; ++c) {
     for (int h = 0; h < is.h; ++h) {
-      const T* src = in + (int64_t{c} * is.h + h) * is.w;
+      const Src* row_in = in + (int64_t{c} * is.h + h) * is.w;
+      const T* src;
+      if constexpr (kBytes) {
+        constexpr T kScale = T(1) / T(255);
+        T* v = row_values;
+        for (int w = 0; w < is.w; ++w) v[w] = static_cast<T>(row_in[w]) * kScale;
+        src = v;
+      } else {
+        src = row_in;
+      }
       T* row = planes + ((int64_t{c} * s + h % s) * s) * plane_size +
                int64_t{h / s} * plane_w_;
-      if (s == 1) {
-        std::copy(src, src + is.w, row);
-        continue;
-      }
       switch (s) {
+        case 1:
+          std::copy(src, src + is.w, row);
+          break;
         case 2:
           SplitRow<2>(src, is.w, plane_size, row);
           break;
         case 3:
           SplitRow<3>(src, is.w, plane_size, row);
+          break;
+        case 4:
+          SplitRow<4>(src, is.w, plane_size, row);
           break;
         default:
           SplitRowAnyStride(src, is.w, s, plane_size, row);
@@ -374,6 +391,19 @@ void Conv2D<T>::DirectForward(const T* planes, const T* weight_kf, T* y) const {
 
 template <typename T>
 void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
+  ForwardFrom(in, n, out, pool);
+}
+
+template <typename T>
+bool Conv2D<T>::ForwardBytes(const uint8_t* in, int n, T* out,
+                             ThreadPool* pool) {
+  ForwardFrom(in, n, out, pool);
+  return true;
+}
+
+template <typename T>
+template <typename Src>
+void Conv2D<T>::ForwardFrom(const Src* in, int n, T* out, ThreadPool* pool) {
   EnsureScratch(NumThreads(pool));
   EnsureBatchPlanes(n);
   const size_t planes_size = PlanesSize();
@@ -393,7 +423,7 @@ void Conv2D<T>::Forward(const T* in, int n, T* out, ThreadPool* pool) {
         s.y.data(), padded_, filters_, Eigen::OuterStride<>(ld_));
     for (int i = begin; i < end; ++i) {
       T* planes = batch_planes_.data() + i * planes_size;
-      ToPlanes(in + i * in_size, planes);
+      ToPlanes(in + i * in_size, planes, s.row_values.data());
       if (kDirect) {
         DirectForward(planes, weight_kf_.data(), s.y.data());
       } else {

@@ -40,6 +40,11 @@ class Conv2D : public Layer<T> {
   void BindParams(const std::vector<T*>& values,
                   const std::vector<T*>& grads) override;
   void Forward(const T* in, int n, T* out, ThreadPool* pool) override;
+  // Bytes are turned into values while the phase planes are built, so the
+  // float input is never materialised (a quarter of the input's memory
+  // traffic).
+  bool ForwardBytes(const uint8_t* in, int n, T* out,
+                    ThreadPool* pool) override;
   void Backward(const T* in, const T* out, const T* grad_out, int n, T* grad_in,
                 ThreadPool* pool) override;
 
@@ -55,8 +60,14 @@ class Conv2D : public Layer<T> {
     AlignedVector<T> dw_lanes;  // float path: K x F x 16 lane partial sums
     AlignedVector<T> dweight;   // K x F partial sum
     AlignedVector<T> dbias;     // F partial sum
+    AlignedVector<T> row_values;  // one input row of bytes made values
   };
-  void ToPlanes(const T* in, T* planes) const;
+  // Src: T, or uint8_t (value byte * (1 / 255.f)); row_values: room for
+  // one input row (used for bytes).
+  template <typename Src>
+  void ToPlanes(const Src* in, T* planes, T* row_values) const;
+  template <typename Src>
+  void ForwardFrom(const Src* in, int n, T* out, ThreadPool* pool);
   void FromPlanes(const T* planes, T* grad_in) const;
   void Im2Col(const T* planes, T* patches) const;
   void Col2Im(const T* dpatches, T* planes) const;

@@ -225,6 +225,60 @@ TEST(NetworkTest, SameSeedSameWeightsAndSameOutputsAfterSteps) {
   EXPECT_NE(a.first, c.first);
 }
 
+// 8-bit states (the learner's frames) give bitwise the outputs, loss and
+// gradients of the values byte / 255, for first convolutions of stride 1
+// to 4 (the paper's is 3, the NIPS body's 4), and a minibatched Trainer
+// step takes each minibatch's own bytes.
+TEST(NetworkTest, ByteStatesGiveBitwiseTheirValuesResults) {
+  NetConfig stride1 = SmallConfig();
+  stride1.convs = {{3, 3, 1, true}, {4, 2, 1, true}};
+  NetConfig stride2 = SmallConfig();
+  stride2.convs = {{3, 4, 2, false}, {4, 3, 2, false}};
+  NetConfig nips = SmallConfig();
+  nips.in_channels = 4;
+  nips.in_size = 48;
+  nips.convs = {{8, 8, 4, false}, {8, 4, 2, false}};
+  for (const NetConfig& c :
+       {SmallConfig(), stride1, stride2, nips, PaperQConfig()}) {
+    SCOPED_TRACE(c.ToString());
+    const int n = 6;
+    std::mt19937_64 rng(7);
+    std::vector<uint8_t> bytes(c.input_size() * n);
+    for (uint8_t& b : bytes) b = static_cast<uint8_t>(rng());
+    Data<float> d = RandomData<float>(c, n, 3, -1, 1);
+    for (size_t i = 0; i < bytes.size(); ++i) {
+      d.states[i] = bytes[i] * (1.0f / 255.0f);  // as the decoder scaled them
+    }
+    auto a = Network::Create(c, 11);
+    auto b = Network::Create(c, 11);
+    ASSERT_TRUE(a.ok() && b.ok());
+    const MatrixT<float> from_values = (*a)->Forward(d.states.data(), n);
+    const MatrixT<float> from_bytes = (*b)->ForwardBytes(bytes.data(), n);
+    EXPECT_EQ(from_values, from_bytes);
+
+    TrainBatch values_batch = d.batch(true);
+    TrainBatch bytes_batch = values_batch;
+    bytes_batch.states = nullptr;
+    bytes_batch.state_bytes = bytes.data();
+    std::vector<float> td_a(n), td_b(n);
+    auto la = (*a)->ComputeGradients(values_batch, LossConfig{}, td_a.data());
+    auto lb = (*b)->ComputeGradients(bytes_batch, LossConfig{}, td_b.data());
+    ASSERT_TRUE(la.ok() && lb.ok());
+    EXPECT_EQ(*la, *lb);
+    EXPECT_EQ(td_a, td_b);
+    const VectorT<float> ga = (*a)->flat_grads(), gb = (*b)->flat_grads();
+    EXPECT_GT(ga.cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_EQ(ga, gb);
+
+    TrainerConfig tc;
+    tc.minibatch_size = 4;  // a minibatch of 4, then one of 2
+    Trainer ta(a->get(), tc), tb(b->get(), tc);
+    ASSERT_TRUE(ta.Step(values_batch, nullptr).ok());
+    ASSERT_TRUE(tb.Step(bytes_batch, nullptr).ok());
+    EXPECT_EQ((*a)->flat_params(), (*b)->flat_params());
+  }
+}
+
 TEST(NetworkTest, TdErrorsAreTargetMinusTakenActionPrediction) {
   auto net = Network::Create(SmallConfig(), 3);
   ASSERT_TRUE(net.ok());
