@@ -2,7 +2,7 @@
 # stats ROUTER, weights PUB, metrics and checkpoints; xgdrl-learner is the
 # thin main, xgdrl-learner-bench measures updates/s without sockets.
 xgdrl_add_library(xgdrl_learner
-  SOURCES targets.cc batch_decoder.cc update_core.cc checkpoint.cc
+  SOURCES targets.cc batch_decoder.cc async_decoder.cc update_core.cc checkpoint.cc
           replay_client.cc stats_server.cc weights_publisher.cc metrics.cc
           learner.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_nn xgdrl_nn_proto)

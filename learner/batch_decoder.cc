@@ -2,19 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "transport/frame_codec.h"
 
 namespace xgdrl::learner {
-namespace {
-
-void ToFloat(const uint8_t* pixels, int64_t count, float* out) {
-  constexpr float kScale = 1.0f / 255.0f;
-  for (int64_t p = 0; p < count; ++p) out[p] = pixels[p] * kScale;
-}
-
-}  // namespace
 
 BatchDecoder::BatchDecoder(const StateSpec& spec, nn::ThreadPool* pool,
                            int cache_frames)
@@ -22,8 +15,8 @@ BatchDecoder::BatchDecoder(const StateSpec& spec, nn::ThreadPool* pool,
       size_(static_cast<uint32_t>(spec.frame_size)),
       num_actions_(spec.num_actions),
       pool_(pool),
-      frame_floats_(spec.frame_pixels()),
-      state_floats_(spec.input_size()) {
+      frame_pixels_(spec.frame_pixels()),
+      state_pixels_(spec.input_size()) {
   const int threads = pool_ != nullptr ? pool_->num_threads() : 1;
   thread_status_.resize(threads);
   slots_.resize(std::max(1, cache_frames));
@@ -162,8 +155,8 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
 
   BatchScalars& s = out->scalars;
   s.Resize(n);
-  out->states.resize(static_cast<size_t>(n) * state_floats_);
-  out->next_states.resize(static_cast<size_t>(n) * state_floats_);
+  out->states.resize(static_cast<size_t>(n) * state_pixels_);
+  out->next_states.resize(static_cast<size_t>(n) * state_pixels_);
   for (int i = 0; i < n; ++i) {
     const proto::SampledItem& item = batch.items(i);
     s.keys[i] = item.key();
@@ -178,13 +171,16 @@ Status BatchDecoder::Decode(const proto::SampleBatch& batch,
     s.lap_left[i] = item.has_lap_left() ? item.lap_left() : -1.0f;
     s.next_lap_left[i] =
         item.has_next_lap_left() ? item.next_lap_left() : -1.0f;
-    float* state = out->states.data() + i * state_floats_;
-    float* next = out->next_states.data() + i * state_floats_;
+    uint8_t* state = out->states.data() + i * state_pixels_;
+    uint8_t* next = out->next_states.data() + i * state_pixels_;
     for (uint32_t k = 0; k < stack_; ++k) {
-      ToFloat(slots_[frame_slot_[item.obs_frame_indices(k)]].pixels.data(),
-              frame_floats_, state + k * frame_floats_);
-      ToFloat(slots_[frame_slot_[item.next_obs_frame_indices(k)]].pixels.data(),
-              frame_floats_, next + k * frame_floats_);
+      std::memcpy(state + k * frame_pixels_,
+                  slots_[frame_slot_[item.obs_frame_indices(k)]].pixels.data(),
+                  frame_pixels_);
+      std::memcpy(
+          next + k * frame_pixels_,
+          slots_[frame_slot_[item.next_obs_frame_indices(k)]].pixels.data(),
+          frame_pixels_);
     }
   }
   out->table_size = batch.table_size();

@@ -8,10 +8,11 @@
 // restarted replay that reuses handles for other frames cannot produce wrong
 // pixels. With uniform sampling each stored frame is sampled hundreds of
 // times, so in steady state only the newly inserted frames are inflated.
-// Pixels are scaled to [0, 1] (x / 255, as the paper's preprocessing) while
-// the stacks s and s' of every item are assembled, oldest first, in
-// nn::Network's layout (n x frame_stack x size x size floats). Buffers are
-// reused across calls.
+// The stacks s and s' of every item are assembled, oldest first, in
+// nn::Network's layout (n x frame_stack x size x size) as 8-bit pixels: the
+// networks scale them to [0, 1] (x / 255, as the paper's preprocessing)
+// while they read them (Network::ForwardBytes), so no float copy of the
+// batch is made. Buffers are reused across calls.
 //
 // Everything the replay controls is validated before use: item count, stack
 // lengths, frame indices, frame shapes, actions < num_actions, finite
@@ -39,8 +40,10 @@ namespace xgdrl::learner {
 
 struct DecodedBatch {
   BatchScalars scalars;
-  nn::AlignedVector<float> states;       // n x stack x size x size
-  nn::AlignedVector<float> next_states;  // same layout
+  // n x stack x size x size pixels, for nn::Network::ForwardBytes (each
+  // stands for pixel / 255).
+  std::vector<uint8_t> states;
+  std::vector<uint8_t> next_states;  // same layout
   uint64_t table_size = 0;               // replay size when sampled
   int distinct_frames = 0;               // frames decoded for this batch
 };
@@ -55,7 +58,7 @@ class BatchDecoder {
 
   Status Decode(const proto::SampleBatch& batch, DecodedBatch* out);
 
-  int64_t state_floats() const { return state_floats_; }
+  int64_t state_pixels() const { return state_pixels_; }
   // Frames served from the cache / inflated, since construction.
   uint64_t cache_hits() const { return hits_; }
   uint64_t cache_misses() const { return misses_; }
@@ -77,8 +80,8 @@ class BatchDecoder {
   uint32_t size_;
   int num_actions_;
   nn::ThreadPool* pool_;
-  int64_t frame_floats_;  // size * size
-  int64_t state_floats_;  // stack * size * size
+  int64_t frame_pixels_;  // size * size
+  int64_t state_pixels_;  // stack * size * size
   std::vector<Slot> slots_;
   std::unordered_map<uint64_t, int> index_;  // handle -> slot
   int next_victim_ = 0;

@@ -14,6 +14,7 @@
 #include "common/flags.h"
 #include "common/seed.h"
 #include "common/tool_main.h"
+#include "learner/async_decoder.h"
 #include "learner/batch_decoder.h"
 #include "learner/update_core.h"
 #include "transport/config_loader.h"
@@ -218,6 +219,46 @@ Status Main(int argc, char** argv) {
       "this thread's CPU time: %.1f ms per update, i.e. %.1f "
       "updates/s on an otherwise idle core\n",
       1000.0 * cpu_s / n, n / cpu_s);
+
+  // The learner's loop (learner.cc): the next batch is parsed and decoded on
+  // AsyncDecoder's thread while this one trains. Same replay, own decoder
+  // cache (warmed up as above); batch building stays outside the clock.
+  AsyncDecoder async(transport::StateSpecOf(config),
+                     static_cast<int>(config.replay().capacity() * 9 / 8 +
+                                      4 * config.env().frame_stack() *
+                                          l.batch_size()));
+  auto next_wire = [&] {
+    replay.Insert();
+    proto::Envelope envelope;
+    *envelope.mutable_sample_batch() = replay.Sample(items, &rng);
+    wire = transport::EncodeEnvelope(std::move(envelope));
+  };
+  auto parse_and_start = [&]() -> Status {
+    XG_ASSIGN_OR_RETURN(
+        proto::Envelope received,
+        transport::DecodeEnvelope(wire.data(), wire.size(), wire.size()));
+    async.Start(std::move(*received.mutable_sample_batch()));
+    return Status::Ok();
+  };
+  next_wire();
+  XG_RETURN_IF_ERROR(parse_and_start());
+  XG_ASSIGN_OR_RETURN(const DecodedBatch* current, async.Finish());
+  double pipelined_ms = 0;
+  for (int64_t i = 0; i < warmup_updates + iterations; ++i) {
+    next_wire();
+    const Clock::time_point t0 = Clock::now();
+    XG_RETURN_IF_ERROR(parse_and_start());
+    XG_ASSIGN_OR_RETURN(
+        UpdateCore::Result r,
+        core->Step(*current, q_items, own ? q_items : 0, q_items, &td));
+    (void)r;
+    XG_ASSIGN_OR_RETURN(current, async.Finish());
+    if (i >= warmup_updates) pipelined_ms += Ms(Clock::now() - t0);
+  }
+  std::printf(
+      "pipelined (decode beside the step, as xgdrl-learner runs): %.2f ms "
+      "per update, %.1f updates/s: %.2fx the serial loop's time\n",
+      pipelined_ms / n, 1000.0 * n / pipelined_ms, pipelined_ms / total_ms);
   return Status::Ok();
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/status_file.h"
+#include "learner/async_decoder.h"
 #include "learner/checkpoint.h"
 #include "transport/config_loader.h"
 #include "transport/control_auth.h"
@@ -74,8 +75,7 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
   XG_ASSIGN_OR_RETURN(CoreConfig core_config, CoreConfigFromRunConfig(config));
   XG_ASSIGN_OR_RETURN(l->core_,
                       UpdateCore::Create(core_config, l->pool_.get()));
-  l->decoder_ = std::make_unique<BatchDecoder>(transport::StateSpecOf(config),
-                                               l->pool_.get(),
+  l->decoder_ = std::make_unique<AsyncDecoder>(transport::StateSpecOf(config),
                                                DecoderCacheFrames(config));
   l->prioritized_ =
       config.replay().sampler() == proto::ReplayConfig::PRIORITIZED;
@@ -269,7 +269,7 @@ void Learner::OnIdle() {
                        << " updates/s, " << episodes_ << " episodes, "
                        << env_frames_ << " env frames, weights v"
                        << weights_version_ << ", replay size "
-                       << batch_.table_size << std::endl;
+                       << table_size_ << std::endl;
     WriteStatus("running", rate);
     last_progress_ = now;
     progress_step_ = step_;
@@ -291,7 +291,7 @@ void Learner::WriteStatus(const char* state, double updates_per_s) {
                        {"episodes", std::to_string(episodes_)},
                        {"env_frames", std::to_string(env_frames_)},
                        {"weights_version", std::to_string(weights_version_)},
-                       {"replay_size", std::to_string(batch_.table_size)}});
+                       {"replay_size", std::to_string(table_size_)}});
   if (!s.ok())
     *options_.log << "xgdrl-learner: status file: " << s << std::endl;
 }
@@ -382,20 +382,21 @@ StatusOr<proto::Envelope> Learner::ObtainBatch(uint64_t* request_id) {
   }
 }
 
-Status Learner::Update(const proto::SampleBatch& batch) {
-  const Status decoded = decoder_->Decode(batch, &batch_);
+Status Learner::Update(const StatusOr<const DecodedBatch*>& decoded) {
   if (!decoded.ok()) {
-    *options_.log << "xgdrl-learner: dropped a bad sample batch: " << decoded
-                  << std::endl;
+    *options_.log << "xgdrl-learner: dropped a bad sample batch: "
+                  << decoded.status() << std::endl;
     return Status::Ok();
   }
-  const int n = batch_.scalars.n();
+  const DecodedBatch& batch = **decoded;
+  table_size_ = batch.table_size;
+  const int n = batch.scalars.n();
   const int q_count = std::min<int>(n, config_.learner().batch_size());
   const bool own = (core_->has_p() || core_->has_s()) &&
                    config_.learner().p_own_batch() && n >= 2 * q_count;
   const int p_begin = own ? q_count : 0;
   StatusOr<UpdateCore::Result> r =
-      core_->Step(batch_, q_count, p_begin, q_count, &td_);
+      core_->Step(batch, q_count, p_begin, q_count, &td_);
   if (!r.ok()) {
     *options_.log << "xgdrl-learner: update rejected: " << r.status()
                   << std::endl;
@@ -408,7 +409,7 @@ Status Learner::Update(const proto::SampleBatch& batch) {
     proto::PriorityUpdate* update = request.mutable_priority_update();
     const float eps = static_cast<float>(config_.learner().priority_epsilon());
     for (int i = 0; i < q_count; ++i) {
-      update->add_keys(batch_.scalars.keys[i]);
+      update->add_keys(batch.scalars.keys[i]);
       update->add_priorities(std::fabs(td_[i]) + eps);
     }
     uint64_t id = 0;
@@ -423,7 +424,7 @@ Status Learner::Update(const proto::SampleBatch& batch) {
         step_, r->q_loss,
         core_->has_p() ? std::optional<float>(r->p_loss) : std::nullopt,
         core_->has_s() ? std::optional<float>(r->s_loss) : std::nullopt,
-        r->mean_abs_td, batch_.table_size, WallTime()));
+        r->mean_abs_td, batch.table_size, WallTime()));
   }
   const proto::TargetUpdate& t = config_.learner().target_update();
   if (t.period_case() == proto::TargetUpdate::kEverySteps &&
@@ -450,28 +451,48 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
     return Stopping() || (max_updates > 0 && step_ >= max_updates) ||
            BudgetReached();
   };
+  // The batch for update k + 1 is requested before update k and decoded
+  // while update k trains (AsyncDecoder); its priorities are then those of
+  // two updates before, as with any asynchronous sampler (Ape-X).
+  auto more = [&](uint64_t updates_started) {
+    return max_updates == 0 || updates_started < max_updates;
+  };
   uint64_t request_id = 0;
-  Status loop_status = Status::Ok();
-  if (!done()) {
-    const Status sent = RequestSample(&request_id);
-    if (!sent.ok()) *options_.log << "xgdrl-learner: " << sent << std::endl;
-  }
-  while (!done()) {
+  Status fetch_status = Status::Ok();
+  // Fetches the batch of request_id, requests the one after it (unless the
+  // update budget is spent) and starts its decode. False on shutdown or a
+  // lost replay (fetch_status set for the latter).
+  auto fetch = [&](uint64_t updates_started) {
     StatusOr<proto::Envelope> reply = ObtainBatch(&request_id);
     if (!reply.ok()) {
       if (reply.status().code() != StatusCode::kCancelled) {
-        loop_status = reply.status();
+        fetch_status = reply.status();
       }
-      break;
+      return false;
     }
-    if (!(max_updates > 0 && step_ + 1 >= max_updates)) {
+    if (more(updates_started + 1)) {
       const Status sent = RequestSample(&request_id);  // prefetch
       if (!sent.ok()) *options_.log << "xgdrl-learner: " << sent << std::endl;
     }
-    loop_status = Update(reply->sample_batch());
+    decoder_->Start(std::move(*reply->mutable_sample_batch()));
+    return true;
+  };
+  bool decoding = false;  // a batch is being decoded for the next update
+  if (!done()) {
+    const Status sent = RequestSample(&request_id);
+    if (!sent.ok()) *options_.log << "xgdrl-learner: " << sent << std::endl;
+    decoding = fetch(step_);
+  }
+  Status loop_status = Status::Ok();
+  while (decoding && !done()) {
+    const StatusOr<const DecodedBatch*> decoded = decoder_->Finish();
+    decoding = more(step_ + 1) && fetch(step_ + 1);
+    loop_status = Update(decoded);
     if (!loop_status.ok()) break;
     OnIdle();
   }
+  if (decoding) (void)decoder_->Finish();  // let the last decode end
+  if (loop_status.ok()) loop_status = fetch_status;
   if (broadcast_step_ != step_) XG_RETURN_IF_ERROR(Broadcast());  // final
   if (!options_.checkpoint_path.empty()) XG_RETURN_IF_ERROR(Checkpoint());
   if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());

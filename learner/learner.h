@@ -7,9 +7,13 @@
 //      once (the replay samples while the learner trains). With
 //      learner.p_own_batch the request is for 2 x batch_size items: the first
 //      half trains Q, the second P (each frame still decoded once).
-//   2. Decode (learner/batch_decoder.h: decoded frames are cached by replay
-//      handle, about replay.capacity * 1.125 frames of frame_size^2 bytes
-//      plus their PNG bytes, ~70 MB for the paper preset), UpdateCore::Step.
+//   2. Hand it to the AsyncDecoder (learner/async_decoder.h), which decodes
+//      it on its own thread (learner/batch_decoder.h: decoded frames are
+//      cached by replay handle, at most 8192 frames of frame_size^2 bytes
+//      plus their PNG bytes, ~70 MB), while UpdateCore::Step trains on the
+//      batch decoded during the previous update. The sample for update
+//      k + 1 is thus drawn before update k's priorities are sent (as with
+//      any asynchronous sampler).
 //   3. Prioritised replay: PriorityUpdate{keys, |TD| + priority_epsilon} for
 //      Q's items (not awaited; an ErrorReply is logged).
 //   4. Targets: hard copy every target_update.every_steps updates, or every
@@ -31,8 +35,8 @@
 // checkpoint and before a crash are reused, so subscribers should switch on
 // any version different from theirs.
 //
-// Single-threaded (plus the nn ThreadPool's workers). The Context is
-// borrowed.
+// One thread of control (plus the nn ThreadPool's workers and the
+// decoder's thread). The Context is borrowed.
 #ifndef XGDRL_LEARNER_LEARNER_H_
 #define XGDRL_LEARNER_LEARNER_H_
 
@@ -45,6 +49,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "learner/async_decoder.h"
 #include "learner/batch_decoder.h"
 #include "learner/metrics.h"
 #include "learner/replay_client.h"
@@ -110,7 +115,9 @@ class Learner {
   // Waits for the batch of *request_id, re-requesting as needed; returns
   // Cancelled on shutdown.
   StatusOr<proto::Envelope> ObtainBatch(uint64_t* request_id);
-  Status Update(const proto::SampleBatch& batch);
+  // One update on a decoded batch (or a logged skip of a batch the decoder
+  // refused).
+  Status Update(const StatusOr<const DecodedBatch*>& decoded);
   void OnEpisode(const proto::EpisodeStats& stats);
   StatusOr<std::string> OnControl(const proto::Control& control);
   void OnIdle();
@@ -128,14 +135,14 @@ class Learner {
   LearnerOptions options_;
   std::unique_ptr<nn::ThreadPool> pool_;
   std::unique_ptr<UpdateCore> core_;
-  std::unique_ptr<BatchDecoder> decoder_;
+  std::unique_ptr<AsyncDecoder> decoder_;
   std::unique_ptr<ReplayClient> replay_;
   std::unique_ptr<StatsServer> stats_;
   std::unique_ptr<WeightsPublisher> publisher_;
   MetricsWriter metrics_;
   bool metrics_open_ = false;
 
-  DecodedBatch batch_;
+  uint64_t table_size_ = 0;  // the replay's size when the last batch was drawn
   std::vector<float> td_;
   bool prioritized_ = false;
   uint32_t request_items_ = 0;

@@ -208,8 +208,8 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
   // update cannot change it.
   policy_greedy_is_q_ = false;
   if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
-    const float* next = batch.next_states.data() + int64_t{p_begin} * in;
-    ArgmaxPerColumn(q_->Forward(next, p_count), &policy_greedy_);
+    const uint8_t* next = batch.next_states.data() + int64_t{p_begin} * in;
+    ArgmaxPerColumn(q_->ForwardBytes(next, p_count), &policy_greedy_);
     policy_greedy_is_q_ = p_begin == 0 && p_count == q_count;
   }
   if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
@@ -247,20 +247,20 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
 Status UpdateCore::StepQ(const DecodedBatch& batch, int q_count,
                          Result* result) {
   const ScalarsView qv = MakeView(batch.scalars, 0, q_count);
-  const float* q_next = batch.next_states.data();
+  const uint8_t* q_next = batch.next_states.data();
   const std::vector<int32_t>* greedy = nullptr;
   if (config_.double_dqn) {
     if (policy_greedy_is_q_) {
       greedy = &policy_greedy_;  // the same online argmax, computed before
     } else {
-      ArgmaxPerColumn(q_->Forward(q_next, q_count), &greedy_);
+      ArgmaxPerColumn(q_->ForwardBytes(q_next, q_count), &greedy_);
       greedy = &greedy_;
     }
   }
-  ComputeQTargets(qv, config_.gamma, q_target_->Forward(q_next, q_count),
+  ComputeQTargets(qv, config_.gamma, q_target_->ForwardBytes(q_next, q_count),
                   greedy, &q_targets_);
   nn::TrainBatch qb;
-  qb.states = batch.states.data();
+  qb.state_bytes = batch.states.data();
   qb.actions = qv.actions;
   qb.targets = q_targets_.data();
   qb.weights = qv.importance_weights;
@@ -277,16 +277,17 @@ Status UpdateCore::StepP(const DecodedBatch& batch, int p_begin, int p_count,
                          Result* result) {
   const int64_t in = p_->input_size();
   const ScalarsView pv = MakeView(batch.scalars, p_begin, p_count);
-  const float* p_states = batch.states.data() + int64_t{p_begin} * in;
-  const float* p_next = batch.next_states.data() + int64_t{p_begin} * in;
+  const uint8_t* p_states = batch.states.data() + int64_t{p_begin} * in;
+  const uint8_t* p_next = batch.next_states.data() + int64_t{p_begin} * in;
   ExplainedPolicy policy;
   if (config_.p_mode == PTargetMode::kSuccess) {
     policy = {&policy_greedy_, config_.s_policy_epsilon, time_next_.data()};
   }
   ComputePTargets(pv, config_.p_mode, config_.gamma_p,
-                  p_target_->Forward(p_next, p_count), policy, &p_targets_);
+                  p_target_->ForwardBytes(p_next, p_count), policy,
+                  &p_targets_);
   nn::TrainBatch pb;
-  pb.states = p_states;
+  pb.state_bytes = p_states;
   pb.actions = pv.actions;
   pb.targets = p_targets_.data();
   pb.weights = pv.importance_weights;
@@ -299,15 +300,15 @@ Status UpdateCore::StepS(const DecodedBatch& batch, int p_begin, int p_count,
                          Result* result) {
   const int64_t in = s_->input_size();
   const ScalarsView sv = MakeView(batch.scalars, p_begin, p_count);
-  const float* s_states = batch.states.data() + int64_t{p_begin} * in;
-  const float* s_next = batch.next_states.data() + int64_t{p_begin} * in;
+  const uint8_t* s_states = batch.states.data() + int64_t{p_begin} * in;
+  const uint8_t* s_next = batch.next_states.data() + int64_t{p_begin} * in;
   ComputePTargets(
       sv, PTargetMode::kSuccess, config_.gamma_s,
-      s_target_->Forward(s_next, p_count, SideNext()),
+      s_target_->ForwardBytes(s_next, p_count, SideNext()),
       {&policy_greedy_, config_.s_policy_epsilon, time_next_.data()},
       &s_targets_);
   nn::TrainBatch sb;
-  sb.states = s_states;
+  sb.state_bytes = s_states;
   sb.actions = sv.actions;
   sb.targets = s_targets_.data();
   sb.weights = sv.importance_weights;

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "learner/async_decoder.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::learner {
@@ -58,10 +59,10 @@ proto::SampleBatch MakeBatch() {
   return batch;
 }
 
-void ExpectFrame(const float* got, int frame) {
+void ExpectFrame(const uint8_t* got, int frame) {
   const auto px = Pixels(frame);
   for (size_t i = 0; i < px.size(); ++i) {
-    ASSERT_FLOAT_EQ(got[i], px[i] / 255.0f) << "frame " << frame << " px " << i;
+    ASSERT_EQ(got[i], px[i]) << "frame " << frame << " px " << i;
   }
 }
 
@@ -152,6 +153,61 @@ TEST(BatchDecoderTest, RejectsWhatDoesNotFit) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(decoder.Decode(proto::SampleBatch(), &out).code(),
             StatusCode::kInvalidArgument);
+}
+
+// A sequence of batches (new handles, changed pixels, a bad one) through the
+// AsyncDecoder and a BatchDecoder gives the same outputs and statuses, and
+// a finished batch stays intact while the next one decodes.
+TEST(AsyncDecoderTest, DecodesAsABatchDecoderDoesWhileTheLastBatchStaysValid) {
+  std::vector<proto::SampleBatch> batches;
+  for (int b = 0; b < 6; ++b) {
+    proto::SampleBatch batch = MakeBatch();
+    for (int f = 0; f < 4; ++f) {
+      batch.mutable_frames(f)->set_frame_id(10 * (b % 3) + f);
+      if (b == 4 && f == 1) {  // a handle reused for other pixels
+        const auto px = Pixels(9);
+        EXPECT_TRUE(transport::EncodeGrayFrame(px.data(), kSize, kSize,
+                                               proto::FRAME_PNG_GRAY8, 3,
+                                               batch.mutable_frames(f))
+                        .ok());
+        batch.mutable_frames(f)->set_frame_id(10 * (b % 3) + f);
+      }
+    }
+    batch.set_table_size(100 + b);
+    batches.push_back(batch);
+  }
+  batches[3].mutable_items(1)->set_action(12);  // refused
+
+  BatchDecoder reference(Spec(kSize), nullptr, 4);
+  AsyncDecoder async(Spec(kSize), 4);
+  async.Start(batches[0]);
+  StatusOr<const DecodedBatch*> current = async.Finish();
+  for (size_t b = 0; b < batches.size(); ++b) {
+    DecodedBatch expected;
+    const Status want = reference.Decode(batches[b], &expected);
+    ASSERT_EQ(current.status().code(), want.code()) << "batch " << b;
+    // Snapshot the finished batch, decode the next one, compare both.
+    DecodedBatch kept;
+    if (current.ok()) kept = **current;
+    if (b + 1 < batches.size()) async.Start(batches[b + 1]);
+    if (current.ok()) {
+      const DecodedBatch& got = **current;
+      EXPECT_EQ(got.states, expected.states) << "batch " << b;
+      EXPECT_EQ(got.next_states, expected.next_states) << "batch " << b;
+      EXPECT_EQ(got.scalars.keys, expected.scalars.keys);
+      EXPECT_EQ(got.scalars.actions, expected.scalars.actions);
+      EXPECT_EQ(got.table_size, 100u + b);
+    }
+    if (b + 1 == batches.size()) break;
+    StatusOr<const DecodedBatch*> next = async.Finish();
+    if (current.ok()) {  // still intact after the next decode
+      EXPECT_EQ((*current)->states, kept.states) << "batch " << b;
+      EXPECT_EQ((*current)->table_size, kept.table_size);
+    }
+    current = next;
+  }
+  EXPECT_EQ(async.cache_hits(), reference.cache_hits());
+  EXPECT_EQ(async.cache_misses(), reference.cache_misses());
 }
 
 }  // namespace

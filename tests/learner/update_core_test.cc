@@ -21,8 +21,8 @@ DecodedBatch SyntheticBatch(const UpdateCore& core, int n) {
   b.states.resize(n * in);
   b.next_states.resize(n * in);
   for (int64_t i = 0; i < n * in; ++i) {
-    b.states[i] = static_cast<float>((i * 37) % 255) / 255.0f;
-    b.next_states[i] = static_cast<float>((i * 53) % 255) / 255.0f;
+    b.states[i] = static_cast<uint8_t>((i * 37) % 255);
+    b.next_states[i] = static_cast<uint8_t>((i * 53) % 255);
   }
   for (int i = 0; i < n; ++i) {
     b.scalars.keys[i] = i;
