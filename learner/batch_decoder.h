@@ -44,8 +44,8 @@ struct DecodedBatch {
   // stands for pixel / 255).
   std::vector<uint8_t> states;
   std::vector<uint8_t> next_states;  // same layout
-  uint64_t table_size = 0;               // replay size when sampled
-  int distinct_frames = 0;               // frames decoded for this batch
+  uint64_t table_size = 0;           // replay size when sampled
+  int distinct_frames = 0;           // frames decoded for this batch
 };
 
 class BatchDecoder {

@@ -223,10 +223,10 @@ Status Main(int argc, char** argv) {
   // The learner's loop (learner.cc): the next batch is parsed and decoded on
   // AsyncDecoder's thread while this one trains. Same replay, own decoder
   // cache (warmed up as above); batch building stays outside the clock.
-  AsyncDecoder async(transport::StateSpecOf(config),
-                     static_cast<int>(config.replay().capacity() * 9 / 8 +
-                                      4 * config.env().frame_stack() *
-                                          l.batch_size()));
+  AsyncDecoder async(
+      transport::StateSpecOf(config),
+      static_cast<int>(config.replay().capacity() * 9 / 8 +
+                       4 * config.env().frame_stack() * l.batch_size()));
   auto next_wire = [&] {
     replay.Insert();
     proto::Envelope envelope;

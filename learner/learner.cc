@@ -268,8 +268,8 @@ void Learner::OnIdle() {
     *options_.progress << "xgdrl-learner: step " << step_ << ", " << rate
                        << " updates/s, " << episodes_ << " episodes, "
                        << env_frames_ << " env frames, weights v"
-                       << weights_version_ << ", replay size "
-                       << table_size_ << std::endl;
+                       << weights_version_ << ", replay size " << table_size_
+                       << std::endl;
     WriteStatus("running", rate);
     last_progress_ = now;
     progress_step_ = step_;

@@ -281,7 +281,8 @@ void Conv2D<T>::ToPlanes(const Src* in, T* planes, T* row_values) const {
       if constexpr (kBytes) {
         constexpr T kScale = T(1) / T(255);
         T* v = row_values;
-        for (int w = 0; w < is.w; ++w) v[w] = static_cast<T>(row_in[w]) * kScale;
+        for (int w = 0; w < is.w; ++w)
+          v[w] = static_cast<T>(row_in[w]) * kScale;
         src = v;
       } else {
         src = row_in;

@@ -22,10 +22,10 @@ class HandshakeMonitor {
       : address_("inproc://monitor-" + name), pair_(context, ZMQ_PAIR) {
     // A server may also close the connection before its side of the
     // greeting reaches the client: the client then sees only a disconnect.
-    const int events =
-        ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
-        ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH |
-        ZMQ_EVENT_DISCONNECTED;
+    const int events = ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
+                       ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+                       ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                       ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_DISCONNECTED;
     if (zmq_socket_monitor(socket.handle(), address_.c_str(), events) != 0) {
       throw zmq::error_t();
     }
