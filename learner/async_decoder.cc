@@ -44,6 +44,16 @@ StatusOr<const DecodedBatch*> AsyncDecoder::Finish() {
   return static_cast<const DecodedBatch*>(out_);
 }
 
+uint64_t AsyncDecoder::cache_hits() const {
+  MutexLock lock(&mu_);
+  return hits_;
+}
+
+uint64_t AsyncDecoder::cache_misses() const {
+  MutexLock lock(&mu_);
+  return misses_;
+}
+
 void AsyncDecoder::Loop() {
   while (true) {
     proto::SampleBatch batch;
@@ -62,6 +72,8 @@ void AsyncDecoder::Loop() {
     {
       MutexLock lock(&mu_);
       status_ = status;
+      hits_ = decoder_.cache_hits();
+      misses_ = decoder_.cache_misses();
       done_ = true;
     }
     cv_.SignalAll();

@@ -42,10 +42,10 @@ class AsyncDecoder {
   // REQUIRES: a Start before it.
   StatusOr<const DecodedBatch*> Finish();
 
-  // The decoder's cache counters (BatchDecoder::cache_hits/misses), read
-  // between a Finish and the next Start.
-  uint64_t cache_hits() const { return decoder_.cache_hits(); }
-  uint64_t cache_misses() const { return decoder_.cache_misses(); }
+  // The decoder's cache counters (BatchDecoder::cache_hits/misses) after
+  // the last decode that ended; may be called at any time.
+  uint64_t cache_hits() const;
+  uint64_t cache_misses() const;
 
  private:
   void Loop();
@@ -54,7 +54,7 @@ class AsyncDecoder {
   DecodedBatch buffers_[2];
   int next_buffer_ = 0;  // the buffer the next Start decodes into
 
-  Mutex mu_;
+  mutable Mutex mu_;
   CondVar cv_;
   bool pending_ XG_GUARDED_BY(mu_) = false;  // a batch waits for the thread
   bool done_ XG_GUARDED_BY(mu_) = false;     // the thread finished it
@@ -63,6 +63,8 @@ class AsyncDecoder {
   proto::SampleBatch batch_ XG_GUARDED_BY(mu_);
   DecodedBatch* out_ XG_GUARDED_BY(mu_) = nullptr;
   Status status_ XG_GUARDED_BY(mu_);
+  uint64_t hits_ XG_GUARDED_BY(mu_) = 0;
+  uint64_t misses_ XG_GUARDED_BY(mu_) = 0;
   std::thread thread_;
 };
 

@@ -31,19 +31,23 @@ constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
 // Every stored transition adds about one frame; the slack covers episode
 // starts and frames the replay evicted but a batch in flight still holds.
-// Capped at kMaxDecodedFrames (about 75 MB of 96x96 pixels, plus the
-// encoded bytes): a replay larger than the cache is sampled almost without
-// repeats (a 16k cache over a 200k replay hits ~8% of frames), so the misses
-// are decoded on demand and the learner's memory does not grow with the
-// replay. The cap covers the paper preset's 5,000-transition replay (6,393
-// frames): at 4,096 the paper run inflated ~2,300 frames/s, 9% of the
-// learner's time.
+// A replay whose frames fit in kMaxDecodedFrames (about 75 MB of 96x96
+// pixels, plus the encoded bytes) is cached whole, so each frame is inflated
+// about once: the paper preset's 5,000-transition replay (6,393 frames; at
+// a 4,096 cap the paper run inflated ~2,300 frames/s, 9% of the learner's
+// time). A larger replay is sampled almost without repeats (a 16k cache
+// over a 200k replay hit ~8% of frames), so a cache of kMaxDecodedFrames
+// would save a few percent of the inflates for 115 MB; it gets
+// kSmallDecodedFrames (the decoder grows it to two batches' frames if a
+// batch needs more), and the learner's memory does not grow with the replay.
 constexpr uint64_t kMaxDecodedFrames = 8192;
+constexpr uint64_t kSmallDecodedFrames = 1024;
 int DecoderCacheFrames(const proto::RunConfig& config) {
   const uint64_t frames =
       config.replay().capacity() + config.replay().capacity() / 8 +
       4 * config.env().frame_stack() * config.learner().batch_size();
-  return static_cast<int>(std::min<uint64_t>(frames, kMaxDecodedFrames));
+  return static_cast<int>(frames <= kMaxDecodedFrames ? frames
+                                                      : kSmallDecodedFrames);
 }
 
 double Seconds(std::chrono::steady_clock::duration d) {
@@ -265,10 +269,19 @@ void Learner::OnIdle() {
       Seconds(now - last_progress_) >= options_.progress_period_s) {
     const double dt = Seconds(now - last_progress_);
     const double rate = (step_ - progress_step_) / dt;
+    // Frames served from the decoder's cache since the last line.
+    const uint64_t hits = decoder_->cache_hits();
+    const uint64_t misses = decoder_->cache_misses();
+    const uint64_t seen = hits + misses - progress_hits_ - progress_misses_;
+    const int hit_percent =
+        seen == 0 ? 0 : static_cast<int>(100 * (hits - progress_hits_) / seen);
+    progress_hits_ = hits;
+    progress_misses_ = misses;
     *options_.progress << "xgdrl-learner: step " << step_ << ", " << rate
                        << " updates/s, " << episodes_ << " episodes, "
                        << env_frames_ << " env frames, weights v"
                        << weights_version_ << ", replay size " << table_size_
+                       << ", decoder cache hits " << hit_percent << "%"
                        << std::endl;
     WriteStatus("running", rate);
     last_progress_ = now;

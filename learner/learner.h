@@ -166,6 +166,8 @@ class Learner {
   Clock::time_point last_flush_;
   Clock::time_point last_progress_;
   uint64_t progress_step_ = 0;
+  uint64_t progress_hits_ = 0;    // decoder cache counters at the last
+  uint64_t progress_misses_ = 0;  // progress line
   Clock::time_point last_wait_log_;
   bool shutdown_message_ = false;
   std::function<bool()> should_stop_;
