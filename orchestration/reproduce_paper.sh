@@ -28,10 +28,11 @@
 # training at one update (2 x 64 samples) per agent step. Measured: run 1
 # (learner on 1 thread, load 3-8) 500 episodes in 1.01 h; run 2 (the
 # preset's 2 threads, quiet machine, ~55 updates/s) in 0.46 h; with 2
-# actors on 2026-12-17, 88k updates at ~50/s, 0.49 h (docs/benchmarks.md,
-# Cluster); each
+# actors on 2026-12-17, 88k updates at ~50/s, 0.49 h, and after the
+# learner's byte inputs and decode thread, 86k updates at ~72/s in 19.9 min
+# (docs/benchmarks.md, Cluster); each
 # evaluation (100 episodes, 2 workers, 3 calibration episodes, K = 8)
-# 1.5-2.5 min. So 5 runs take ~2.5-5 h. docs/evaluation.md has the figures.
+# 1.5-2.5 min. So 5 runs with 2 actors take ~2 h. docs/evaluation.md has the figures.
 # Environment: XGDRL_BUILD_DIR (default build/), as for build.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
