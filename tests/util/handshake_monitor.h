@@ -20,12 +20,9 @@ class HandshakeMonitor {
   HandshakeMonitor(zmq::context_t& context, zmq::socket_t& socket,
                    const std::string& name)
       : address_("inproc://monitor-" + name), pair_(context, ZMQ_PAIR) {
-    // A server may also close the connection before its side of the
-    // greeting reaches the client: the client then sees only a disconnect.
-    const int events = ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
-                       ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_DISCONNECTED;
+    const int events =
+        ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+        ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
     if (zmq_socket_monitor(socket.handle(), address_.c_str(), events) != 0) {
       throw zmq::error_t();
     }
@@ -34,8 +31,7 @@ class HandshakeMonitor {
   }
 
   // Waits at most `timeout` for the next handshake event: +1 succeeded,
-  // -1 failed (or the connection closed before any handshake succeeded),
-  // 0 nothing came.
+  // -1 failed, 0 nothing came.
   int Next(std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
