@@ -464,9 +464,10 @@ Status Learner::Run(const std::function<bool()>& should_stop) {
     return Stopping() || (max_updates > 0 && step_ >= max_updates) ||
            BudgetReached();
   };
-  // The batch for update k + 1 is requested before update k and decoded
-  // while update k trains (AsyncDecoder); its priorities are then those of
-  // two updates before, as with any asynchronous sampler (Ape-X).
+  // While update k trains, the batch for k + 1 decodes (AsyncDecoder) and
+  // the one for k + 2 is already requested: that sample misses the
+  // priorities of updates k and k + 1 (one update more than a loop without
+  // the decode thread), as with any asynchronous sampler (Ape-X).
   auto more = [&](uint64_t updates_started) {
     return max_updates == 0 || updates_started < max_updates;
   };

@@ -12,8 +12,8 @@
 //      cached by replay handle, at most 8192 frames of frame_size^2 bytes
 //      plus their PNG bytes, ~70 MB), while UpdateCore::Step trains on the
 //      batch decoded during the previous update. The sample for update
-//      k + 1 is thus drawn before update k's priorities are sent (as with
-//      any asynchronous sampler).
+//      k + 2 is thus requested before update k's priorities are sent (as
+//      with any asynchronous sampler).
 //   3. Prioritised replay: PriorityUpdate{keys, |TD| + priority_epsilon} for
 //      Q's items (not awaited; an ErrorReply is logged).
 //   4. Targets: hard copy every target_update.every_steps updates, or every
