@@ -105,12 +105,15 @@ void NetworkT<T>::Reserve(int n) {
 }
 
 template <typename T>
-void NetworkT<T>::SetExtras(const T* extras) {
-  if (appends_.empty()) return;
-  XG_CHECK(extras != nullptr)
-      << config_.ToString() << " needs " << config_.extra_inputs
-      << " extra inputs per sample";
-  for (AppendInputs<T>* append : appends_) append->set_extras(extras);
+void NetworkT<T>::PrepareForward(int n, const T* extras) {
+  XG_CHECK(n >= 1) << "Forward on an empty batch";
+  if (!appends_.empty()) {
+    XG_CHECK(extras != nullptr)
+        << config_.ToString() << " needs " << config_.extra_inputs
+        << " extra inputs per sample";
+    for (AppendInputs<T>* append : appends_) append->set_extras(extras);
+  }
+  Reserve(n);
 }
 
 template <typename T>
@@ -126,9 +129,7 @@ ConstMatrixMapT<T> NetworkT<T>::ForwardRest(int n) {
 template <typename T>
 ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
                                         const T* extras) {
-  XG_CHECK(n >= 1) << "Forward on an empty batch";
-  SetExtras(extras);
-  Reserve(n);
+  PrepareForward(n, extras);
   layers_[0]->Forward(states, n, acts_[0].data(), pool_);
   return ForwardRest(n);
 }
@@ -136,9 +137,7 @@ ConstMatrixMapT<T> NetworkT<T>::Forward(const T* states, int n,
 template <typename T>
 ConstMatrixMapT<T> NetworkT<T>::ForwardBytes(const uint8_t* states, int n,
                                              const T* extras) {
-  XG_CHECK(n >= 1) << "Forward on an empty batch";
-  SetExtras(extras);
-  Reserve(n);
+  PrepareForward(n, extras);
   // ValidateNetConfig requires a convolution first, and Conv2D takes bytes.
   XG_CHECK(layers_[0]->ForwardBytes(states, n, acts_[0].data(), pool_))
       << layers_[0]->name() << " does not take byte inputs";

@@ -113,7 +113,9 @@ class NetworkT {
   explicit NetworkT(const NetConfig& config);
   void Init(uint64_t seed);
   void Reserve(int n);
-  void SetExtras(const T* extras);
+  // Checks n and the extras, hands the extras to their layers, sizes the
+  // buffers.
+  void PrepareForward(int n, const T* extras);
   // Layers 1.. on layer 0's output.
   ConstMatrixMapT<T> ForwardRest(int n);
 
