@@ -16,6 +16,7 @@
 #include "common/tool_main.h"
 #include "learner/async_decoder.h"
 #include "learner/batch_decoder.h"
+#include "learner/learner.h"
 #include "learner/update_core.h"
 #include "transport/config_loader.h"
 #include "transport/envelope.h"
@@ -144,10 +145,9 @@ Status Main(int argc, char** argv) {
   nn::ThreadPool pool(std::max<int>(1, static_cast<int>(l.num_threads())));
   XG_ASSIGN_OR_RETURN(CoreConfig core_config, CoreConfigFromRunConfig(config));
   XG_ASSIGN_OR_RETURN(auto core, UpdateCore::Create(core_config, &pool));
-  BatchDecoder decoder(
-      transport::StateSpecOf(config), &pool,
-      static_cast<int>(config.replay().capacity() * 9 / 8 +
-                       4 * config.env().frame_stack() * l.batch_size()));
+  // Cached as the learner caches (DecoderCacheFrames).
+  BatchDecoder decoder(transport::StateSpecOf(config), &pool,
+                       DecoderCacheFrames(config));
   BenchReplay replay(config,
                      std::max<uint64_t>(config.replay().capacity(),
                                         4 * config.env().frame_stack()));
@@ -159,12 +159,16 @@ Status Main(int argc, char** argv) {
   std::vector<float> td;
   double parse_ms = 0, decode_ms = 0, step_ms = 0;
   double cpu_s = 0;  // this thread's CPU time in the timed phases
-  auto one = [&](bool timed) -> Status {
+  // One insert, then the next sample batch as the replay sends it.
+  auto next_wire = [&] {
     replay.Insert();
     proto::Envelope envelope;
     *envelope.mutable_sample_batch() = replay.Sample(items, &rng);
     frames_sent += envelope.sample_batch().frames_size();
     wire = transport::EncodeEnvelope(std::move(envelope));
+  };
+  auto one = [&](bool timed) -> Status {
+    next_wire();
     const double c0 = ThreadCpuSeconds();
     const Clock::time_point t0 = Clock::now();
     XG_ASSIGN_OR_RETURN(
@@ -223,16 +227,8 @@ Status Main(int argc, char** argv) {
   // The learner's loop (learner.cc): the next batch is parsed and decoded on
   // AsyncDecoder's thread while this one trains. Same replay, own decoder
   // cache (warmed up as above); batch building stays outside the clock.
-  AsyncDecoder async(
-      transport::StateSpecOf(config),
-      static_cast<int>(config.replay().capacity() * 9 / 8 +
-                       4 * config.env().frame_stack() * l.batch_size()));
-  auto next_wire = [&] {
-    replay.Insert();
-    proto::Envelope envelope;
-    *envelope.mutable_sample_batch() = replay.Sample(items, &rng);
-    wire = transport::EncodeEnvelope(std::move(envelope));
-  };
+  AsyncDecoder async(transport::StateSpecOf(config),
+                     DecoderCacheFrames(config));
   auto parse_and_start = [&]() -> Status {
     XG_ASSIGN_OR_RETURN(
         proto::Envelope received,

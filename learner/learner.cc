@@ -29,6 +29,10 @@ constexpr auto kRepublishPeriod = std::chrono::seconds(2);
 constexpr auto kFlushPeriod = std::chrono::seconds(1);
 constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 
+double Seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
 // Every stored transition adds about one frame; the slack covers episode
 // starts and frames the replay evicted but a batch in flight still holds.
 // A replay whose frames fit in kMaxDecodedFrames (about 75 MB of 96x96
@@ -37,11 +41,15 @@ constexpr auto kWaitLogPeriod = std::chrono::seconds(10);
 // a 4,096 cap the paper run inflated ~2,300 frames/s, 9% of the learner's
 // time). A larger replay is sampled almost without repeats (a 16k cache
 // over a 200k replay hit ~8% of frames), so a cache of kMaxDecodedFrames
-// would save a few percent of the inflates for 115 MB; it gets
+// would save a few percent of the inflates for about 115 MB (8,192 frames
+// of 9,216 pixels plus their PNG bytes); it gets
 // kSmallDecodedFrames (the decoder grows it to two batches' frames if a
 // batch needs more), and the learner's memory does not grow with the replay.
 constexpr uint64_t kMaxDecodedFrames = 8192;
 constexpr uint64_t kSmallDecodedFrames = 1024;
+
+}  // namespace
+
 int DecoderCacheFrames(const proto::RunConfig& config) {
   const uint64_t frames =
       config.replay().capacity() + config.replay().capacity() / 8 +
@@ -49,12 +57,6 @@ int DecoderCacheFrames(const proto::RunConfig& config) {
   return static_cast<int>(frames <= kMaxDecodedFrames ? frames
                                                       : kSmallDecodedFrames);
 }
-
-double Seconds(std::chrono::steady_clock::duration d) {
-  return std::chrono::duration<double>(d).count();
-}
-
-}  // namespace
 
 StatusOr<std::unique_ptr<Learner>> Learner::Create(
     const proto::RunConfig& config, const LearnerOptions& options,

@@ -80,6 +80,10 @@ struct LearnerOptions {
   std::string status_file;
 };
 
+// Frames the learner's decoder caches for this config: the whole replay's
+// when they fit in 8192, else 1,024 (learner.cc says why).
+int DecoderCacheFrames(const proto::RunConfig& config);
+
 class Learner {
  public:
   // Validates the config, builds the networks, loads the checkpoint on
