@@ -1,8 +1,10 @@
 #include "nn/layers/conv2d.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -13,29 +15,47 @@
 namespace xgdrl::nn {
 namespace {
 
-constexpr int kBlock = 32;  // positions per direct-kernel block (2 x 16)
+// Positions per padded block: the grid (ld_) and the planes' tail are
+// rounded to it; a multiple of every kernel's 2 * kLanes.
+constexpr int kBlock = 32;
 
-// 16 floats; GCC lowers it to one AVX-512 register or several narrower ones.
-typedef float V16 __attribute__((vector_size(64)));
+// The vector the direct kernels compute with: the target's widest float
+// register. A vector wider than the hardware's is lowered through memory
+// (on AVX2 a 16-float vector made these kernels about 20 times slower),
+// and the filter block is sized so that its 2 * kFilterBlock accumulators,
+// two input vectors and the broadcast weight stay in registers (32 on
+// AVX-512, 16 below it).
+#if defined(__AVX512F__)
+constexpr int kLanes = 16;
+constexpr int kFilterBlock = 8;
+#elif defined(__AVX__)
+constexpr int kLanes = 8;
+constexpr int kFilterBlock = 6;
+#else
+constexpr int kLanes = 4;
+constexpr int kFilterBlock = 6;
+#endif
+static_assert(kBlock % (2 * kLanes) == 0);
+typedef float VF __attribute__((vector_size(kLanes * sizeof(float))));
 
-inline V16 LoadV(const float* p) {
-  V16 v;
+inline VF LoadV(const float* p) {
+  VF v;
   std::memcpy(&v, p, sizeof(v));
   return v;
 }
-inline void StoreV(float* p, V16 v) { std::memcpy(p, &v, sizeof(v)); }
+inline void StoreV(float* p, VF v) { std::memcpy(p, &v, sizeof(v)); }
 
-// y[f][q0 .. q0+32) = sum_k w_kf[k][f0 + f] * slice_k[q0 .. q0+32) for FB
+// y[f][q0 .. q0 + 2 kLanes) = sum_k w_kf[k][f0 + f] * slice_k[q0 ..] for FB
 // filters, with 2*FB accumulators kept in registers across the K loop.
 template <int FB>
 void DirectBlock(const float* planes, const int64_t* offsets, int k_n,
                  const float* w_kf, int f_n, int f0, int q0, float* y, int ld) {
-  V16 acc[FB][2];
-  for (int f = 0; f < FB; ++f) acc[f][0] = acc[f][1] = V16{};
+  VF acc[FB][2];
+  for (int f = 0; f < FB; ++f) acc[f][0] = acc[f][1] = VF{};
   for (int k = 0; k < k_n; ++k) {
     const float* src = planes + offsets[k] + q0;
-    const V16 x0 = LoadV(src);
-    const V16 x1 = LoadV(src + 16);
+    const VF x0 = LoadV(src);
+    const VF x1 = LoadV(src + kLanes);
     const float* w = w_kf + int64_t{k} * f_n + f0;
 #pragma GCC unroll 8
     for (int f = 0; f < FB; ++f) {
@@ -45,51 +65,57 @@ void DirectBlock(const float* planes, const int64_t* offsets, int k_n,
   }
   for (int f = 0; f < FB; ++f) {
     StoreV(y + int64_t{f0 + f} * ld + q0, acc[f][0]);
-    StoreV(y + int64_t{f0 + f} * ld + q0 + 16, acc[f][1]);
+    StoreV(y + int64_t{f0 + f} * ld + q0 + kLanes, acc[f][1]);
   }
 }
 
-// lanes[(k*F + f0+f)*16 ..] += slice_k[q] * dy_f[q] over q in [0, ld) for
-// k in {k0, k0+1} (KB of them) and FB filters; 2*FB accumulators.
+// lanes[(k*F + f0+f)*kLanes ..] += slice_k[q] * dy_f[q] over q in [0, ld)
+// for k in {k0, k0+1} (KB of them) and FB filters; KB*FB accumulators.
 template <int KB, int FB>
 void DirectGradBlock(const float* planes, const int64_t* offsets, int k0,
                      const float* dy, int ld, int f_n, int f0, float* lanes) {
-  V16 acc[KB][FB];
+  VF acc[KB][FB];
   for (int b = 0; b < KB; ++b) {
-    for (int f = 0; f < FB; ++f) acc[b][f] = V16{};
+    for (int f = 0; f < FB; ++f) acc[b][f] = VF{};
   }
   const float* x[KB];
   for (int b = 0; b < KB; ++b) x[b] = planes + offsets[k0 + b];
-  for (int q = 0; q < ld; q += 16) {
-    V16 xv[KB];
+  for (int q = 0; q < ld; q += kLanes) {
+    VF xv[KB];
     for (int b = 0; b < KB; ++b) xv[b] = LoadV(x[b] + q);
 #pragma GCC unroll 8
     for (int f = 0; f < FB; ++f) {
-      const V16 d = LoadV(dy + int64_t{f0 + f} * ld + q);
+      const VF d = LoadV(dy + int64_t{f0 + f} * ld + q);
       for (int b = 0; b < KB; ++b) acc[b][f] += xv[b] * d;
     }
   }
   for (int b = 0; b < KB; ++b) {
     for (int f = 0; f < FB; ++f) {
-      float* dst = lanes + (int64_t{k0 + b} * f_n + f0 + f) * 16;
+      float* dst = lanes + (int64_t{k0 + b} * f_n + f0 + f) * kLanes;
       StoreV(dst, LoadV(dst) + acc[b][f]);
     }
   }
 }
 
-using GradFn = void (*)(const float*, const int64_t*, int, const float*, int,
-                        int, int, float*);
-template <int KB>
-constexpr GradFn kGradFns[8] = {DirectGradBlock<KB, 1>, DirectGradBlock<KB, 2>,
-                                DirectGradBlock<KB, 3>, DirectGradBlock<KB, 4>,
-                                DirectGradBlock<KB, 5>, DirectGradBlock<KB, 6>,
-                                DirectGradBlock<KB, 7>, DirectGradBlock<KB, 8>};
-
 using BlockFn = void (*)(const float*, const int64_t*, int, const float*, int,
                          int, int, float*, int);
-constexpr BlockFn kBlockFns[8] = {
-    DirectBlock<1>, DirectBlock<2>, DirectBlock<3>, DirectBlock<4>,
-    DirectBlock<5>, DirectBlock<6>, DirectBlock<7>, DirectBlock<8>};
+using GradFn = void (*)(const float*, const int64_t*, int, const float*, int,
+                        int, int, float*);
+// Entry fb - 1 is the kernel for a block of fb filters.
+template <size_t... I>
+constexpr std::array<BlockFn, sizeof...(I)> BlockTable(
+    std::index_sequence<I...>) {
+  return {DirectBlock<static_cast<int>(I) + 1>...};
+}
+template <int KB, size_t... I>
+constexpr std::array<GradFn, sizeof...(I)> GradTable(
+    std::index_sequence<I...>) {
+  return {DirectGradBlock<KB, static_cast<int>(I) + 1>...};
+}
+constexpr auto kBlockFns = BlockTable(std::make_index_sequence<kFilterBlock>());
+template <int KB>
+constexpr auto kGradFns =
+    GradTable<KB>(std::make_index_sequence<kFilterBlock>());
 
 // Splits one input row into its s phase rows (dst + pw * plane_size).
 // A compile-time stride lets the compiler vectorise the de-interleave.
@@ -246,8 +272,8 @@ void Conv2D<T>::EnsureScratch(int threads) {
     sc.y.assign(size_t{static_cast<size_t>(ld_)} * filters_, T(0));
     sc.dy.assign(size_t{static_cast<size_t>(ld_)} * filters_, T(0));
     if (std::is_same_v<T, float>) {
-      sc.dw_lanes.assign(size_t{static_cast<size_t>(patch_)} * filters_ * 16,
-                         T(0));
+      sc.dw_lanes.assign(
+          size_t{static_cast<size_t>(patch_)} * filters_ * kLanes, T(0));
     }
     sc.dweight.resize(size_t{static_cast<size_t>(patch_)} * filters_);
     sc.dbias.resize(filters_);
@@ -378,9 +404,9 @@ void Conv2D<T>::Col2Im(const T* dpatches, T* planes) const {
 template <typename T>
 void Conv2D<T>::DirectForward(const T* planes, const T* weight_kf, T* y) const {
   if constexpr (std::is_same_v<T, float>) {
-    for (int q0 = 0; q0 < padded_; q0 += kBlock) {
-      for (int f0 = 0; f0 < filters_; f0 += 8) {
-        const int fb = std::min(8, filters_ - f0);
+    for (int q0 = 0; q0 < padded_; q0 += 2 * kLanes) {
+      for (int f0 = 0; f0 < filters_; f0 += kFilterBlock) {
+        const int fb = std::min(kFilterBlock, filters_ - f0);
         kBlockFns[fb - 1](planes, slice_offsets_.data(), patch_, weight_kf,
                           filters_, f0, q0, y, ld_);
       }
@@ -491,8 +517,8 @@ void Conv2D<T>::Backward(const T* /*in*/, const T* /*out*/, const T* grad_out,
       if constexpr (kDirect) {
         for (int k0 = 0; k0 < patch_; k0 += 2) {
           const bool pair = k0 + 1 < patch_;
-          for (int f0 = 0; f0 < filters_; f0 += 8) {
-            const int fb = std::min(8, filters_ - f0);
+          for (int f0 = 0; f0 < filters_; f0 += kFilterBlock) {
+            const int fb = std::min(kFilterBlock, filters_ - f0);
             (pair ? kGradFns<2> : kGradFns<1>)[fb - 1](
                 planes, slice_offsets_.data(), k0, s.dy.data(), ld_, filters_,
                 f0, s.dw_lanes.data());
@@ -512,9 +538,9 @@ void Conv2D<T>::Backward(const T* /*in*/, const T* /*out*/, const T* grad_out,
       // Lane sums -> dweight (K x F column-major), once per batch.
       for (int k = 0; k < patch_; ++k) {
         for (int f = 0; f < filters_; ++f) {
-          const T* l = s.dw_lanes.data() + (int64_t{k} * filters_ + f) * 16;
+          const T* l = s.dw_lanes.data() + (int64_t{k} * filters_ + f) * kLanes;
           T sum = 0;
-          for (int j = 0; j < 16; ++j) sum += l[j];
+          for (int j = 0; j < kLanes; ++j) sum += l[j];
           s.dweight[int64_t{f} * patch_ + k] = sum;
         }
       }

@@ -15,12 +15,14 @@
 // phase planes (n x ~1.1 input sizes) for Backward, which per the Layer
 // contract gets the same input; A is rebuilt in Backward from them.
 //
-// The float forward pass skips A: a register-blocked kernel (blocks of 32
-// positions x up to 8 filters) reads the K slices in place and accumulates
-// Y directly, saving the im2col copy and the GEMM's packing of A.
-// The float weight gradient likewise reads the slices in place, keeping
-// 16-lane partial sums that are reduced once per batch. The input gradient
-// (dA = dY W^T, col2im) and the double instantiation use GEMMs.
+// The float forward pass skips A: a register-blocked kernel (blocks of two
+// float vectors of positions x up to 8 filters on AVX-512, 6 below it)
+// reads the K slices in place and accumulates Y directly, saving the
+// im2col copy and the GEMM's packing of A. The float weight gradient
+// likewise reads the slices in place, keeping one vector of lane partial
+// sums per weight that is reduced once per batch. The vector is the
+// target's widest (16, 8 or 4 floats), so float results depend on it. The input
+// gradient (dA = dY W^T, col2im) and the double instantiation use GEMMs.
 #ifndef XGDRL_NN_LAYERS_CONV2D_H_
 #define XGDRL_NN_LAYERS_CONV2D_H_
 
@@ -57,7 +59,7 @@ class Conv2D : public Layer<T> {
     AlignedVector<T> dpatches;  // dA: Q x K
     AlignedVector<T> y;         // Y on the padded grid: Q x F
     AlignedVector<T> dy;        // dY, Q x F with stride ld_; 0 where discarded
-    AlignedVector<T> dw_lanes;  // float path: K x F x 16 lane partial sums
+    AlignedVector<T> dw_lanes;  // float path: K x F x kLanes partial sums
     AlignedVector<T> dweight;   // K x F partial sum
     AlignedVector<T> dbias;     // F partial sum
     AlignedVector<T> row_values;  // one input row of bytes made values

@@ -428,14 +428,16 @@ TEST(NetworkTest, ExtraInputsChangeTheOutputAndAreNotTrained) {
   Data<float> d = RandomData<float>(c, 2, 7, 0, 1);
   d.extras = {0.0f, 1.0f};
   // Same image twice, different time left: the outputs must differ, and a
-  // batch of the two equals their single-sample forwards.
+  // batch of the two equals their single-sample forwards (to rounding: the
+  // dense layers' GEMM may sum a batch of 1 in another order).
   std::copy(d.states.begin(), d.states.begin() + c.input_size(),
             d.states.begin() + c.input_size());
   MatrixT<float> both = (*net)->Forward(d.states.data(), 2, d.extras.data());
   EXPECT_NE(both.col(0), both.col(1));
   MatrixT<float> second =
       (*net)->Forward(d.states.data(), 1, d.extras.data() + 1);
-  EXPECT_EQ(both.col(1), second.col(0));
+  EXPECT_TRUE(both.col(1).isApprox(second.col(0), 1e-6f))
+      << both.col(1).transpose() << " vs " << second.col(0).transpose();
 }
 
 // extras_to_head: the head reads the side values beside fc1's units, so with
