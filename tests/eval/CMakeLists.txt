@@ -21,3 +21,8 @@ xgdrl_add_test(eval_success_fit_tests
   SOURCES success_fit_test.cc
   DEPS xgdrl_eval xgdrl_learner xgdrl_transport
   LABELS unit-concurrent)
+
+xgdrl_add_test(eval_checkpoint_average_tests
+  SOURCES checkpoint_average_test.cc
+  DEPS xgdrl_eval xgdrl_learner xgdrl_transport
+  LABELS unit)
