@@ -54,7 +54,10 @@ Status ValidateOptions(const EvalOptions& o) {
   if (!(o.epsilon >= 0 && o.epsilon <= 1)) {
     return InvalidArgumentError("--epsilon must be in [0, 1]");
   }
-  if (o.max_frames < 1) return InvalidArgumentError("max_frames must be >= 1");
+  if (o.max_frames < 1 || o.max_frames > env::kMaxEpisodeSteps) {
+    // The simulator's TimeLimit ends every episode at 1000 frames.
+    return InvalidArgumentError("--max-frames must be in [1, 1000]");
+  }
   if (o.calibration_episodes < 0 || o.calibration_episodes > o.episodes) {
     return InvalidArgumentError(
         "--calibration-episodes must be in [0, --episodes]");

@@ -65,7 +65,8 @@ Status Main(int argc, char** argv) {
   flags.AddInt("workers", &workers,
                "threads, one env and network copy each (results do not "
                "depend on it)");
-  flags.AddInt("max-frames", &max_frames, "env frames per episode");
+  flags.AddInt("max-frames", &max_frames,
+               "env frames per episode, at most 1000 (the simulator's limit)");
   flags.AddInt("calibration-episodes", &calib_episodes,
                "score states of the first N episodes (0: no calibration)");
   flags.AddInt("calibration-interval", &calib_interval,

@@ -151,8 +151,11 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
               "env.protocol must be set"));
   XG_RETURN_IF_ERROR(Require(e.frame_skip() >= 1 && e.frame_skip() <= 16,
                              "env.frame_skip must be in [1, 16]"));
-  XG_RETURN_IF_ERROR(
-      Require(e.max_frames() >= 1, "env.max_frames must be >= 1"));
+  // 1000: the simulator's TimeLimit (env::kMaxEpisodeSteps), which ends
+  // every episode whatever a longer limit says.
+  XG_RETURN_IF_ERROR(Require(e.max_frames() >= 1 && e.max_frames() <= 1000,
+                             "env.max_frames must be in [1, 1000] (the "
+                             "simulator's time limit)"));
   // A uint32 above INT_MAX converts to a negative int, which is rejected.
   XG_RETURN_IF_ERROR(ValidateStateSpec(StateSpecOf(config), "env."));
   XG_RETURN_IF_ERROR(

@@ -216,6 +216,10 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
   o.workers = 0;
   EXPECT_EQ(RunEvaluation(*config_, weights_->weights, o).status().code(),
             StatusCode::kInvalidArgument);
+  o = SmallOptions();
+  o.max_frames = 1001;  // beyond the simulator's TimeLimit
+  EXPECT_EQ(RunEvaluation(*config_, weights_->weights, o).status().code(),
+            StatusCode::kInvalidArgument);
 
   proto::RunConfig no_p = *config_;
   no_p.mutable_learner()->set_train_p(false);

@@ -89,6 +89,11 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   EXPECT_FALSE(ValidateReplayConfig(*c).ok());
   ASSERT_TRUE(ApplyConfigOverride("learner.gamma=1.5", &*c).ok());
   EXPECT_FALSE(ValidateLearnerConfig(*c).ok());
+  // Beyond the simulator's 1000-frame TimeLimit a limit would be a lie.
+  ASSERT_TRUE(ApplyConfigOverride("env.max_frames=1000", &*c).ok());
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.max_frames=1001", &*c).ok());
+  EXPECT_FALSE(ValidateEnvConfig(*c).ok());
   // A chunk the rate limiter could never admit is caught up front.
   auto d = LoadRunConfigFile("orchestration/configs/paper.textproto");
   ASSERT_TRUE(d.ok());
