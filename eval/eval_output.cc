@@ -35,12 +35,16 @@ Status WriteFile(const std::filesystem::path& path, const std::string& text) {
 std::string EpisodesCsv(const EvalResult& r) {
   std::ostringstream os;
   os << "episode,seed,return,length,env_frames,lap_finished,off_playfield,"
-        "tiles_visited,tiles_total,tile_fraction\n";
+        "tiles_visited,tiles_total,tile_fraction,missed_tiles\n";
   for (const EpisodeResult& e : r.episodes) {
     os << e.episode << ',' << e.seed << ',' << Num(e.episode_return) << ','
        << e.length << ',' << e.env_frames << ',' << int{e.lap_finished} << ','
        << int{e.off_playfield} << ',' << e.tiles_visited << ',' << e.tiles_total
-       << ',' << Num(e.tile_fraction()) << '\n';
+       << ',' << Num(e.tile_fraction()) << ',';
+    for (size_t i = 0; i < e.missed_tiles.size(); ++i) {
+      os << (i > 0 ? " " : "") << e.missed_tiles[i];
+    }
+    os << '\n';
   }
   return os.str();
 }

@@ -1,7 +1,8 @@
 // Files and text the evaluator produces (read by orchestration/report/):
 //   eval_episodes.csv     episode,seed,return,length,env_frames,lap_finished,
 //                         off_playfield,tiles_visited,tiles_total,
-//                         tile_fraction
+//                         tile_fraction,missed_tiles (the unvisited tile
+//                         indices, space-separated, ascending)
 //   calibration_samples.csv  episode,step,action,greedy,q,goal_reward,
 //                         p_learning,p_introspection_raw,
 //                         p_introspection_rectified,

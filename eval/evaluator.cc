@@ -142,6 +142,10 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
   result->off_playfield = step.terminal && !step.lap_finished;
   result->tiles_visited = w->env->sim().tiles_visited();
   result->tiles_total = w->env->sim().tiles_total();
+  result->missed_tiles.clear();
+  for (int i = 0; i < result->tiles_total; ++i) {
+    if (!w->env->sim().tile_visited(i)) result->missed_tiles.push_back(i);
+  }
   return Status::Ok();
 }
 

@@ -88,6 +88,9 @@ struct EpisodeResult {
   bool off_playfield = false;  // terminal without a finished lap
   int tiles_visited = 0;
   int tiles_total = 0;
+  // Indices of the tiles never visited, ascending (tile 0 starts the lap):
+  // where an unfinished lap lost its tiles.
+  std::vector<int> missed_tiles;
   double tile_fraction() const {
     return tiles_total > 0 ? double(tiles_visited) / tiles_total : 0.0;
   }

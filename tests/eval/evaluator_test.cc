@@ -3,6 +3,7 @@
 // of the worker count, the unmodified reward rules and the calibration set.
 #include "eval/evaluator.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
@@ -69,6 +70,7 @@ void ExpectSameResults(const EvalResult& a, const EvalResult& b) {
     EXPECT_EQ(a.episodes[i].seed, b.episodes[i].seed);
     EXPECT_EQ(a.episodes[i].episode_return, b.episodes[i].episode_return);
     EXPECT_EQ(a.episodes[i].length, b.episodes[i].length);
+    EXPECT_EQ(a.episodes[i].missed_tiles, b.episodes[i].missed_tiles);
     EXPECT_EQ(a.episodes[i].tiles_visited, b.episodes[i].tiles_visited);
     EXPECT_EQ(a.episodes[i].lap_finished, b.episodes[i].lap_finished);
   }
@@ -144,6 +146,14 @@ TEST_F(EvaluatorTest, UnmodifiedRewardRunsToTheFrameLimit) {
     }
     EXPECT_GT(r.tiles_total, 0);
     EXPECT_LE(r.tiles_visited, r.tiles_total);
+    // The missed tiles are exactly the unvisited ones, in order; tiles 0
+    // and 1 are visited at reset.
+    EXPECT_EQ(static_cast<int>(r.missed_tiles.size()),
+              r.tiles_total - r.tiles_visited);
+    EXPECT_TRUE(std::is_sorted(r.missed_tiles.begin(), r.missed_tiles.end()));
+    ASSERT_FALSE(r.missed_tiles.empty());
+    EXPECT_GE(r.missed_tiles.front(), 2);
+    EXPECT_LT(r.missed_tiles.back(), r.tiles_total);
     negative |= r.episode_return < 0;
   }
   // The untrained car crawls: a negative return that the paper protocol
