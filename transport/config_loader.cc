@@ -158,9 +158,13 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
                              "simulator's time limit)"));
   // A uint32 above INT_MAX converts to a negative int, which is rejected.
   XG_RETURN_IF_ERROR(ValidateStateSpec(StateSpecOf(config), "env."));
+  // The simulator fixes Gymnasium's lap_complete_percent (0.95), and its
+  // check is dead (tile 0 is visited at reset): a lap needs every tile. Any
+  // other value would promise a rule no episode follows.
   XG_RETURN_IF_ERROR(
-      Require(e.lap_complete_fraction() > 0 && e.lap_complete_fraction() <= 1,
-              "env.lap_complete_fraction must be in (0, 1]"));
+      Require(e.lap_complete_fraction() == 0.95,
+              "env.lap_complete_fraction must be 0.95: the simulator keeps "
+              "Gymnasium's lap rule, under which a lap needs every tile"));
   XG_RETURN_IF_ERROR(
       Require(e.skipped_tile_penalty() >= 0 && e.skipped_tile_penalty() <= 1000,
               "env.skipped_tile_penalty must be in [0, 1000]"));

@@ -94,6 +94,13 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   EXPECT_TRUE(ValidateEnvConfig(*c).ok());
   ASSERT_TRUE(ApplyConfigOverride("env.max_frames=1001", &*c).ok());
   EXPECT_FALSE(ValidateEnvConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.max_frames=1000", &*c).ok());
+  // The lap rule is Gymnasium's, fixed in the simulator: every tile.
+  ASSERT_TRUE(ApplyConfigOverride("env.lap_complete_fraction=1", &*c).ok());
+  EXPECT_NE(ValidateEnvConfig(*c).message().find("every tile"),
+            std::string::npos);
+  ASSERT_TRUE(ApplyConfigOverride("env.lap_complete_fraction=0.95", &*c).ok());
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
   // A chunk the rate limiter could never admit is caught up front.
   auto d = LoadRunConfigFile("orchestration/configs/paper.textproto");
   ASSERT_TRUE(d.ok());
