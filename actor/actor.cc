@@ -284,10 +284,9 @@ StatusOr<bool> Actor::RunEpisode(const std::function<bool()>& should_stop) {
         ++p_steps;
       }
     }
-    XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
     const uint32_t step_index =
         static_cast<uint32_t>(agent_env_->agent_steps());
-    XG_ASSIGN_OR_RETURN(step, agent_env_->Step(a));
+    XG_ASSIGN_OR_RETURN(step, agent_env_->StepDiscrete(action));
     epsilon_.Step();
     ++summary_.agent_steps;
     // At once: a kill from here on must find this step counted.

@@ -50,7 +50,9 @@ StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
 }
 
 AgentEnv::AgentEnv(env::CarRacingEnv* env, const proto::EnvConfig& config)
-    : env_(env), protocol_(env, OptionsOf(config)) {}
+    : env_(env),
+      protocol_(env, OptionsOf(config)),
+      brake_(config.brake() > 0 ? config.brake() : env::kPaperBrake) {}
 
 Status AgentEnv::Reset(uint64_t track_seed) {
   XG_RETURN_IF_ERROR(env_->Reset(track_seed));
@@ -73,6 +75,11 @@ StatusOr<AgentStep> AgentEnv::Step(const env::Action& action) {
   out.truncated = s.truncated || s.early_stop;
   ended_ = out.done();
   return out;
+}
+
+StatusOr<AgentStep> AgentEnv::StepDiscrete(int action) {
+  XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action, brake_));
+  return Step(a);
 }
 
 }  // namespace xgdrl::agent

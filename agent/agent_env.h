@@ -59,6 +59,9 @@ class AgentEnv {
   Status Reset(uint64_t track_seed);
   // FailedPrecondition after the episode ended (Reset first).
   StatusOr<AgentStep> Step(const env::Action& action);
+  // Step(env::DiscreteAction(action, the config's brake)); OutOfRange for an
+  // index outside the set.
+  StatusOr<AgentStep> StepDiscrete(int action);
 
   env::CarRacingEnv* env() { return env_; }
   int agent_steps() const { return protocol_.agent_steps(); }
@@ -68,6 +71,7 @@ class AgentEnv {
  private:
   env::CarRacingEnv* env_;
   env::PaperProtocol protocol_;
+  float brake_;        // of the discrete set's braking actions
   bool ended_ = true;  // until the first Reset
 };
 

@@ -56,13 +56,19 @@ const std::array<Action, kNumDiscreteActions>& DiscreteActions() {
   return actions;
 }
 
-StatusOr<Action> DiscreteAction(int index) {
+StatusOr<Action> DiscreteAction(int index, float brake) {
   if (index < 0 || index >= kNumDiscreteActions) {
     return OutOfRangeError("discrete action index " + std::to_string(index) +
                            " is not in [0, " +
                            std::to_string(kNumDiscreteActions) + ")");
   }
-  return DiscreteActions()[index];
+  if (!(brake > 0 && brake <= 1)) {
+    return InvalidArgumentError("discrete action brake " +
+                                std::to_string(brake) + " is not in (0, 1]");
+  }
+  Action a = DiscreteActions()[index];
+  if (a.brake > 0) a.brake = brake;
+  return a;
 }
 
 }  // namespace xgdrl::env

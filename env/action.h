@@ -28,13 +28,16 @@ Status ValidateAction(const Action& action);
 StatusOr<Action> ParseAction(const std::string& text);
 
 inline constexpr int kNumDiscreteActions = 12;
+// The brake of the paper's braking actions.
+inline constexpr float kPaperBrake = 0.2f;
 
 // Index order: gas 1 with brake 0.2, gas 1 with brake 0, gas 0 with brake
 // 0.2, gas 0 with brake 0; steer -1, 0, +1 fastest.
 const std::array<Action, kNumDiscreteActions>& DiscreteActions();
 
-// OutOfRange unless 0 <= index < kNumDiscreteActions.
-StatusOr<Action> DiscreteAction(int index);
+// OutOfRange unless 0 <= index < kNumDiscreteActions; InvalidArgument
+// unless 0 < brake <= 1. The braking actions (0-2, 6-8) brake at `brake`.
+StatusOr<Action> DiscreteAction(int index, float brake = kPaperBrake);
 
 }  // namespace xgdrl::env
 

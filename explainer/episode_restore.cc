@@ -89,9 +89,8 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
                                   " is " + std::to_string(a) + ", not < " +
                                   std::to_string(limits.state.num_actions));
     }
-    XG_ASSIGN_OR_RETURN(env::Action action,
-                        env::DiscreteAction(static_cast<int>(a)));
-    XG_ASSIGN_OR_RETURN(agent::AgentStep step, episode.agent_env_.Step(action));
+    XG_ASSIGN_OR_RETURN(agent::AgentStep step,
+                        episode.agent_env_.StepDiscrete(static_cast<int>(a)));
     if (step.done()) {
       return InvalidArgumentError(
           "the episode of the snapshot ends at agent "

@@ -196,8 +196,8 @@ Status RunLockstep(const std::vector<RestoredEpisode*>& starts,
     // One agent step of every live rollout.
     for (Slot& s : slots) {
       if (s.rollout < 0) continue;
-      XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(s.action));
-      XG_ASSIGN_OR_RETURN(agent::AgentStep step, s.agent->Step(a));
+      XG_ASSIGN_OR_RETURN(agent::AgentStep step,
+                          s.agent->StepDiscrete(s.action));
       ++s.steps;
       s.ret += step.reward;
       const bool cut = !step.done() && options.horizon_steps > 0 &&

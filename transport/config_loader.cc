@@ -170,6 +170,9 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
               "env.skipped_tile_penalty must be in [0, 1000]"));
   XG_RETURN_IF_ERROR(Require(e.skipped_tile_window() <= 50,
                              "env.skipped_tile_window must be in [0, 50]"));
+  XG_RETURN_IF_ERROR(Require(e.brake() >= 0 && e.brake() <= 1,
+                             "env.brake must be in [0, 1] (0: the paper's "
+                             "0.2)"));
   // The names env/render/canvas.h knows (transport does not link env).
   XG_RETURN_IF_ERROR(Require(e.state_backend().empty() ||
                                  e.state_backend() == "cpu" ||

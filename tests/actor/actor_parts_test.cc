@@ -189,6 +189,38 @@ TEST_F(AgentEnvTest, TimeLimitInEnvFramesTruncates) {
   EXPECT_EQ(agent.Step({}).status().code(), StatusCode::kFailedPrecondition);
 }
 
+// Discrete actions brake at the config's env.brake (0: the paper's 0.2),
+// the same as stepping the continuous action itself.
+TEST_F(AgentEnvTest, DiscreteActionsBrakeAtTheConfiguredBrake) {
+  config_.set_protocol(proto::EnvConfig::GYMNASIUM);
+  config_.set_max_frames(1000);
+  // Speed after 15 steps of full gas then 5 of "straight + coast + brake"
+  // (index 7), either by index or by the continuous action.
+  auto speed_after_braking = [&](float brake, bool by_index) {
+    proto::EnvConfig c = config_;
+    c.set_brake(brake);
+    AgentEnv agent(env_.get(), c);
+    EXPECT_TRUE(agent.Reset(3).ok());
+    for (int i = 0; i < 15; ++i) EXPECT_TRUE(agent.StepDiscrete(4).ok());
+    const float applied = brake > 0 ? brake : env::kPaperBrake;
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_TRUE(
+          (by_index ? agent.StepDiscrete(7) : agent.Step({0.0f, 0.0f, applied}))
+              .ok());
+    }
+    return env_->sim().speed();
+  };
+  const double paper = speed_after_braking(0, true);
+  EXPECT_EQ(paper, speed_after_braking(0.2f, true));
+  EXPECT_EQ(paper, speed_after_braking(0, false));
+  const double strong = speed_after_braking(0.8f, true);
+  EXPECT_EQ(strong, speed_after_braking(0.8f, false));
+  EXPECT_LT(strong, paper - 1.0);  // units/s: the stronger brake slows more
+  AgentEnv agent(env_.get(), config_);
+  ASSERT_TRUE(agent.Reset(3).ok());
+  EXPECT_EQ(agent.StepDiscrete(12).status().code(), StatusCode::kOutOfRange);
+}
+
 TEST_F(AgentEnvTest, PaperShapesFullGasAndEndsOnANegativeStreak) {
   config_.set_max_frames(1000);
   config_.set_negative_streak_after_steps(2);

@@ -267,6 +267,15 @@ TEST(ActionTest, DiscreteSetMatchesThePaper) {
   EXPECT_EQ(*DiscreteAction(4), (Action{0, 1, 0}));
   EXPECT_EQ(*DiscreteAction(8), (Action{1, 0, 0.2f}));
   EXPECT_EQ(*DiscreteAction(11), (Action{1, 0, 0}));
+  // A stronger brake changes the six braking actions only.
+  for (int i = 0; i < kNumDiscreteActions; ++i) {
+    Action expected = *DiscreteAction(i);
+    if (expected.brake > 0) expected.brake = 0.8f;
+    EXPECT_EQ(*DiscreteAction(i, 0.8f), expected) << i;
+  }
+  EXPECT_EQ(DiscreteAction(0, 0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(DiscreteAction(0, 1.5f).status().code(),
+            StatusCode::kInvalidArgument);
   for (const Action& a : DiscreteActions()) EXPECT_TRUE(ValidateAction(a).ok());
   EXPECT_EQ(DiscreteAction(-1).status().code(), StatusCode::kOutOfRange);
   EXPECT_EQ(DiscreteAction(12).status().code(), StatusCode::kOutOfRange);

@@ -101,6 +101,14 @@ TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
             std::string::npos);
   ASSERT_TRUE(ApplyConfigOverride("env.lap_complete_fraction=0.95", &*c).ok());
   EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.brake=0.8", &*c).ok());
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.brake=1.5", &*c).ok());
+  EXPECT_NE(ValidateEnvConfig(*c).message().find("env.brake"),
+            std::string::npos);
+  ASSERT_TRUE(ApplyConfigOverride("env.brake=nan", &*c).ok());
+  EXPECT_FALSE(ValidateEnvConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.brake=0", &*c).ok());
   // A chunk the rate limiter could never admit is caught up front.
   auto d = LoadRunConfigFile("orchestration/configs/paper.textproto");
   ASSERT_TRUE(d.ok());
