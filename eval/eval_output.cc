@@ -35,7 +35,7 @@ Status WriteFile(const std::filesystem::path& path, const std::string& text) {
 std::string EpisodesCsv(const EvalResult& r) {
   std::ostringstream os;
   os << "episode,seed,return,length,env_frames,lap_finished,off_playfield,"
-        "tiles_visited,tiles_total,tile_fraction,missed_tiles\n";
+        "tiles_visited,tiles_total,tile_fraction,missed_tiles,action_counts\n";
   for (const EpisodeResult& e : r.episodes) {
     os << e.episode << ',' << e.seed << ',' << Num(e.episode_return) << ','
        << e.length << ',' << e.env_frames << ',' << int{e.lap_finished} << ','
@@ -43,6 +43,10 @@ std::string EpisodesCsv(const EvalResult& r) {
        << ',' << Num(e.tile_fraction()) << ',';
     for (size_t i = 0; i < e.missed_tiles.size(); ++i) {
       os << (i > 0 ? " " : "") << e.missed_tiles[i];
+    }
+    os << ',';
+    for (size_t i = 0; i < e.action_counts.size(); ++i) {
+      os << (i > 0 ? " " : "") << e.action_counts[i];
     }
     os << '\n';
   }

@@ -2,7 +2,9 @@
 //   eval_episodes.csv     episode,seed,return,length,env_frames,lap_finished,
 //                         off_playfield,tiles_visited,tiles_total,
 //                         tile_fraction,missed_tiles (the unvisited tile
-//                         indices, space-separated, ascending)
+//                         indices, space-separated, ascending),
+//                         action_counts (agent steps per action index,
+//                         space-separated)
 //   calibration_samples.csv  episode,step,action,greedy,q,goal_reward,
 //                         p_learning,p_introspection_raw,
 //                         p_introspection_rectified,

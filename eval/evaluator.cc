@@ -128,8 +128,7 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
       action = agent::ArgMax(w->policy->Q(state.data()));
     }
     if (observer) observer(episode, agent.agent_steps(), action, *w->env);
-    XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action));
-    XG_ASSIGN_OR_RETURN(step, agent.Step(a));
+    XG_ASSIGN_OR_RETURN(step, agent.StepDiscrete(action));
     actions->push_back(static_cast<uint32_t>(action));
     if (step.done()) break;
   }
@@ -142,6 +141,8 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
   result->off_playfield = step.terminal && !step.lap_finished;
   result->tiles_visited = w->env->sim().tiles_visited();
   result->tiles_total = w->env->sim().tiles_total();
+  result->action_counts.assign(num_actions, 0);
+  for (uint32_t a : *actions) ++result->action_counts[a];
   result->missed_tiles.clear();
   for (int i = 0; i < result->tiles_total; ++i) {
     if (!w->env->sim().tile_visited(i)) result->missed_tiles.push_back(i);

@@ -91,6 +91,9 @@ struct EpisodeResult {
   // Indices of the tiles never visited, ascending (tile 0 starts the lap):
   // where an unfinished lap lost its tiles.
   std::vector<int> missed_tiles;
+  // Agent steps taken with each discrete action, by index (how often the
+  // policy brakes, coasts, steers).
+  std::vector<int> action_counts;
   double tile_fraction() const {
     return tiles_total > 0 ? double(tiles_visited) / tiles_total : 0.0;
   }

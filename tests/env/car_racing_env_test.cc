@@ -352,8 +352,10 @@ TEST(LapLeftFractionTest, ShrinksOnACleanLapAndJumpsUpAtASkip) {
       ASSERT_LT(now, 1.0f);
       const bool rose = now > previous;
       // It rises only when a tile falls behind.
-      if (rose) ++rises;
-      if (rose) EXPECT_GT(TilesLeftBehind(env->sim()), 0) << "step " << i;
+      if (rose) {
+        ++rises;
+        EXPECT_GT(TilesLeftBehind(env->sim()), 0) << "step " << i;
+      }
       previous = now;
       if (r->done()) break;
     }

@@ -71,6 +71,7 @@ void ExpectSameResults(const EvalResult& a, const EvalResult& b) {
     EXPECT_EQ(a.episodes[i].episode_return, b.episodes[i].episode_return);
     EXPECT_EQ(a.episodes[i].length, b.episodes[i].length);
     EXPECT_EQ(a.episodes[i].missed_tiles, b.episodes[i].missed_tiles);
+    EXPECT_EQ(a.episodes[i].action_counts, b.episodes[i].action_counts);
     EXPECT_EQ(a.episodes[i].tiles_visited, b.episodes[i].tiles_visited);
     EXPECT_EQ(a.episodes[i].lap_finished, b.episodes[i].lap_finished);
   }
@@ -154,6 +155,11 @@ TEST_F(EvaluatorTest, UnmodifiedRewardRunsToTheFrameLimit) {
     ASSERT_FALSE(r.missed_tiles.empty());
     EXPECT_GE(r.missed_tiles.front(), 2);
     EXPECT_LT(r.missed_tiles.back(), r.tiles_total);
+    // One count per action, summing to the episode's agent steps.
+    ASSERT_EQ(r.action_counts.size(), 12u);
+    int steps = 0;
+    for (int c : r.action_counts) steps += c;
+    EXPECT_EQ(steps, r.length);
     negative |= r.episode_return < 0;
   }
   // The untrained car crawls: a negative return that the paper protocol
