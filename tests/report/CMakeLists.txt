@@ -12,3 +12,10 @@ add_test(NAME lap_baseline_report
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_lap_baseline.sh
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/lap_baseline_out)
 set_tests_properties(lap_baseline_report PROPERTIES LABELS unit TIMEOUT 60)
+
+# orchestration/report/missed_tiles.py on real tracks from xgdrl-env.
+add_test(NAME missed_tiles_report
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_missed_tiles.sh
+          ${PROJECT_SOURCE_DIR} $<TARGET_FILE:xgdrl-env>
+          ${CMAKE_CURRENT_BINARY_DIR}/missed_tiles_out)
+set_tests_properties(missed_tiles_report PROPERTIES LABELS unit TIMEOUT 60)
