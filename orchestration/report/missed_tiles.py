@@ -15,6 +15,7 @@ percentiles would spread evenly over 0-100.
 Exit status 2 on bad input.
 """
 import argparse
+import bisect
 import csv
 import json
 import math
@@ -101,8 +102,7 @@ def main():
     print("|---|---|---|---|---|---|")
     percentiles = []
     for seed, n, missed, start, turn in misses:
-        below = sum(1 for x in all_turns if x < turn)
-        p = 100.0 * below / len(all_turns)
+        p = 100.0 * bisect.bisect_left(all_turns, turn) / len(all_turns)
         percentiles.append(p)
         print(f"| {seed} | {n} | {' '.join(map(str, missed))} | {start} "
               f"| {turn:.2f} | {p:.1f} |")
