@@ -7,6 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "env/action.h"
+
 namespace xgdrl::eval {
 namespace {
 
@@ -90,6 +92,33 @@ void ScoreRows(const std::vector<MethodScore>& scores, const char* subset,
   }
 }
 
+// How the laps were driven, from the episodes' counts.
+struct DrivingFigures {
+  std::optional<double> finished_lap_frames_median;  // none finished: absent
+  double braking_step_fraction = 0;  // agent steps on a braking action
+};
+
+DrivingFigures Driving(const EvalResult& r) {
+  std::vector<double> finished_frames;
+  uint64_t braking = 0, steps = 0;
+  const auto& actions = env::DiscreteActions();
+  for (const EpisodeResult& e : r.episodes) {
+    if (e.lap_finished) finished_frames.push_back(e.env_frames);
+    for (size_t a = 0; a < e.action_counts.size(); ++a) {
+      steps += e.action_counts[a];
+      if (a < actions.size() && actions[a].brake > 0) {
+        braking += e.action_counts[a];
+      }
+    }
+  }
+  DrivingFigures d;
+  if (!finished_frames.empty()) {
+    d.finished_lap_frames_median = Summarize(finished_frames).median;
+  }
+  d.braking_step_fraction = steps > 0 ? double(braking) / steps : 0.0;
+  return d;
+}
+
 std::string JsonOpt(const std::optional<double>& v) {
   return v.has_value() ? Num(*v) : "null";
 }
@@ -114,6 +143,7 @@ std::string SummaryJson(const EvalReport& rep) {
   }
   const Summary s = Summarize(returns);
   const Summary t = Summarize(tiles);
+  const DrivingFigures d = Driving(r);
   const EvalOptions& o = rep.options;
   std::ostringstream os;
   os << "{\n  \"checkpoint\": " << JsonString(rep.checkpoint)
@@ -128,6 +158,9 @@ std::string SummaryJson(const EvalReport& rep) {
      << ",\n  \"return_max\": " << Num(s.max)
      << ",\n  \"lap_finish_rate\": " << Num(s.n > 0 ? double(laps) / s.n : 0.0)
      << ",\n  \"tile_fraction_mean\": " << Num(t.mean)
+     << ",\n  \"finished_lap_frames_median\": "
+     << JsonOpt(d.finished_lap_frames_median)
+     << ",\n  \"braking_step_fraction\": " << Num(d.braking_step_fraction)
      << ",\n  \"calibration_episodes\": " << o.calibration_episodes
      << ",\n  \"calibration_interval\": " << o.calibration_interval
      << ",\n  \"rollouts_per_action\": " << o.rollouts_per_action
@@ -193,6 +226,7 @@ std::string FormatEvalSummary(const EvalReport& report) {
   }
   const Summary s = Summarize(returns);
   const Summary t = Summarize(tiles);
+  const DrivingFigures d = Driving(r);
   std::ostringstream os;
   os << "evaluation of " << report.checkpoint << " (learner step "
      << report.learner_step << "): " << s.n << " episodes, seeds "
@@ -206,6 +240,12 @@ std::string FormatEvalSummary(const EvalReport& report) {
      << Fixed(100.0 * laps / std::max(1, s.n), 1) << "%), off the playfield "
      << off << "\n"
      << "  tiles         mean fraction " << Fixed(t.mean, 3) << "\n"
+     << "  driving       finished laps in "
+     << (d.finished_lap_frames_median.has_value()
+             ? Fixed(*d.finished_lap_frames_median, 0) + " env frames (median)"
+             : std::string("n/a"))
+     << ", braking on " << Fixed(100.0 * d.braking_step_fraction, 1)
+     << "% of agent steps\n"
      << "  wall time     " << Fixed(r.wall_time_s, 1) << " s\n";
   if (!r.calibration.empty()) {
     os << "calibration: " << r.calibration.size()

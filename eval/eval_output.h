@@ -15,7 +15,9 @@
 //                         (subset "all" or "greedy"; empty: undefined)
 //   reliability.csv       method,subset,bin_lower,bin_upper,count,
 //                         mean_predicted,mean_observed
-//   eval_summary.json     the headline numbers and the options used
+//   eval_summary.json     the headline numbers (return, laps, the median
+//                         env frames of the finished laps, the share of
+//                         agent steps on a braking action) and the options
 // Numbers are printed with 17 significant digits where they are results
 // (files are compared bit-for-bit by the determinism tests). Blocking file
 // I/O; thread-compatible.

@@ -26,3 +26,8 @@ xgdrl_add_test(eval_checkpoint_average_tests
   SOURCES checkpoint_average_test.cc
   DEPS xgdrl_eval xgdrl_learner xgdrl_transport
   LABELS unit)
+
+xgdrl_add_test(eval_output_tests
+  SOURCES eval_output_test.cc
+  DEPS xgdrl_eval
+  LABELS unit)

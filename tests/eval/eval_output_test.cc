@@ -1,0 +1,118 @@
+// The evaluator's files: the episodes table and the summary's figures, from a
+// hand-made report whose answers are known.
+#include "eval/eval_output.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "gtest/gtest.h"
+
+namespace xgdrl::eval {
+namespace {
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+EpisodeResult Episode(int index, bool finished, int frames,
+                      std::vector<int> counts) {
+  EpisodeResult e;
+  e.episode = index;
+  e.seed = 1000000 + index;
+  e.episode_return = finished ? 930 : 880;
+  e.length = frames / 4;
+  e.env_frames = frames;
+  e.lap_finished = finished;
+  e.tiles_total = 300;
+  e.tiles_visited = finished ? 300 : 297;
+  if (!finished) e.missed_tiles = {140, 141, 142};
+  e.action_counts = std::move(counts);
+  return e;
+}
+
+// Actions 0-2 and 6-8 brake (env/action.h); each episode has 12 counts.
+EvalReport ThreeEpisodes() {
+  EvalReport r;
+  r.checkpoint = "runs/x/best.ckpt";
+  r.learner_step = 42;
+  r.result.episodes.push_back(
+      Episode(0, true, 700, {1, 0, 0, 0, 0, 0, 0, 0, 0, 9, 0, 0}));
+  r.result.episodes.push_back(
+      Episode(1, false, 1000, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 10}));
+  r.result.episodes.push_back(
+      Episode(2, true, 760, {0, 0, 0, 0, 0, 0, 0, 4, 0, 0, 6, 0}));
+  return r;
+}
+
+TEST(EvalOutputTest, SummaryGivesTheFinishedLapMedianAndTheBrakingShare) {
+  const std::string dir = ::testing::TempDir() + "/eval_output_summary";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(WriteEvalFiles(dir, ThreeEpisodes()).ok());
+  const std::string json = ReadAll(dir + "/eval_summary.json");
+  EXPECT_NE(json.find("\"lap_finish_rate\": 0.66666666666666663"),
+            std::string::npos)
+      << json;
+  // Finished laps 700 and 760; the unfinished 1000 does not count.
+  EXPECT_NE(json.find("\"finished_lap_frames_median\": 730"), std::string::npos)
+      << json;
+  // 1 + 4 braking steps of 30.
+  EXPECT_NE(json.find("\"braking_step_fraction\": 0.16666666666666666"),
+            std::string::npos)
+      << json;
+  const std::string text = FormatEvalSummary(ThreeEpisodes());
+  EXPECT_NE(text.find("finished laps in 730 env frames (median), braking on "
+                      "16.7% of agent steps"),
+            std::string::npos)
+      << text;
+}
+
+TEST(EvalOutputTest, NoFinishedLapGivesNullNotZero) {
+  EvalReport r = ThreeEpisodes();
+  r.result.episodes.erase(r.result.episodes.begin());
+  r.result.episodes.pop_back();
+  const std::string dir = ::testing::TempDir() + "/eval_output_none";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(WriteEvalFiles(dir, r).ok());
+  const std::string json = ReadAll(dir + "/eval_summary.json");
+  EXPECT_NE(json.find("\"finished_lap_frames_median\": null"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"braking_step_fraction\": 0,"), std::string::npos)
+      << json;
+  EXPECT_NE(FormatEvalSummary(r).find("finished laps in n/a"),
+            std::string::npos);
+}
+
+TEST(EvalOutputTest, EpisodesCsvListsMissedTilesAndActionCounts) {
+  const std::string dir = ::testing::TempDir() + "/eval_output_csv";
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(WriteEvalFiles(dir, ThreeEpisodes()).ok());
+  std::istringstream csv(ReadAll(dir + "/eval_episodes.csv"));
+  std::string header, first, second;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  std::getline(csv, second);
+  EXPECT_EQ(header,
+            "episode,seed,return,length,env_frames,lap_finished,off_playfield,"
+            "tiles_visited,tiles_total,tile_fraction,missed_tiles,"
+            "action_counts");
+  EXPECT_EQ(first,
+            "0,1000000,930,175,700,1,0,300,300,1,,1 0 0 0 0 0 0 0 0 9 0 0");
+  EXPECT_EQ(second,
+            "1,1000001,880,250,1000,0,0,297,300,0.98999999999999999,"
+            "140 141 142,0 0 0 0 0 0 0 0 0 0 0 10");
+}
+
+TEST(EvalOutputTest, UnwritableDirectoryIsAnError) {
+  const std::string file = ::testing::TempDir() + "/eval_output_file";
+  std::ofstream(file) << "x";
+  EXPECT_FALSE(WriteEvalFiles(file + "/sub", ThreeEpisodes()).ok());
+}
+
+}  // namespace
+}  // namespace xgdrl::eval
