@@ -4,7 +4,7 @@
 xgdrl_add_library(xgdrl_learner
   SOURCES targets.cc batch_decoder.cc async_decoder.cc update_core.cc checkpoint.cc
           replay_client.cc stats_server.cc weights_publisher.cc metrics.cc
-          learner.cc
+          learner.cc schedule.cc
   DEPS xgdrl_common xgdrl_proto xgdrl_transport xgdrl_nn xgdrl_nn_proto)
 target_compile_options(xgdrl_learner PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 

@@ -12,6 +12,7 @@
 #include "common/status_file.h"
 #include "learner/async_decoder.h"
 #include "learner/checkpoint.h"
+#include "learner/schedule.h"
 #include "transport/config_loader.h"
 #include "transport/control_auth.h"
 #include "transport/envelope.h"
@@ -283,8 +284,12 @@ void Learner::OnIdle() {
                        << " updates/s, " << episodes_ << " episodes, "
                        << env_frames_ << " env frames, weights v"
                        << weights_version_ << ", replay size " << table_size_
-                       << ", decoder cache hits " << hit_percent << "%"
-                       << std::endl;
+                       << ", decoder cache hits " << hit_percent << "%";
+    if (config_.learner().learning_rate_final() > 0) {
+      *options_.progress << ", learning rate "
+                         << core_->q_trainer().adam().config().learning_rate;
+    }
+    *options_.progress << std::endl;
     WriteStatus("running", rate);
     last_progress_ = now;
     progress_step_ = step_;
@@ -410,6 +415,11 @@ Status Learner::Update(const StatusOr<const DecodedBatch*>& decoded) {
   const bool own = (core_->has_p() || core_->has_s()) &&
                    config_.learner().p_own_batch() && n >= 2 * q_count;
   const int p_begin = own ? q_count : 0;
+  if (config_.learner().learning_rate_final() > 0) {
+    core_->SetLearningRate(ScheduledLearningRate(
+        config_.learner(),
+        BudgetProgress(config_.learner(), env_frames_, WallTime())));
+  }
   StatusOr<UpdateCore::Result> r =
       core_->Step(batch, q_count, p_begin, q_count, &td_);
   if (!r.ok()) {

@@ -146,6 +146,12 @@ void UpdateCore::SoftUpdateTargets(float tau) {
   if (has_s()) s_target_->SoftUpdateFrom(*s_, tau);
 }
 
+void UpdateCore::SetLearningRate(double learning_rate) {
+  q_trainer_->adam().set_learning_rate(learning_rate);
+  if (has_p()) p_trainer_->adam().set_learning_rate(learning_rate);
+  if (has_s()) s_trainer_->adam().set_learning_rate(learning_rate);
+}
+
 Status UpdateCore::SideInputs(const DecodedBatch& batch, int begin, int count) {
   const BatchScalars& b = batch.scalars;
   time_now_.resize(count);

@@ -93,6 +93,8 @@ class UpdateCore {
   void CopyTargets();
   // Polyak step online -> target for every network. REQUIRES: 0 < tau <= 1.
   void SoftUpdateTargets(float tau);
+  // The Adam learning rate of every trained network from the next Step.
+  void SetLearningRate(double learning_rate);
 
   const CoreConfig& config() const { return config_; }
   bool has_p() const { return config_.train_p; }

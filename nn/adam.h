@@ -47,6 +47,10 @@ class Adam {
   explicit Adam(const AdamConfig& config) : config_(config) {}
 
   const AdamConfig& config() const { return config_; }
+  // Takes effect from the next Step (a schedule); the moments are kept.
+  void set_learning_rate(double learning_rate) {
+    config_.learning_rate = learning_rate;
+  }
 
   // One update of every parameter in params (t += 1). Clipping, if enabled,
   // rescales the gradients in place. Moments of a name seen for the first

@@ -296,6 +296,14 @@ Status ValidateLearnerConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(
       Require(l.learning_rate() > 0, "learner.learning_rate must be > 0"));
   XG_RETURN_IF_ERROR(Require(
+      l.learning_rate_final() >= 0 && std::isfinite(l.learning_rate_final()),
+      "learner.learning_rate_final must be >= 0"));
+  XG_RETURN_IF_ERROR(
+      Require(l.learning_rate_final() == 0 || l.max_env_frames() > 0 ||
+                  l.max_wall_time_s() > 0,
+              "learner.learning_rate_final anneals over the budget: set "
+              "learner.max_env_frames or learner.max_wall_time_s"));
+  XG_RETURN_IF_ERROR(Require(
       l.batch_size() >= 1 && l.batch_size() <= config.replay().max_batch_size(),
       "learner.batch_size must be in [1, replay.max_batch_size]"));
   const proto::TargetUpdate& t = l.target_update();

@@ -1,6 +1,7 @@
 xgdrl_add_test(learner_tests
   SOURCES targets_test.cc batch_decoder_test.cc update_core_test.cc
           metrics_test.cc stats_server_test.cc replay_client_test.cc
+          schedule_test.cc
   DEPS xgdrl_learner
   LABELS unit-concurrent)
 

@@ -326,6 +326,41 @@ TEST(LearnerProcessTest, CheckpointsEveryNStepsSurviveAKill) {
   EXPECT_EQ(header->learner_step() % 100, 0u) << header->learner_step();
 }
 
+// With learner.learning_rate_final, the rate falls linearly over the
+// wall-time budget (as the progress lines show), and the budget ends the run.
+TEST(LearnerProcessTest, TheLearningRateAnnealsOverTheBudget) {
+  const std::string dir = FreshDir("anneal");
+  const std::string config = WriteConfig(dir);
+  transport::Context context;
+  Subprocess replay(std::vector<std::string>{
+      XGDRL_REPLAY_BIN, "--config", config, "--endpoint", "tcp://127.0.0.1:*"});
+  auto line = replay.ReadLineWith("listening on", milliseconds(10000));
+  ASSERT_TRUE(line.has_value());
+  const std::string replay_ep = TokenAfter(*line, "listening on ");
+  FeedReplay(&context, replay_ep, 4);
+  Subprocess learner(std::vector<std::string>{
+      XGDRL_LEARNER_BIN, "--config", config, "--replay", replay_ep, "--run-dir",
+      dir, "--progress-period", "0.5", "--set", "learner.max_wall_time_s=4",
+      "learner.learning_rate_final=0.0003"});
+  std::vector<double> rates;
+  const std::string key = "learning rate ";
+  while (auto progress = learner.ReadLineWith(key, milliseconds(30000))) {
+    rates.push_back(
+        std::stod(progress->substr(progress->find(key) + key.size())));
+  }
+  EXPECT_EQ(learner.Wait(30), 0);
+  ASSERT_GE(rates.size(), 3u);
+  for (size_t i = 0; i < rates.size(); ++i) {
+    EXPECT_LE(rates[i], 0.003);
+    EXPECT_GE(rates[i], 0.0003);
+    if (i > 0) EXPECT_LT(rates[i], rates[i - 1]) << i;
+  }
+  // Lines every half second of a 4-second budget: the first in its first
+  // half, the last in its second.
+  EXPECT_GT(rates.front(), 0.00165);
+  EXPECT_LT(rates.back(), 0.00165);
+}
+
 // One training run to step 600 that the tests below read: its broadcasts
 // and the checkpoint written at its SIGTERM.
 class TrainedLearnerTest : public ::testing::Test {

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "learner/checkpoint.h"
@@ -69,6 +71,33 @@ TEST(UpdateCoreTest, StepsTrainBothNetworksAndReportTd) {
   EXPECT_EQ(Params(core->p_target()), Params(core->p()));
   EXPECT_EQ(core->Step(batch, 32, 40, 32, &td).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// Adam's first step is proportional to the learning rate, so a core set to
+// half the rate moves every parameter of Q and P half as far.
+TEST(UpdateCoreTest, SetLearningRateScalesTheStepOfEveryNetwork) {
+  auto full = MakeCore();
+  auto half = MakeCore();
+  half->SetLearningRate(0.5 * full->q_trainer().adam().config().learning_rate);
+  const auto q0 = Params(full->q());
+  const auto p0 = Params(full->p());
+  ASSERT_EQ(Params(half->q()), q0);
+  const DecodedBatch batch = SyntheticBatch(*full, 64);
+  std::vector<float> td;
+  ASSERT_TRUE(full->Step(batch, 32, 32, 32, &td).ok());
+  ASSERT_TRUE(half->Step(batch, 32, 32, 32, &td).ok());
+  for (auto [net0, a, b] :
+       {std::tuple{&q0, Params(full->q()), Params(half->q())},
+        std::tuple{&p0, Params(full->p()), Params(half->p())}}) {
+    double moved = 0;
+    for (size_t i = 0; i < net0->size(); ++i) {
+      const double d_full = a[i] - (*net0)[i];
+      const double d_half = b[i] - (*net0)[i];
+      EXPECT_NEAR(d_half, 0.5 * d_full, 1e-6) << i;
+      moved += std::fabs(d_full);
+    }
+    EXPECT_GT(moved, 0);
+  }
 }
 
 // With a pool, Q and P update concurrently; the result is bitwise that of

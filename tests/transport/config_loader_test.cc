@@ -77,6 +77,24 @@ TEST(ConfigLoaderTest, BadOverridesAreRejected) {
   }
 }
 
+// The annealed learning rate needs a budget to anneal over.
+TEST(ConfigLoaderTest, FinalLearningRateNeedsABudget) {
+  auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.max_wall_time_s=0", &*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.max_env_frames=0", &*c).ok());
+  ASSERT_TRUE(
+      ApplyConfigOverride("learner.learning_rate_final=1e-5", &*c).ok());
+  EXPECT_NE(ValidateLearnerConfig(*c).message().find("budget"),
+            std::string::npos);
+  ASSERT_TRUE(ApplyConfigOverride("learner.max_env_frames=1000000", &*c).ok());
+  EXPECT_TRUE(ValidateLearnerConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.learning_rate_final=-1", &*c).ok());
+  EXPECT_FALSE(ValidateLearnerConfig(*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("learner.learning_rate_final=inf", &*c).ok());
+  EXPECT_FALSE(ValidateLearnerConfig(*c).ok());
+}
+
 TEST(ConfigLoaderTest, ValidationCatchesOutOfRangeValues) {
   auto c = LoadRunConfigFile("orchestration/configs/paper.textproto");
   ASSERT_TRUE(c.ok());
