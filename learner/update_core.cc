@@ -231,10 +231,9 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
     if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, &result));
     if (has_s()) XG_RETURN_IF_ERROR(StepS(batch, p_begin, p_count, &result));
   } else {
-    // Part 0 sets policy_ready once policy_greedy_ is written; part 1
-    // waits for it before reading policy_greedy_. ParallelRange(2) runs the two
-    // parts on two threads (qp_pool_ has >= 2), so part 0 never waits on
-    // part 1.
+    // Part 0 opens `policy` once policy_greedy_ is written; part 1 waits
+    // for it before reading it. ParallelRange(2) runs the two parts on two
+    // threads (qp_pool_ has >= 2), so part 0 never waits on part 1.
     Mutex mu;
     CondVar cv;
     bool policy_ready = false;
