@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "common/mutex.h"
 #include "common/seed.h"
 #include "nn/loss.h"
 #include "nn/net_config.h"
@@ -211,54 +210,34 @@ StatusOr<UpdateCore::Result> UpdateCore::Step(const DecodedBatch& batch,
     return InvalidArgumentError("batch states do not match the network input");
   }
   // The explained policy's greedy action at s' (online Q before this
-  // update), for success targets. It is computed on Q's thread before Q's
-  // own update, while a paper-mode P trains on the other thread; only the
-  // networks that need it wait for it.
-  const bool p_needs_policy =
-      has_p() && config_.p_mode == PTargetMode::kSuccess;
-  const bool needs_policy = has_s() || p_needs_policy;
-  policy_greedy_is_q_ = needs_policy && p_begin == 0 && p_count == q_count;
-  if (needs_policy) XG_RETURN_IF_ERROR(SideInputs(batch, p_begin, p_count));
-  auto compute_policy = [&] {
-    if (!needs_policy) return;
+  // update), for success targets; computed here so that the concurrent Q
+  // update cannot change it.
+  policy_greedy_is_q_ = false;
+  if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
     const uint8_t* next = batch.next_states.data() + int64_t{p_begin} * in;
     ArgmaxPerColumn(q_->ForwardBytes(next, p_count), &policy_greedy_);
+    policy_greedy_is_q_ = p_begin == 0 && p_count == q_count;
+  }
+  if (has_s() || (has_p() && config_.p_mode == PTargetMode::kSuccess)) {
+    XG_RETURN_IF_ERROR(SideInputs(batch, p_begin, p_count));
+  }
+  auto step_ps = [&](Result* r) -> Status {
+    if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, r));
+    if (has_s()) XG_RETURN_IF_ERROR(StepS(batch, p_begin, p_count, r));
+    return Status::Ok();
   };
   Result result;
   if (qp_pool_ == nullptr) {
-    compute_policy();
     XG_RETURN_IF_ERROR(StepQ(batch, q_count, &result));
-    if (has_p()) XG_RETURN_IF_ERROR(StepP(batch, p_begin, p_count, &result));
-    if (has_s()) XG_RETURN_IF_ERROR(StepS(batch, p_begin, p_count, &result));
+    if (has_ps) XG_RETURN_IF_ERROR(step_ps(&result));
   } else {
-    // Part 0 opens `policy` once policy_greedy_ is written; part 1 waits
-    // for it before reading it. ParallelRange(2) runs the two parts on two
-    // threads (qp_pool_ has >= 2), so part 0 never waits on part 1.
-    Mutex mu;
-    CondVar cv;
-    bool policy_ready = false;
-    auto await_policy = [&] {
-      MutexLock lock(&mu);
-      while (!policy_ready) cv.Wait(&mu);
-    };
     Status q_status, p_status;
     qp_pool_->ParallelRange(2, [&](int begin, int end, int /*thread*/) {
       for (int part = begin; part < end; ++part) {
         if (part == 0) {
-          compute_policy();
-          {
-            MutexLock lock(&mu);
-            policy_ready = true;
-          }
-          cv.SignalAll();
           q_status = StepQ(batch, q_count, &result);
         } else {
-          if (p_needs_policy) await_policy();
-          if (has_p()) p_status = StepP(batch, p_begin, p_count, &result);
-          if (has_s() && p_status.ok()) {
-            await_policy();
-            p_status = StepS(batch, p_begin, p_count, &result);
-          }
+          p_status = step_ps(&result);
         }
       }
     });

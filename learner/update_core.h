@@ -18,9 +18,7 @@
 // and a pool of >= 2 threads, the Q update and the P (then S) updates run
 // concurrently, one pool thread each, with single-threaded networks: they
 // are independent (own networks, items and buffers), so the result is
-// bitwise that of a core without a pool. The explained policy's forward
-// pass runs on Q's thread first, while a paper-mode P trains; S (and a
-// success-mode P) wait for it. Otherwise the pool (if any) is
+// bitwise that of a core without a pool. Otherwise the pool (if any) is
 // shared by all networks, which run one after another.
 #ifndef XGDRL_LEARNER_UPDATE_CORE_H_
 #define XGDRL_LEARNER_UPDATE_CORE_H_
