@@ -83,6 +83,13 @@ class BenchReplay {
       item->set_reward(0.5f);
       item->set_terminal(first % 50 == 0);
       item->set_importance_weight(1.0f);
+      // As an actor of the solve preset sends them (its success network
+      // takes the time and the lap left).
+      item->set_step(static_cast<uint32_t>(first % 250));
+      item->set_bootstrap_steps(
+          config_.learner().n_step() > 1 ? config_.learner().n_step() : 1);
+      item->set_lap_left(static_cast<float>(first % 100) / 100.0f);
+      item->set_next_lap_left(static_cast<float>(first % 100) / 100.0f);
     }
     batch.set_table_size(capacity_);
     return batch;

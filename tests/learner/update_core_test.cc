@@ -128,8 +128,11 @@ TEST(UpdateCoreTest, ConcurrentQAndPStepsEqualTheSequentialOnes) {
   }
 }
 
-std::unique_ptr<UpdateCore> MakeSuccessCore(nn::ThreadPool* pool = nullptr) {
+std::unique_ptr<UpdateCore> MakeSuccessCore(
+    nn::ThreadPool* pool = nullptr, proto::LearnerConfig::PTargetMode p_mode =
+                                        proto::LearnerConfig::P_SUCCESS) {
   proto::RunConfig run = testing::TestConfig();
+  run.mutable_learner()->set_p_target_mode(p_mode);
   run.mutable_learner()->mutable_success_p()->set_train(true);
   run.mutable_learner()->mutable_success_p()->set_time_input(true);
   run.mutable_learner()->mutable_success_p()->set_gamma(1.0);
@@ -140,6 +143,36 @@ std::unique_ptr<UpdateCore> MakeSuccessCore(nn::ThreadPool* pool = nullptr) {
   auto core = UpdateCore::Create(*config, pool);
   EXPECT_TRUE(core.ok()) << core.status();
   return std::move(core).value();
+}
+
+// The solve preset's arrangement: a paper-mode P and S on Q's items (the
+// policy's greedy actions at s' reused as Double DQN's); the concurrent
+// core equals the sequential one bitwise.
+TEST(UpdateCoreTest,
+     PaperPAndSuccessNetworkOnQsItemsConcurrentlyAsSequentially) {
+  for (int threads : {2, 3}) {
+    nn::ThreadPool pool(threads);
+    auto sequential = MakeSuccessCore(nullptr, proto::LearnerConfig::P_PAPER);
+    auto concurrent = MakeSuccessCore(&pool, proto::LearnerConfig::P_PAPER);
+    ASSERT_TRUE(concurrent->concurrent_qp());
+    DecodedBatch batch = SyntheticBatch(*sequential, 32);
+    for (int i = 0; i < 32; ++i) batch.scalars.steps[i] = 10 * i;
+    const auto s0 = Params(sequential->s());
+    for (int i = 0; i < 3; ++i) {
+      std::vector<float> td_a, td_b;
+      auto a = sequential->Step(batch, 32, 0, 32, &td_a);
+      auto b = concurrent->Step(batch, 32, 0, 32, &td_b);
+      ASSERT_TRUE(a.ok() && b.ok()) << a.status() << b.status();
+      EXPECT_EQ(a->q_loss, b->q_loss);
+      EXPECT_EQ(a->p_loss, b->p_loss);
+      EXPECT_EQ(a->s_loss, b->s_loss);
+      EXPECT_EQ(td_a, td_b);
+    }
+    EXPECT_NE(Params(sequential->s()), s0);
+    EXPECT_EQ(Params(sequential->q()), Params(concurrent->q()));
+    EXPECT_EQ(Params(sequential->p()), Params(concurrent->p()));
+    EXPECT_EQ(Params(sequential->s()), Params(concurrent->s()));
+  }
 }
 
 // The success network trains beside Q and P (multi-step items, time-left
