@@ -20,6 +20,8 @@
 //      every_episodes EpisodeStats counted (checked as reports arrive).
 //   5. Weights: broadcast every weights_broadcast_period updates (version
 //      +1); the newest broadcast is republished every 2 s.
+// With learner.learning_rate_final, each update first sets Adam's rate from
+// the budget's progress (learner/schedule.h); the progress line shows it.
 // While waiting for the replay it serves the stats ROUTER, republishes and
 // checkpoints. A replay that does not answer within sample_timeout_ms + 1 s
 // is reconnected with exponential backoff (100 ms .. 5 s), logged; the
