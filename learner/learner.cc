@@ -183,11 +183,7 @@ double Learner::WallTime() const {
 }
 
 bool Learner::BudgetReached() const {
-  const proto::LearnerConfig& l = config_.learner();
-  if (l.max_env_frames() > 0 && env_frames_ >= l.max_env_frames()) {
-    return true;
-  }
-  return l.max_wall_time_s() > 0 && WallTime() >= l.max_wall_time_s();
+  return BudgetProgress(config_.learner(), env_frames_, WallTime()) >= 1.0;
 }
 
 bool Learner::Stopping() const {

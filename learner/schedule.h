@@ -11,8 +11,8 @@
 namespace xgdrl::learner {
 
 // In [0, 1]: the larger of env_frames / max_env_frames and
-// wall_time_s / max_wall_time_s over the limits that are set (the ones
-// that end the run); 0 without a budget.
+// wall_time_s / max_wall_time_s over the limits that are set; 0 without a
+// budget. The learner stops when it reaches 1.
 double BudgetProgress(const proto::LearnerConfig& config, uint64_t env_frames,
                       double wall_time_s);
 

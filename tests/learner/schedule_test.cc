@@ -18,6 +18,10 @@ TEST(ScheduleTest, ProgressIsTheLargerShareOfTheLimitsSet) {
   EXPECT_DOUBLE_EQ(BudgetProgress(Budget(0, 100), 1 << 30, 40), 0.4);
   EXPECT_DOUBLE_EQ(BudgetProgress(Budget(1000, 100), 250, 40), 0.4);
   EXPECT_DOUBLE_EQ(BudgetProgress(Budget(1000, 100), 900, 40), 0.9);
+  // Exactly 1 at a limit and below it one frame short: the learner stops
+  // at 1 (Learner::BudgetReached).
+  EXPECT_EQ(BudgetProgress(Budget(3000001, 0), 3000001, 0), 1.0);
+  EXPECT_LT(BudgetProgress(Budget(3000001, 0), 3000000, 0), 1.0);
   // Past the budget (the last updates before the stop), and none set.
   EXPECT_DOUBLE_EQ(BudgetProgress(Budget(1000, 0), 5000, 0), 1.0);
   EXPECT_DOUBLE_EQ(BudgetProgress(Budget(0, 0), 5000, 500), 0.0);
