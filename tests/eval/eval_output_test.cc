@@ -7,16 +7,21 @@
 #include <sstream>
 #include <string>
 
+#include "common/file_read.h"
 #include "gtest/gtest.h"
 
 namespace xgdrl::eval {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
+// Writes the report's files into a fresh TempDir()/dir_name and reads back
+// `file`.
+StatusOr<std::string> WrittenFile(const EvalReport& report,
+                                  const std::string& dir_name,
+                                  const std::string& file) {
+  const std::string dir = ::testing::TempDir() + "/" + dir_name;
+  std::filesystem::remove_all(dir);
+  XG_RETURN_IF_ERROR(WriteEvalFiles(dir, report));
+  return ReadSmallRegularFile(dir + "/" + file, 1 << 20);
 }
 
 EpisodeResult Episode(int index, bool finished, int frames,
@@ -50,10 +55,10 @@ EvalReport ThreeEpisodes() {
 }
 
 TEST(EvalOutputTest, SummaryGivesTheFinishedLapMedianAndTheBrakingShare) {
-  const std::string dir = ::testing::TempDir() + "/eval_output_summary";
-  std::filesystem::remove_all(dir);
-  ASSERT_TRUE(WriteEvalFiles(dir, ThreeEpisodes()).ok());
-  const std::string json = ReadAll(dir + "/eval_summary.json");
+  const auto written =
+      WrittenFile(ThreeEpisodes(), "eval_output_summary", "eval_summary.json");
+  ASSERT_TRUE(written.ok()) << written.status();
+  const std::string& json = *written;
   EXPECT_NE(json.find("\"lap_finish_rate\": 0.66666666666666663"),
             std::string::npos)
       << json;
@@ -75,10 +80,9 @@ TEST(EvalOutputTest, NoFinishedLapGivesNullNotZero) {
   EvalReport r = ThreeEpisodes();
   r.result.episodes.erase(r.result.episodes.begin());
   r.result.episodes.pop_back();
-  const std::string dir = ::testing::TempDir() + "/eval_output_none";
-  std::filesystem::remove_all(dir);
-  ASSERT_TRUE(WriteEvalFiles(dir, r).ok());
-  const std::string json = ReadAll(dir + "/eval_summary.json");
+  const auto written = WrittenFile(r, "eval_output_none", "eval_summary.json");
+  ASSERT_TRUE(written.ok()) << written.status();
+  const std::string& json = *written;
   EXPECT_NE(json.find("\"finished_lap_frames_median\": null"),
             std::string::npos)
       << json;
@@ -89,10 +93,10 @@ TEST(EvalOutputTest, NoFinishedLapGivesNullNotZero) {
 }
 
 TEST(EvalOutputTest, EpisodesCsvListsMissedTilesAndActionCounts) {
-  const std::string dir = ::testing::TempDir() + "/eval_output_csv";
-  std::filesystem::remove_all(dir);
-  ASSERT_TRUE(WriteEvalFiles(dir, ThreeEpisodes()).ok());
-  std::istringstream csv(ReadAll(dir + "/eval_episodes.csv"));
+  const auto written =
+      WrittenFile(ThreeEpisodes(), "eval_output_csv", "eval_episodes.csv");
+  ASSERT_TRUE(written.ok()) << written.status();
+  std::istringstream csv(*written);
   std::string header, first, second;
   std::getline(csv, header);
   std::getline(csv, first);
