@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 
@@ -200,6 +201,28 @@ void Actor::PollWeights() {
   }
 }
 
+StatusOr<bool> Actor::AwaitFirstWeights(
+    const std::function<bool()>& should_stop) {
+  const milliseconds wait(config_.actor().first_weights_wait_ms());
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  std::vector<bool> ready;
+  while (true) {
+    PollWeights();
+    if (policy_.has_q()) return true;
+    if (should_stop()) return false;
+    const auto left = std::chrono::duration_cast<milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left <= milliseconds(0)) {
+      return DeadlineExceededError(
+          "no weights from " + config_.endpoints().weights() + " within " +
+          std::to_string(wait.count()) + " ms (actor.first_weights_wait_ms)");
+    }
+    // Short slices: should_stop is a flag, not a socket.
+    XG_RETURN_IF_ERROR(transport::PollReadable(
+        {weights_.socket()}, std::min(left, milliseconds(50)), &ready));
+  }
+}
+
 void Actor::DrainStatsReplies() {
   while (true) {
     StatusOr<std::vector<zmq::message_t>> msg = stats_.Receive(milliseconds(0));
@@ -369,7 +392,11 @@ Status Actor::Run(const std::function<bool()>& should_stop) {
         << options_.incarnation << ": replay " << config_.endpoints().replay()
         << ", weights " << config_.endpoints().weights() << ", stats "
         << config_.endpoints().learner_stats() << std::endl;
-  while (max_episodes == 0 || summary_.episodes < max_episodes) {
+  bool go = true;
+  if (config_.actor().first_weights_wait_ms() > 0) {
+    XG_ASSIGN_OR_RETURN(go, AwaitFirstWeights(should_stop));
+  }
+  while (go && (max_episodes == 0 || summary_.episodes < max_episodes)) {
     XG_ASSIGN_OR_RETURN(bool finished, RunEpisode(should_stop));
     if (!finished) break;
   }

@@ -87,7 +87,10 @@ class Actor {
                                                  const ActorOptions& options,
                                                  transport::Context* context);
 
-  // Runs episodes until actor.max_episodes (0: no limit) or should_stop()
+  // First, with actor.first_weights_wait_ms > 0, waits that long for the
+  // learner's first weights (DeadlineExceeded if none arrive; OK at once on
+  // should_stop). Then runs episodes until actor.max_episodes (0: no limit)
+  // or should_stop()
   // (checked between agent steps, also while waiting for acks). Then seals
   // what is buffered, waits up to 2 x ack_timeout (at most 5 s) for the
   // replay's acks and logs "stopped: ..." with the unacknowledged rest
@@ -107,6 +110,8 @@ class Actor {
   // Waits (pumping the stream) until the stream has room; false on stop.
   StatusOr<bool> WaitForRoom(const std::function<bool()>& should_stop);
   void PollWeights();
+  // actor.first_weights_wait_ms: false if should_stop() came first.
+  StatusOr<bool> AwaitFirstWeights(const std::function<bool()>& should_stop);
   void DrainStatsReplies();
   void SendEpisodeStats(const proto::EpisodeStats& stats);
   StatusOr<uint64_t> AddNewestFrame();

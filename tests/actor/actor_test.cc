@@ -25,6 +25,8 @@ TEST(ActorTest, StreamsEveryStepSwitchesWeightsAndReportsEpisodes) {
   config.mutable_actor()->set_chunk_transitions(4);
   config.mutable_replay()->set_samples_per_insert(0);
   config.mutable_replay()->set_min_size_to_sample(1);
+  // Every step acts with the published net (no race with the SUB's join).
+  config.mutable_actor()->set_first_weights_wait_ms(10000);
   testing::ReplayThread replay(config, &context);
 
   auto pub = transport::Socket::Create(&context, transport::SocketKind::kPub);
@@ -120,6 +122,68 @@ TEST(ActorTest, StreamsEveryStepSwitchesWeightsAndReportsEpisodes) {
   EXPECT_TRUE(episodes[2].has_mean_q());
   EXPECT_FALSE(episodes[2].has_mean_p_learning());  // no P-network sent
   EXPECT_NE(log.str().find("weights 1 (learner step 10)"), std::string::npos);
+  // Each episode's mean Q covers all its steps: the net was there from the
+  // first step.
+  for (const proto::EpisodeStats& e : episodes) {
+    EXPECT_EQ(e.weights_version(), 1u);
+    EXPECT_TRUE(e.has_mean_q());
+  }
+}
+
+// Runs an actor whose weights PUB never publishes; returns Run's status.
+Status RunWithoutWeights(uint32_t wait_ms, bool stop, ActorSummary* summary) {
+  transport::Context context;
+  proto::RunConfig config = testing::SmokeConfig();
+  config.mutable_actor()->set_max_episodes(1);
+  config.mutable_actor()->set_first_weights_wait_ms(wait_ms);
+  testing::ReplayThread replay(config, &context);
+  auto pub = transport::Socket::Create(&context, transport::SocketKind::kPub);
+  auto stats =
+      transport::Socket::Create(&context, transport::SocketKind::kRouter);
+  if (!pub.ok() || !stats.ok()) return InternalError("sockets");
+  XG_RETURN_IF_ERROR(pub->Bind("tcp://127.0.0.1:*"));
+  XG_RETURN_IF_ERROR(stats->Bind("tcp://127.0.0.1:*"));
+  config.mutable_endpoints()->set_replay(replay.endpoint());
+  config.mutable_endpoints()->set_weights(*pub->LastEndpoint());
+  config.mutable_endpoints()->set_learner_stats(*stats->LastEndpoint());
+  std::ostringstream log;
+  Status run;
+  std::thread worker([&] {
+    ActorOptions options;
+    options.actor_id = 1;
+    options.log = &log;
+    auto actor = Actor::Create(config, options, &context);
+    if (!actor.ok()) {
+      run = actor.status();
+      return;
+    }
+    run = (*actor)->Run([stop] { return stop; });
+    *summary = (*actor)->summary();
+  });
+  worker.join();
+  replay.Stop();
+  return run;
+}
+
+TEST(ActorTest, WithoutFirstWeightsInTimeRunFailsBeforeAnyStep) {
+  ActorSummary summary;
+  const auto start = std::chrono::steady_clock::now();
+  Status run = RunWithoutWeights(300, /*stop=*/false, &summary);
+  const auto waited = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(run.code(), StatusCode::kDeadlineExceeded) << run;
+  EXPECT_NE(run.message().find("actor.first_weights_wait_ms"),
+            std::string::npos)
+      << run;
+  EXPECT_GE(waited, milliseconds(300));
+  EXPECT_EQ(summary.agent_steps, 0u);
+}
+
+TEST(ActorTest, AStopWhileWaitingForWeightsEndsRunCleanly) {
+  ActorSummary summary;
+  Status run = RunWithoutWeights(60000, /*stop=*/true, &summary);
+  EXPECT_TRUE(run.ok()) << run;
+  EXPECT_EQ(summary.agent_steps, 0u);
+  EXPECT_EQ(summary.episodes, 0u);
 }
 
 }  // namespace
