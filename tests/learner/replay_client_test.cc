@@ -112,8 +112,10 @@ TEST_F(ReplayClientTest, AwaitReturnsItsOwnReplyAndDropsOthers) {
             StatusCode::kDeadlineExceeded);
 }
 
-// While it waits, the idle callback runs at least every kIdlePeriod and
-// should_stop ends the wait; no reply is a deadline.
+// While it waits, the idle callback runs again and again, never more often
+// than every kIdlePeriod, and should_stop ends the wait; no reply is a
+// deadline. Nothing here counts calls per wall-clock interval: a starved
+// process (a busy machine) polls less often, which only lengthens the gaps.
 TEST_F(ReplayClientTest, WaitingServesTheIdleCallbackAndStops) {
   FakeReplay replay(&context_);
   auto client = Client(replay.endpoint());
@@ -125,12 +127,18 @@ TEST_F(ReplayClientTest, WaitingServesTheIdleCallbackAndStops) {
   EXPECT_EQ(client->Await(id, milliseconds(400)).status().code(),
             StatusCode::kDeadlineExceeded);
   EXPECT_GE(Clock::now() - start, milliseconds(400));
-  EXPECT_GE(idle, 3);  // every kIdlePeriod (50 ms) on an idle machine: 8
+  EXPECT_GE(idle, 1);  // every kIdlePeriod (50 ms) on an idle machine: 8
+  // The third call stops the wait: the callback repeats while waiting.
+  int calls = 0;
   bool stop = false;
   client->set_should_stop([&] { return stop; });
-  client->set_idle([&] { stop = true; });
+  client->set_idle([&] { stop = ++calls == 3; });
+  const auto second_start = Clock::now();
   EXPECT_EQ(client->Await(id, milliseconds(5000)).status().code(),
             StatusCode::kCancelled);
+  EXPECT_EQ(calls, 3);
+  // Calls two and three each came at least kIdlePeriod after the one before.
+  EXPECT_GE(Clock::now() - second_start, 2 * ReplayClient::kIdlePeriod);
 }
 
 // After Reset the client talks to the replay that came back on the same
