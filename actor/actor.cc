@@ -392,11 +392,14 @@ Status Actor::Run(const std::function<bool()>& should_stop) {
         << options_.incarnation << ": replay " << config_.endpoints().replay()
         << ", weights " << config_.endpoints().weights() << ", stats "
         << config_.endpoints().learner_stats() << std::endl;
-  bool go = true;
+  // A stop while waiting skips the episodes (an episode resets the env and
+  // streams its first frame before it checks should_stop) but not the tail.
+  bool weights_or_no_wait = true;
   if (config_.actor().first_weights_wait_ms() > 0) {
-    XG_ASSIGN_OR_RETURN(go, AwaitFirstWeights(should_stop));
+    XG_ASSIGN_OR_RETURN(weights_or_no_wait, AwaitFirstWeights(should_stop));
   }
-  while (go && (max_episodes == 0 || summary_.episodes < max_episodes)) {
+  while (weights_or_no_wait &&
+         (max_episodes == 0 || summary_.episodes < max_episodes)) {
     XG_ASSIGN_OR_RETURN(bool finished, RunEpisode(should_stop));
     if (!finished) break;
   }

@@ -115,19 +115,15 @@ TEST(ActorTest, StreamsEveryStepSwitchesWeightsAndReportsEpisodes) {
     EXPECT_EQ(episodes[i].length(), 10u);
     EXPECT_EQ(episodes[i].frames(), 30u);
     EXPECT_GT(episodes[i].tiles_total(), 0u);
+    // The net was installed before the first episode ended (the actor
+    // waited for it): every episode has a mean Q.
+    EXPECT_EQ(episodes[i].weights_version(), 1u);
+    EXPECT_TRUE(episodes[i].has_mean_q());
   }
   // The smoke schedule: 1.0 x 0.99 per step.
   EXPECT_NEAR(episodes[2].epsilon(), std::pow(0.99, 30), 1e-12);
-  EXPECT_EQ(episodes[2].weights_version(), 1u);
-  EXPECT_TRUE(episodes[2].has_mean_q());
   EXPECT_FALSE(episodes[2].has_mean_p_learning());  // no P-network sent
   EXPECT_NE(log.str().find("weights 1 (learner step 10)"), std::string::npos);
-  // Each episode's mean Q covers all its steps: the net was there from the
-  // first step.
-  for (const proto::EpisodeStats& e : episodes) {
-    EXPECT_EQ(e.weights_version(), 1u);
-    EXPECT_TRUE(e.has_mean_q());
-  }
 }
 
 // Runs an actor whose weights PUB never publishes; returns Run's status.
@@ -148,6 +144,7 @@ Status RunWithoutWeights(uint32_t wait_ms, bool stop, ActorSummary* summary) {
   config.mutable_endpoints()->set_learner_stats(*stats->LastEndpoint());
   std::ostringstream log;
   Status run;
+  // On its own thread, as above: the env's GL context is that thread's.
   std::thread worker([&] {
     ActorOptions options;
     options.actor_id = 1;
