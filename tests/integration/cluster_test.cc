@@ -35,6 +35,12 @@ const std::vector<std::string> kSets = {
     "env.max_frames=60", "learner.max_updates=0",
     "replay.samples_per_insert_tolerance=64"};
 
+// Learner progress lines with step >= 20 and step >= 40. A fast learner can
+// pass a whole decade between two progress lines (CI: step 36, then 100), so
+// these match "at least", never a window such as [4-9][0-9].
+const char kStepAtLeast20[] = "step ([2-9][0-9]|[1-9][0-9]{2,}), ";
+const char kStepAtLeast40[] = "step ([4-9][0-9]|[1-9][0-9]{2,}), ";
+
 std::string TempDir(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "/xgdrl_cluster_" + name +
                           "_" + std::to_string(getpid());
@@ -226,7 +232,7 @@ TEST(ClusterTest, TheLapLeftReachesTheSuccessNetwork) {
   ASSERT_NO_FATAL_FAILURE(c.StartLearner());
   Process* actor = c.StartActor(0);
   std::string text;
-  ASSERT_TRUE(c.learner()->WaitFor("step [2-9][0-9], ", 120, &text)) << text;
+  ASSERT_TRUE(c.learner()->WaitFor(kStepAtLeast20, 120, &text)) << text;
   EXPECT_EQ(actor->Stop(SIGTERM, 20), 0);
   EXPECT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
   EXPECT_EQ(c.learner()->Log().find("update rejected"), std::string::npos)
@@ -328,7 +334,7 @@ TEST(ClusterTest, LearnerResumeContinuesStepsAndWeights) {
   ASSERT_NO_FATAL_FAILURE(c.StartLearner());
   Process* actor = c.StartActor(0);
   std::string text;
-  ASSERT_TRUE(c.learner()->WaitFor("step [2-9][0-9], ", 120, &text)) << text;
+  ASSERT_TRUE(c.learner()->WaitFor(kStepAtLeast20, 120, &text)) << text;
   ASSERT_EQ(c.learner()->Stop(SIGTERM, 30), 0) << c.learner()->Log();
   std::smatch stopped;
   const std::string log = c.learner()->Log();
@@ -465,7 +471,7 @@ TEST_P(RateLimiterTest, HoldsTheRatioWhateverTheActorCount) {
   std::vector<Process*> actors;
   for (int i = 0; i < GetParam(); ++i) actors.push_back(c.StartActor(i));
   std::string text;
-  ASSERT_TRUE(c.learner()->WaitFor("step [4-9][0-9], ", 120, &text)) << text;
+  ASSERT_TRUE(c.learner()->WaitFor(kStepAtLeast40, 120, &text)) << text;
   const proto::ReplayStats stats = c.ReplayStats();
   const double spi = 4, min_size = 32, buffer = 64, chunk = 10;
   const double error =
