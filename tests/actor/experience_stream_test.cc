@@ -46,6 +46,15 @@ StreamOptions Options() {
   return o;
 }
 
+// Options() for a replay that answers every chunk: an ack late under a
+// sanitizer or on a starved machine must not be taken for a lost chunk (its
+// resend would count as a duplicate).
+StreamOptions PatientOptions() {
+  StreamOptions o = Options();
+  o.ack_timeout = milliseconds(30000);
+  return o;
+}
+
 // Plays synthetic episodes into a stream the way the actor does.
 class Episodes {
  public:
@@ -142,7 +151,7 @@ class ExperienceStreamTest : public ::testing::Test {
 TEST_F(ExperienceStreamTest, EveryTransitionIsStoredOnceWithItsFrames) {
   ReplayThread replay(Config(), &context_);
   transport::Socket socket = Dealer(replay.endpoint());
-  ExperienceStream stream(Options(), &socket, &log_);
+  ExperienceStream stream(PatientOptions(), &socket, &log_);
   Episodes episodes(&stream);
   Play(&episodes, &stream, 47, /*length=*/23);  // 2 episodes + 1 step
   stream.Flush();
@@ -334,7 +343,7 @@ TEST_F(ExperienceStreamTest, RateLimitedInsertsWaitAndLoseNothing) {
   ReplayThread replay(config, &context_);
   transport::Socket socket = Dealer(replay.endpoint());
   transport::Socket learner = Dealer(replay.endpoint());
-  ExperienceStream stream(Options(), &socket, &log_);
+  ExperienceStream stream(PatientOptions(), &socket, &log_);
   Episodes episodes(&stream);
   // Without samples the limiter stops inserts early: the stream fills up.
   // (It can also be full for a moment while acks are slow, as under a

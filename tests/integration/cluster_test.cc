@@ -448,7 +448,14 @@ TEST(ClusterTest, ActorSurvivesAReplayRestart) {
   ASSERT_EQ(c.replay()->Stop(SIGTERM, 30), 0) << c.replay()->Log();
   ASSERT_NO_FATAL_FAILURE(c.StartReplay(
       {"--checkpoint", checkpoint, "--restore", checkpoint}, endpoint));
-  ASSERT_TRUE(actor->WaitFor("\\]: episode 2 ", 60, &text)) << text;
+  // Three more episodes than now: the stopping replay serves the actor for
+  // up to 5 s of its drain, so episodes logged so far may predate the
+  // restart, and three episodes outgrow the actor's unacked window, which
+  // only acks from the restored replay free.
+  const int episodes = testing::CountOf(actor->Log(), "]: episode ");
+  ASSERT_TRUE(
+      testing::WaitForCount(actor->log_path(), "]: episode ", episodes + 3, 60))
+      << actor->Log();
   ASSERT_EQ(actor->Stop(SIGTERM, 20), 0);
   const ActorAccount account = ParseStopped(actor->Log());
   EXPECT_EQ(account.unacked, 0u) << actor->Log();
@@ -484,13 +491,6 @@ TEST_P(RateLimiterTest, HoldsTheRatioWhateverTheActorCount) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Actors, RateLimiterTest, ::testing::Values(1, 3));
-
-int CountMatches(const std::string& text, const std::string& pattern) {
-  const std::regex re(pattern);
-  return static_cast<int>(
-      std::distance(std::sregex_iterator(text.begin(), text.end(), re),
-                    std::sregex_iterator()));
-}
 
 std::string Pgrep(const std::string& pattern) {
   // "[x]yz" matches "xyz" but not the shell running this pgrep.
@@ -652,14 +652,15 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   const std::string replay_port = (*banner)[1];
 
   const pid_t victim = std::stoi(ReadFile(run_dir + "/actor-0.pid"));
-  const int a1_before = CountMatches(ReadFile(a1), "\\]: episode ");
+  // Literal counts, not a regex spanning the log: std::regex recurses once
+  // per character a [\s\S]* spans, and a fast learner's actor log grows
+  // long enough to overflow the stack.
+  const int a1_before = testing::CountOf(ReadFile(a1), "]: episode ");
   ASSERT_EQ(kill(victim, SIGKILL), 0);
-  ASSERT_TRUE(testing::WaitForMatch(
-      a0, "incarnation 1: [\\s\\S]*\\]: episode 0 ", 60, &text))
-      << text;
-  ASSERT_TRUE(testing::WaitForMatch(
-      a1, "(\\]: episode [\\s\\S]*){" + std::to_string(a1_before + 1) + "}", 60,
-      &text));
+  // The new incarnation's first episode (the killed one logged the first).
+  ASSERT_TRUE(testing::WaitForCount(a0, "]: episode 0 ", 2, 60))
+      << ReadFile(a0);
+  ASSERT_TRUE(testing::WaitForCount(a1, "]: episode ", a1_before + 1, 60));
   EXPECT_NE(std::stoi(ReadFile(run_dir + "/actor-0.pid")), victim);
 
   EXPECT_EQ(script->Stop(SIGINT, 120), 0) << script->Log();

@@ -353,8 +353,13 @@ TEST(LearnerProcessTest, TheLearningRateAnnealsOverTheBudget) {
   for (size_t i = 0; i < rates.size(); ++i) {
     EXPECT_LE(rates[i], 0.003);
     EXPECT_GE(rates[i], 0.0003);
-    if (i > 0) EXPECT_LT(rates[i], rates[i - 1]) << i;
+    // A line printed while waiting for the replay repeats the last update's
+    // rate, so consecutive lines never rise but may be equal.
+    if (i > 0) {
+      EXPECT_LE(rates[i], rates[i - 1]) << i;
+    }
   }
+  EXPECT_LT(rates.back(), rates.front());
   // Lines every half second of a 4-second budget: the first in its first
   // half, the last in its second.
   EXPECT_GT(rates.front(), 0.00165);
