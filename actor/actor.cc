@@ -38,6 +38,7 @@ StatusOr<std::unique_ptr<Actor>> Actor::Create(const proto::RunConfig& config,
   XG_CHECK(options.log != nullptr);
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   XG_RETURN_IF_ERROR(transport::ValidateActorConfig(config));
+  XG_RETURN_IF_ERROR(agent::ActionSetOf(config.env()).status());
   const StateSpec spec = transport::StateSpecOf(config);
   const proto::Endpoints& ep = config.endpoints();
   if (ep.replay().empty() || ep.weights().empty() ||

@@ -1,8 +1,9 @@
 #include "agent/agent_env.h"
 
 #include <string>
+#include <utility>
 
-#include "env/action.h"
+#include "common/check.h"
 
 namespace xgdrl::agent {
 namespace {
@@ -37,10 +38,13 @@ StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
         "env.frame_size must be " + std::to_string(env::kStateWidth) +
         " (the renderer's state size), got " + std::to_string(spec.frame_size));
   }
-  if (spec.num_actions != env::kNumDiscreteActions) {
+  if (spec.num_actions % 4 != 0 ||
+      spec.num_actions > 4 * env::kMaxSteerLevels) {
     return InvalidArgumentError(
-        "env.num_actions must be " + std::to_string(env::kNumDiscreteActions) +
-        " (env/action.h), got " + std::to_string(spec.num_actions));
+        "env.num_actions must be 4 x the steer values (12 for the paper's "
+        "set, at most " +
+        std::to_string(4 * env::kMaxSteerLevels) + "; env/action.h), got " +
+        std::to_string(spec.num_actions));
   }
   env::EnvOptions options;
   options.render = render;
@@ -49,10 +53,29 @@ StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
   return env::CarRacingEnv::Create(options);
 }
 
+StatusOr<env::DiscreteActionSet> ActionSetOf(const proto::EnvConfig& config) {
+  XG_ASSIGN_OR_RETURN(
+      env::DiscreteActionSet set,
+      env::DiscreteActionSet::Create(
+          {config.steer().begin(), config.steer().end()},
+          config.brake() > 0 ? config.brake() : env::kPaperBrake));
+  if (config.num_actions() != 0 &&
+      config.num_actions() != static_cast<uint32_t>(set.size())) {
+    return InvalidArgumentError(
+        "env.num_actions must be 4 x the steer values (" +
+        std::to_string(set.size()) + " for " +
+        std::to_string(set.steer().size()) + "), got " +
+        std::to_string(config.num_actions()));
+  }
+  return set;
+}
+
 AgentEnv::AgentEnv(env::CarRacingEnv* env, const proto::EnvConfig& config)
-    : env_(env),
-      protocol_(env, OptionsOf(config)),
-      brake_(config.brake() > 0 ? config.brake() : env::kPaperBrake) {}
+    : env_(env), protocol_(env, OptionsOf(config)) {
+  StatusOr<env::DiscreteActionSet> actions = ActionSetOf(config);
+  XG_CHECK(actions.ok()) << actions.status();
+  actions_ = *std::move(actions);
+}
 
 Status AgentEnv::Reset(uint64_t track_seed) {
   XG_RETURN_IF_ERROR(env_->Reset(track_seed));
@@ -78,7 +101,7 @@ StatusOr<AgentStep> AgentEnv::Step(const env::Action& action) {
 }
 
 StatusOr<AgentStep> AgentEnv::StepDiscrete(int action) {
-  XG_ASSIGN_OR_RETURN(env::Action a, env::DiscreteAction(action, brake_));
+  XG_ASSIGN_OR_RETURN(env::Action a, actions_.At(action));
   return Step(a);
 }
 

@@ -27,6 +27,7 @@
 
 #include "common/state_spec.h"
 #include "common/status.h"
+#include "env/action.h"
 #include "env/car_racing_env.h"
 #include "env/env_wrappers.h"
 #include "proto/config.pb.h"
@@ -45,23 +46,31 @@ struct AgentStep {
 
 // The env for agents of `spec`: frame_stack frames in its state stack,
 // rendering unless render is false. InvalidArgument unless spec.frame_size
-// is the renderer's (env::kStateWidth) and spec.num_actions the discrete
-// action set's (env::kNumDiscreteActions); renderer errors pass through.
+// is the renderer's (env::kStateWidth) and spec.num_actions a discrete set's
+// (4 x 1..env::kMaxSteerLevels); renderer errors pass through.
 StatusOr<std::unique_ptr<env::CarRacingEnv>> CreateEnv(const StateSpec& spec,
                                                        bool render = true);
 
+// The discrete set of `config` (env.steer, env.brake; brake 0 is the
+// paper's 0.2). InvalidArgument for a set env::DiscreteActionSet refuses,
+// or when env.num_actions is set (non-zero) and not the set's size. Every
+// role that steps an env calls it before it does.
+StatusOr<env::DiscreteActionSet> ActionSetOf(const proto::EnvConfig& config);
+
 class AgentEnv {
  public:
-  // REQUIRES: env != nullptr; config accepted by ValidateEnvConfig.
+  // REQUIRES: env != nullptr; config accepted by ValidateEnvConfig (or at
+  // least its ActionSetOf ok: a refused set is a checked failure).
   AgentEnv(env::CarRacingEnv* env, const proto::EnvConfig& config);
 
   // Starts an episode on the track of `track_seed`.
   Status Reset(uint64_t track_seed);
   // FailedPrecondition after the episode ended (Reset first).
   StatusOr<AgentStep> Step(const env::Action& action);
-  // Step(env::DiscreteAction(action, the config's brake)); OutOfRange for an
+  // Step(the config's discrete set's action `action`); OutOfRange for an
   // index outside the set.
   StatusOr<AgentStep> StepDiscrete(int action);
+  const env::DiscreteActionSet& actions() const { return actions_; }
 
   env::CarRacingEnv* env() { return env_; }
   int agent_steps() const { return protocol_.agent_steps(); }
@@ -71,8 +80,8 @@ class AgentEnv {
  private:
   env::CarRacingEnv* env_;
   env::PaperProtocol protocol_;
-  float brake_;        // of the discrete set's braking actions
-  bool ended_ = true;  // until the first Reset
+  env::DiscreteActionSet actions_;  // the config's (env.steer, env.brake)
+  bool ended_ = true;               // until the first Reset
 };
 
 }  // namespace xgdrl::agent

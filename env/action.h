@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 
@@ -38,6 +39,40 @@ const std::array<Action, kNumDiscreteActions>& DiscreteActions();
 // OutOfRange unless 0 <= index < kNumDiscreteActions; InvalidArgument
 // unless 0 < brake <= 1. The braking actions (0-2, 6-8) brake at `brake`.
 StatusOr<Action> DiscreteAction(int index, float brake = kPaperBrake);
+
+// A discrete set a preset chooses (env.steer, env.brake): the paper's four
+// gas/brake groups in its order (gas with brake, gas, brake, coast), each
+// crossed with the steer values, steer fastest; index = group * steer count +
+// steer index. Steer {-1, 0, +1} is the paper's set (DiscreteActions()).
+// Immutable; copyable.
+inline constexpr int kMaxSteerLevels = 9;
+class DiscreteActionSet {
+ public:
+  // The paper's 12 actions, braking at kPaperBrake.
+  DiscreteActionSet();
+
+  // Empty `steer` means the paper's {-1, 0, +1}. InvalidArgument unless
+  // there are at most kMaxSteerLevels values, each in [-1, 1], strictly
+  // increasing, and 0 < brake <= 1.
+  static StatusOr<DiscreteActionSet> Create(std::vector<float> steer,
+                                            float brake);
+
+  int size() const { return 4 * static_cast<int>(steer_.size()); }
+  const std::vector<float>& steer() const { return steer_; }
+  // OutOfRange unless 0 <= index < size().
+  StatusOr<Action> At(int index) const;
+  // Whether the action brakes; false outside [0, size()).
+  bool Brakes(int index) const;
+  // "left + gas + brake", "right 0.2 + coast" (steer other than
+  // -1, 0, +1 is named by its size); "action N" outside [0, size()).
+  std::string Name(int index) const;
+
+ private:
+  DiscreteActionSet(std::vector<float> steer, float brake);
+
+  std::vector<float> steer_;
+  float brake_;
+};
 
 }  // namespace xgdrl::env
 

@@ -7,8 +7,6 @@
 #include <iomanip>
 #include <sstream>
 
-#include "env/action.h"
-
 namespace xgdrl::eval {
 namespace {
 
@@ -101,15 +99,10 @@ struct DrivingFigures {
 DrivingFigures Driving(const EvalResult& r) {
   std::vector<double> finished_frames;
   uint64_t braking = 0, steps = 0;
-  const auto& actions = env::DiscreteActions();
   for (const EpisodeResult& e : r.episodes) {
     if (e.lap_finished) finished_frames.push_back(e.env_frames);
-    for (size_t a = 0; a < e.action_counts.size(); ++a) {
-      steps += e.action_counts[a];
-      if (a < actions.size() && actions[a].brake > 0) {
-        braking += e.action_counts[a];
-      }
-    }
+    for (int count : e.action_counts) steps += count;
+    braking += e.braking_steps;
   }
   DrivingFigures d;
   if (!finished_frames.empty()) {

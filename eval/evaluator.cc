@@ -142,7 +142,11 @@ Status RunEpisode(const proto::EnvConfig& env_config, const EvalOptions& o,
   result->tiles_visited = w->env->sim().tiles_visited();
   result->tiles_total = w->env->sim().tiles_total();
   result->action_counts.assign(num_actions, 0);
-  for (uint32_t a : *actions) ++result->action_counts[a];
+  result->braking_steps = 0;
+  for (uint32_t a : *actions) {
+    ++result->action_counts[a];
+    if (agent.actions().Brakes(static_cast<int>(a))) ++result->braking_steps;
+  }
   result->missed_tiles.clear();
   for (int i = 0; i < result->tiles_total; ++i) {
     if (!w->env->sim().tile_visited(i)) result->missed_tiles.push_back(i);
@@ -221,6 +225,8 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
   const proto::ExplainerConfig& ec = config.explainer();
   explainer::RollingMinMax window(
       ec.normalization_window() > 0 ? ec.normalization_window() : 256);
+  XG_ASSIGN_OR_RETURN(const env::DiscreteActionSet actions,
+                      agent::ActionSetOf(config.env()));
   std::vector<CalibrationSample> samples;
   for (const std::vector<StateRecord>& records : per_episode) {
     for (const StateRecord& r : records) {
@@ -232,6 +238,7 @@ StatusOr<std::vector<CalibrationSample>> BuildSamples(
                                                  : r.running_return;
       in.goal.source = ec.fixed_goal_reward() > 0 ? "fixed" : "running return";
       in.sigma = ec.sigma();
+      in.actions = &actions;
       XG_ASSIGN_OR_RETURN(proto::Explanation e,
                           explainer::BuildExplanation(in, &window));
       for (const explainer::ActionOutcome& o : r.outcomes) {
@@ -305,6 +312,7 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   XG_RETURN_IF_ERROR(ValidateOptions(options));
   const proto::EnvConfig env_config =
       EvalEnvConfig(config.env(), options.max_frames);
+  XG_RETURN_IF_ERROR(agent::ActionSetOf(env_config).status());
   const auto start = std::chrono::steady_clock::now();
   const int n = options.episodes;
   EvalResult out;

@@ -94,6 +94,7 @@ struct EpisodeResult {
   // Agent steps taken with each discrete action, by index (how often the
   // policy brakes, coasts, steers).
   std::vector<int> action_counts;
+  int braking_steps = 0;  // agent steps on a braking action of the set
   double tile_fraction() const {
     return tiles_total > 0 ? double(tiles_visited) / tiles_total : 0.0;
   }

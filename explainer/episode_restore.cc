@@ -54,6 +54,18 @@ StatusOr<RestoredEpisode> RestoredEpisode::Restore(
                                 " differs from the explainer's " +
                                 std::to_string(limits.state.frame_stack));
   }
+  // The set's actions are the indices the snapshot replays and the outputs
+  // of the explainer's networks: it must be a valid set of their size.
+  StatusOr<env::DiscreteActionSet> actions = agent::ActionSetOf(config);
+  if (!actions.ok()) {
+    return InvalidArgumentError("snapshot env: " + actions.status().message());
+  }
+  if (actions->size() != limits.state.num_actions) {
+    return InvalidArgumentError("snapshot action set has " +
+                                std::to_string(actions->size()) +
+                                " actions (env.steer), the explainer's " +
+                                std::to_string(limits.state.num_actions));
+  }
   if (config.max_frames() == 0 ||
       config.max_frames() > static_cast<uint32_t>(env::kMaxEpisodeSteps)) {
     config.set_max_frames(env::kMaxEpisodeSteps);

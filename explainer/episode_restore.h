@@ -35,7 +35,8 @@ class RestoredEpisode {
  public:
   // Validates and replays `snapshot` on `env`. InvalidArgument for an
   // action index out of range, a frame_skip or frame stack the env cannot
-  // honour, or a log that ends the episode before its last action, or a
+  // honour, an action set (env.steer, env.brake) refused or not of the
+  // explainer's size, a log that ends the episode before its last action, a
   // track_file name with a '/'; NotFound for a missing track file;
   // PermissionDenied for a track_file without limits.track_dir.
   static StatusOr<RestoredEpisode> Restore(

@@ -4,6 +4,7 @@
 #include <thread>
 #include <utility>
 
+#include "agent/agent_env.h"
 #include "common/least_recent.h"
 #include "explainer/state_input.h"
 #include "nn/net_config.h"
@@ -56,6 +57,7 @@ StatusOr<ExplainerSettings> ResolveSettings(const proto::RunConfig& config) {
   s.max_actor_state_age_s = c.max_actor_state_age_s();
   XG_RETURN_IF_ERROR(transport::ValidateEnvConfig(config));
   s.state = transport::StateSpecOf(config);
+  XG_ASSIGN_OR_RETURN(s.actions, agent::ActionSetOf(config.env()));
   s.frame_skip = config.env().frame_skip();
   s.max_frames = config.env().max_frames();
   s.track_dir = config.explainer().track_dir();
@@ -165,6 +167,7 @@ StatusOr<proto::Explanation> ExplainerCore::ExplainState(
   inputs.tiles_left_behind = facts.tiles_left_behind;
   inputs.lap_left = facts.lap_left;
   inputs.calibration = &calibration_;
+  inputs.actions = &settings_.actions;
   inputs.goal = goal;
   inputs.sigma = settings_.sigma;
   inputs.weights_version = policy->version();

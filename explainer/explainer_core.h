@@ -18,6 +18,7 @@
 #include "common/mutex.h"
 #include "common/state_spec.h"
 #include "common/status.h"
+#include "env/action.h"
 #include "explainer/calibration.h"
 #include "explainer/explanation.h"
 #include "explainer/introspection.h"
@@ -54,6 +55,7 @@ struct ExplainerSettings {
   size_t max_request_bytes = 1 << 20;
   double max_actor_state_age_s = 0;
   StateSpec state;
+  env::DiscreteActionSet actions;  // the env section's (the actions' names)
   // The time-aware success network's input: env frames per agent step and
   // per episode.
   uint32_t frame_skip = 3;

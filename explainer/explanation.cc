@@ -160,10 +160,13 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
       "the raw values of all actions in the last " +
       std::to_string(range.states) + " explained states (window " +
       std::to_string(window->window_states()) + ", this one included)");
+  const env::DiscreteActionSet paper;
+  const env::DiscreteActionSet& names =
+      inputs.actions != nullptr ? *inputs.actions : paper;
   for (int i = 0; i < n; ++i) {
     proto::ActionExplanation* a = e.add_actions();
     a->set_action(i);
-    a->set_name(ActionName(i));
+    a->set_name(names.Name(i));
     a->set_q(inputs.q[i]);
     a->set_p_learning(inputs.p.empty() ? 0.0f : inputs.p[i]);
     a->set_p_introspection_raw(values[i].raw);
@@ -283,7 +286,10 @@ std::string GroundTruthText(const proto::GroundTruthReply& reply,
         line, sizeof(line),
         "  %2u %-24s MC %.2f [%.2f, %.2f] (%u/%u%s)  learning %s  "
         "introspection %.2f (normalised %.2f)%s\n",
-        a.action(), ActionName(static_cast<int>(a.action())).c_str(),
+        a.action(),
+        a.action() < static_cast<uint32_t>(e.actions_size())
+            ? e.actions(static_cast<int>(a.action())).name().c_str()
+            : ("action " + std::to_string(a.action())).c_str(),
         a.p_monte_carlo(), a.wilson_low(), a.wilson_high(), a.lap_finished(),
         a.rollouts(),
         a.cut_by_horizon() > 0

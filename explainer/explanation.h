@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "env/action.h"
 #include "explainer/calibration.h"
 #include "explainer/introspection.h"
 #include "proto/explain.pb.h"
@@ -47,6 +48,8 @@ struct ExplainInputs {
   // with a map get a CalibratedEstimate per action, and the text names the
   // calibrated numbers as such.
   const CalibrationSet* calibration = nullptr;
+  // Names the actions (borrowed; null: the paper's 12).
+  const env::DiscreteActionSet* actions = nullptr;
 };
 
 // Method names shared by the evaluator's scores and the calibration maps.

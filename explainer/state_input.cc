@@ -1,20 +1,8 @@
 #include "explainer/state_input.h"
 
-#include "env/action.h"
 #include "transport/frame_codec.h"
 
 namespace xgdrl::explainer {
-
-std::string ActionName(int action) {
-  StatusOr<env::Action> a = env::DiscreteAction(action);
-  if (!a.ok()) return "action " + std::to_string(action);
-  std::string name = a->steer < 0   ? "left"
-                     : a->steer > 0 ? "right"
-                                    : "straight";
-  name += a->gas > 0 ? " + gas" : " + coast";
-  if (a->brake > 0) name += " + brake";
-  return name;
-}
 
 Status DecodeFrames(
     const google::protobuf::RepeatedPtrField<proto::Frame>& frames, int depth,

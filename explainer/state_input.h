@@ -1,7 +1,7 @@
-// Turning what a request names into the networks' input: action names, and
-// frames from the wire (PNG or raw gray, proto::Frame) into the stacked
-// float state [frame][row][column] in [0, 1] and back into pixels.
-// Pure functions; thread-safe.
+// Turning what a request names into the networks' input: frames from the wire
+// (PNG or raw gray, proto::Frame) into the stacked float state
+// [frame][row][column] in [0, 1] and back into pixels. Pure functions;
+// thread-safe.
 #ifndef XGDRL_EXPLAINER_STATE_INPUT_H_
 #define XGDRL_EXPLAINER_STATE_INPUT_H_
 
@@ -14,10 +14,6 @@
 #include "proto/wire.pb.h"
 
 namespace xgdrl::explainer {
-
-// "left + gas + brake", "straight + coast" ... for the 12 discrete actions;
-// "action N" beyond them.
-std::string ActionName(int action);
 
 // Decodes exactly `depth` frames of size x size pixels (oldest first) into
 // depth*size*size gray bytes. InvalidArgument on a wrong count, shape or

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 namespace xgdrl::transport {
@@ -35,6 +36,33 @@ class FirstErrorCollector : public pb::io::ErrorCollector {
 
 Status Require(bool ok, const std::string& what) {
   return ok ? Status::Ok() : InvalidArgumentError("config: " + what);
+}
+
+// A repeated scalar's override replaces the whole list: "a,b,c" or
+// "[a,b,c]" (empty: no values).
+Status ReplaceRepeatedScalar(const std::string& assignment,
+                             const pb::FieldDescriptor* field, std::string list,
+                             pb::Message* message) {
+  if (list.size() >= 2 && list.front() == '[' && list.back() == ']') {
+    list = list.substr(1, list.size() - 2);
+  }
+  if (list.find_first_of("{}[]:\n") != std::string::npos) {
+    return InvalidArgumentError("override '" + assignment +
+                                "': a list of values is a,b,c");
+  }
+  pb::Message* parsed = message->New();
+  std::unique_ptr<pb::Message> owner(parsed);
+  FirstErrorCollector errors;
+  pb::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(field->name() + ": [" + list + "]", parsed)) {
+    return InvalidArgumentError(
+        "override '" + assignment + "': bad values for " + field->full_name() +
+        (errors.error().empty() ? std::string() : " (" + errors.error() + ")"));
+  }
+  message->GetReflection()->ClearField(message, field);
+  message->MergeFrom(*parsed);
+  return Status::Ok();
 }
 
 }  // namespace
@@ -80,12 +108,15 @@ Status ApplyConfigOverride(const std::string& assignment,
                                   "': " + message->GetDescriptor()->name() +
                                   " has no field '" + name + "'");
     }
-    if (field->is_repeated()) {
-      return InvalidArgumentError("override '" + assignment +
-                                  "': repeated field '" + name +
-                                  "' cannot be overridden");
-    }
     const bool last = dot == std::string::npos;
+    if (field->is_repeated()) {
+      if (!last || field->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+        return InvalidArgumentError("override '" + assignment +
+                                    "': repeated field '" + name +
+                                    "' cannot be overridden");
+      }
+      return ReplaceRepeatedScalar(assignment, field, value, message);
+    }
     if (field->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
       if (last) {
         return InvalidArgumentError("override '" + assignment + "': '" + name +
@@ -173,6 +204,18 @@ Status ValidateEnvConfig(const proto::RunConfig& config) {
   XG_RETURN_IF_ERROR(Require(e.brake() >= 0 && e.brake() <= 1,
                              "env.brake must be in [0, 1] (0: the paper's "
                              "0.2)"));
+  // The discrete set's steer values (env/action.h DiscreteActionSet, which
+  // transport does not link). That num_actions is 4 x their count is
+  // checked where an env is stepped (agent::ActionSetOf): learner and
+  // replay tests run action counts no env has.
+  XG_RETURN_IF_ERROR(
+      Require(e.steer_size() <= 9, "env.steer takes at most 9 values"));
+  for (int i = 0; i < e.steer_size(); ++i) {
+    XG_RETURN_IF_ERROR(
+        Require(e.steer(i) >= -1 && e.steer(i) <= 1 &&
+                    (i == 0 || e.steer(i) > e.steer(i - 1)),
+                "env.steer values must be in [-1, 1] and strictly increasing"));
+  }
   // The names env/render/canvas.h knows (transport does not link env).
   XG_RETURN_IF_ERROR(Require(e.state_backend().empty() ||
                                  e.state_backend() == "cpu" ||

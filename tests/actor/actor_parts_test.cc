@@ -159,7 +159,8 @@ TEST(CreateEnvTest, FollowsTheStateSpecAndRefusesWhatTheEnvCannotGive) {
   };
   const Case refused[] = {
       {{4, 84, 12}, "env.frame_size must be 96"},
-      {{4, 96, 5}, "env.num_actions must be 12"},
+      {{4, 96, 5}, "env.num_actions must be 4 x the steer values"},
+      {{4, 96, 40}, "env.num_actions must be 4 x the steer values"},
       {{0, 96, 12}, "env.frame_stack must be in [1, 16]"},
   };
   for (const Case& c : refused) {
@@ -219,6 +220,59 @@ TEST_F(AgentEnvTest, DiscreteActionsBrakeAtTheConfiguredBrake) {
   AgentEnv agent(env_.get(), config_);
   ASSERT_TRUE(agent.Reset(3).ok());
   EXPECT_EQ(agent.StepDiscrete(12).status().code(), StatusCode::kOutOfRange);
+}
+
+// env.steer sets the discrete set: with -1, -0.2, 0, 0.2, 1 there are 20
+// actions, and index 3 ("right 0.2 + gas + brake") drives as the continuous
+// action (0.2, 1, brake) does; index 20 is out of the set.
+TEST_F(AgentEnvTest, TheConfiguredSteerValuesMakeTheDiscreteSet) {
+  config_.set_protocol(proto::EnvConfig::GYMNASIUM);
+  config_.set_max_frames(1000);
+  config_.set_brake(0.8f);
+  for (float s : {-1.0f, -0.2f, 0.0f, 0.2f, 1.0f}) config_.add_steer(s);
+  config_.set_num_actions(20);
+  auto heading_after = [&](bool by_index) {
+    AgentEnv agent(env_.get(), config_);
+    EXPECT_EQ(agent.actions().size(), 20);
+    EXPECT_TRUE(agent.Reset(3).ok());
+    for (int i = 0; i < 10; ++i) {
+      EXPECT_TRUE(
+          (by_index ? agent.StepDiscrete(8) : agent.Step({0.2f, 1, 0})).ok());
+    }
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(
+          (by_index ? agent.StepDiscrete(3) : agent.Step({0.2f, 1, 0.8f}))
+              .ok());
+    }
+    return std::make_pair(env_->sim().hull_angle(), env_->sim().speed());
+  };
+  // The config's action count must be the set's.
+  EXPECT_EQ(agent::ActionSetOf(config_)->size(), 20);
+  proto::EnvConfig twelve = config_;
+  twelve.set_num_actions(12);
+  const Status s = agent::ActionSetOf(twelve).status();
+  EXPECT_NE(s.message().find("env.num_actions must be 4 x the steer values "
+                             "(20 for 5), got 12"),
+            std::string::npos)
+      << s;
+  twelve.clear_steer();
+  EXPECT_EQ(agent::ActionSetOf(twelve)->size(), 12);
+  const auto by_index = heading_after(true);
+  EXPECT_EQ(by_index, heading_after(false));
+  // Half lock ("right 0.2 + gas", 8; the joint stops at 0.4 rad) turns the
+  // car less than full lock
+  // ("right + gas", 9) over the same steps from the start.
+  AgentEnv agent(env_.get(), config_);
+  auto turn_by = [&](int action) {
+    EXPECT_TRUE(agent.Reset(3).ok());
+    const double start = env_->sim().hull_angle();
+    for (int i = 0; i < 15; ++i) EXPECT_TRUE(agent.StepDiscrete(action).ok());
+    return std::fabs(env_->sim().hull_angle() - start);
+  };
+  const double half = turn_by(8), full = turn_by(9);
+  EXPECT_GT(half, 0.01);
+  EXPECT_LT(half, full);
+  EXPECT_EQ(agent.StepDiscrete(20).status().code(), StatusCode::kOutOfRange);
 }
 
 TEST_F(AgentEnvTest, PaperShapesFullGasAndEndsOnANegativeStreak) {

@@ -281,6 +281,52 @@ TEST(ActionTest, DiscreteSetMatchesThePaper) {
   EXPECT_EQ(DiscreteAction(12).status().code(), StatusCode::kOutOfRange);
 }
 
+// The paper's steer {-1, 0, +1} gives the paper's table in its order; finer
+// steer values cross the same four gas/brake groups, steer fastest.
+TEST(ActionTest, DiscreteSetsCrossSteerWithThePapersGroups) {
+  const DiscreteActionSet paper;
+  ASSERT_EQ(paper.size(), kNumDiscreteActions);
+  auto defaulted = DiscreteActionSet::Create({}, 0.8f);
+  ASSERT_TRUE(defaulted.ok()) << defaulted.status();
+  for (int i = 0; i < kNumDiscreteActions; ++i) {
+    EXPECT_EQ(*paper.At(i), DiscreteActions()[i]) << i;
+    EXPECT_EQ(*defaulted->At(i), *DiscreteAction(i, 0.8f)) << i;
+    EXPECT_EQ(paper.Brakes(i), DiscreteActions()[i].brake > 0) << i;
+  }
+  auto fine = DiscreteActionSet::Create({-1, -0.2f, 0, 0.2f, 1}, 0.8f);
+  ASSERT_TRUE(fine.ok()) << fine.status();
+  ASSERT_EQ(fine->size(), 20);
+  EXPECT_EQ(*fine->At(0), (Action{-1, 1, 0.8f}));
+  EXPECT_EQ(*fine->At(1), (Action{-0.2f, 1, 0.8f}));
+  EXPECT_EQ(*fine->At(8), (Action{0.2f, 1, 0}));
+  EXPECT_EQ(*fine->At(12), (Action{0, 0, 0.8f}));
+  EXPECT_EQ(*fine->At(19), (Action{1, 0, 0}));
+  for (int i = 0; i < fine->size(); ++i) {
+    EXPECT_TRUE(ValidateAction(*fine->At(i)).ok()) << i;
+    EXPECT_EQ(fine->Brakes(i), fine->At(i)->brake > 0) << i;
+  }
+  EXPECT_EQ(fine->At(20).status().code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(fine->At(-1).status().code(), StatusCode::kOutOfRange);
+  EXPECT_FALSE(fine->Brakes(20));
+
+  EXPECT_EQ(paper.Name(0), "left + gas + brake");
+  EXPECT_EQ(paper.Name(10), "straight + coast");
+  EXPECT_EQ(fine->Name(1), "left 0.2 + gas + brake");
+  EXPECT_EQ(fine->Name(18), "right 0.2 + coast");
+  EXPECT_EQ(fine->Name(19), "right + coast");
+  EXPECT_EQ(fine->Name(20), "action 20");
+
+  const std::vector<float> refused[] = {
+      {0, 0}, {1, 0}, {-1.5f, 0, 1}, {0, NAN}, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10}};
+  for (const std::vector<float>& steer : refused) {
+    EXPECT_EQ(DiscreteActionSet::Create(steer, 0.8f).status().code(),
+              StatusCode::kInvalidArgument)
+        << steer.size();
+  }
+  EXPECT_EQ(DiscreteActionSet::Create({-1, 1}, 0).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(ActionTest, ParsesText) {
   StatusOr<Action> a = ParseAction("-0.5,1,0");
   ASSERT_TRUE(a.ok());

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/file_read.h"
+#include "env/action.h"
 #include "gtest/gtest.h"
 
 namespace xgdrl::eval {
@@ -36,6 +37,10 @@ EpisodeResult Episode(int index, bool finished, int frames,
   e.tiles_total = 300;
   e.tiles_visited = finished ? 300 : 297;
   if (!finished) e.missed_tiles = {140, 141, 142};
+  const env::DiscreteActionSet paper;
+  for (size_t a = 0; a < counts.size(); ++a) {
+    if (paper.Brakes(static_cast<int>(a))) e.braking_steps += counts[a];
+  }
   e.action_counts = std::move(counts);
   return e;
 }

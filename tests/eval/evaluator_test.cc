@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "env/action.h"
 #include "eval/checkpoint_weights.h"
 #include "gtest/gtest.h"
 #include "learner/checkpoint.h"
@@ -258,6 +259,49 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
                                        "config says 4x96x96"),
             std::string::npos)
       << w4.status();
+}
+
+// A run with env.steer's finer set (20 actions): the evaluator steps every
+// index, counts the set's own braking actions, and scores all 20.
+TEST(EvaluatorActionSetTest, AFinerSteerSetIsSteppedCountedAndScored) {
+  proto::RunConfig config = PaperConfig();
+  const std::vector<float> steer = {-1, -0.2f, 0, 0.2f, 1};
+  for (float v : steer) config.mutable_env()->add_steer(v);
+  config.mutable_env()->set_num_actions(20);
+  StatusOr<CheckpointWeights> w = LoadCheckpointWeights(
+      config, WriteCheckpoint(config, "eval_test_steer5.ckpt"));
+  ASSERT_TRUE(w.ok()) << w.status();
+  EvalOptions o;
+  o.episodes = 2;
+  o.seed_base = 40;
+  o.epsilon = 1;  // uniform over the 20 actions
+  o.max_frames = 300;
+  o.calibration_episodes = 1;
+  o.calibration_interval = 40;
+  o.rollouts_per_action = 1;
+  o.calibration_epsilon = 1;
+  o.horizon_steps = 2;
+  StatusOr<EvalResult> r = RunEvaluation(config, w->weights, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  auto set = env::DiscreteActionSet::Create(steer, env::kPaperBrake);
+  ASSERT_TRUE(set.ok());
+  for (const EpisodeResult& e : r->episodes) {
+    ASSERT_EQ(e.action_counts.size(), 20u);
+    int braking = 0, beyond_paper = 0, steps = 0;
+    for (int a = 0; a < 20; ++a) {
+      steps += e.action_counts[a];
+      if (set->Brakes(a)) braking += e.action_counts[a];
+      if (a >= 12) beyond_paper += e.action_counts[a];
+    }
+    EXPECT_EQ(steps, e.length);
+    EXPECT_EQ(e.braking_steps, braking);
+    EXPECT_GT(beyond_paper, 0);
+  }
+  int max_action = -1;
+  for (const CalibrationSample& c : r->calibration) {
+    max_action = std::max(max_action, c.action);
+  }
+  EXPECT_EQ(max_action, 19);
 }
 
 TEST(CheckpointRunConfigTest, ReturnsTheRecordedConfigOrSaysItIsMissing) {

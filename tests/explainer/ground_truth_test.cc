@@ -354,6 +354,47 @@ RestoredEnvs RestoreFixedSnapshot(int n) {
 // Lockstep rollouts on any number of envs give bitwise the sequential
 // (batch-1) result: each rollout depends on (seed, action, index) only, and
 // the envs end at the start state.
+// A snapshot replays its action indices through its own env.steer and
+// env.brake: a set the env refuses, or one of another size than the
+// explainer's networks, is refused; a valid finer set replays its own
+// actions.
+TEST(GroundTruthTest, SnapshotActionSetMustBeValidAndTheExplainersSize) {
+  auto env = agent::CreateEnv(StateSpec{});
+  ASSERT_TRUE(env.ok());
+  const SnapshotLimits paper_limits;  // 12 actions
+  auto paper =
+      RestoredEpisode::Restore(FixedSnapshot(), paper_limits, env->get());
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  const std::vector<uint8_t> paper_pixels = paper->pixels();
+
+  proto::EpisodeSnapshot fine = FixedSnapshot();
+  for (float v : {-1.0f, -0.2f, 0.0f, 0.2f, 1.0f})
+    fine.mutable_env()->add_steer(v);
+  fine.mutable_env()->set_num_actions(20);
+  const Status wrong_size =
+      RestoredEpisode::Restore(fine, paper_limits, env->get()).status();
+  EXPECT_EQ(wrong_size.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(wrong_size.message().find("20 actions"), std::string::npos)
+      << wrong_size;
+
+  SnapshotLimits fine_limits;
+  fine_limits.state.num_actions = 20;
+  auto restored = RestoredEpisode::Restore(fine, fine_limits, env->get());
+  ASSERT_TRUE(restored.ok()) << restored.status();
+  EXPECT_NE(restored->pixels(), paper_pixels);  // 3, 4, 5 steer otherwise
+
+  proto::EpisodeSnapshot bad = fine;
+  bad.mutable_env()->set_steer(1, -2);
+  EXPECT_EQ(
+      RestoredEpisode::Restore(bad, fine_limits, env->get()).status().code(),
+      StatusCode::kInvalidArgument);
+  bad = FixedSnapshot();
+  bad.mutable_env()->set_brake(2);
+  EXPECT_EQ(
+      RestoredEpisode::Restore(bad, paper_limits, env->get()).status().code(),
+      StatusCode::kInvalidArgument);
+}
+
 TEST(GroundTruthTest, LockstepEqualsSequentialWhateverTheWidth) {
   constexpr int kEnvs = 5;
   auto [envs, restored] = RestoreFixedSnapshot(kEnvs);

@@ -114,6 +114,30 @@ TEST(BuildExplanationTest, PerActionValuesAndGreedy) {
       << e->text();
 }
 
+// Actions are named by the set in the inputs (null: the paper's 12).
+TEST(BuildExplanationTest, ActionNamesFollowTheActionSet) {
+  RollingMinMax window(8);
+  StatusOr<proto::Explanation> paper = BuildExplanation(Inputs(), &window);
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  EXPECT_EQ(paper->actions(0).name(), "left + gas + brake");
+  EXPECT_EQ(paper->actions(3).name(), "left + gas");
+
+  auto fine = env::DiscreteActionSet::Create({-1, -0.2f, 0, 0.2f, 1}, 0.8f);
+  ASSERT_TRUE(fine.ok());
+  ExplainInputs in = Inputs();
+  in.q.resize(20, 1.0f);
+  in.p.resize(20, 0.5f);
+  in.actions = &*fine;
+  StatusOr<proto::Explanation> e = BuildExplanation(in, &window);
+  ASSERT_TRUE(e.ok()) << e.status();
+  ASSERT_EQ(e->actions_size(), 20);
+  EXPECT_EQ(e->actions(1).name(), "left 0.2 + gas + brake");
+  EXPECT_EQ(e->actions(3).name(), "right 0.2 + gas + brake");
+  EXPECT_EQ(e->actions(18).name(), "right 0.2 + coast");
+  EXPECT_NE(e->text().find("right 0.2 + gas + brake"), std::string::npos)
+      << e->text();
+}
+
 TEST(BuildExplanationTest, WhyNotComparesBothActions) {
   RollingMinMax window(8);
   ExplainInputs in = Inputs();

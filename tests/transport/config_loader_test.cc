@@ -172,6 +172,38 @@ TEST(ConfigLoaderTest, StateSpecOfIsTheEnvSectionsShape) {
             std::string::npos);
 }
 
+// env.steer: a --set replaces the whole list ("a,b,c" or "[a,b,c]"); its
+// values must be in [-1, 1] and strictly increasing (that num_actions is 4 x
+// their count is agent::ActionSetOf's check, AgentEnvTest).
+TEST(ConfigLoaderTest, SteerValuesAreOneListInRangeAndIncreasing) {
+  auto c = LoadRunConfigFile("orchestration/configs/solve.textproto");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.steer=-1,-0.2,0,0.2,1", &*c).ok());
+  ASSERT_EQ(c->env().steer_size(), 5);
+  EXPECT_FLOAT_EQ(c->env().steer(1), -0.2f);
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok()) << ValidateEnvConfig(*c);
+  ASSERT_TRUE(ApplyConfigOverride("env.steer=[-1,1]", &*c).ok());
+  ASSERT_EQ(c->env().steer_size(), 2);  // replaced, not appended
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+  for (const char* bad : {"env.steer=1,-1", "env.steer=0,0", "env.steer=-2,0",
+                          "env.steer=0,nan"}) {
+    ASSERT_TRUE(ApplyConfigOverride(bad, &*c).ok()) << bad;
+    const Status s = ValidateEnvConfig(*c);
+    EXPECT_NE(s.message().find("env.steer values must be in [-1, 1] and "
+                               "strictly increasing"),
+              std::string::npos)
+        << bad << ": " << s;
+  }
+  ASSERT_TRUE(ApplyConfigOverride("env.steer=1,2,3,4,5,6,7,8,9,10", &*c).ok());
+  EXPECT_NE(ValidateEnvConfig(*c).message().find("at most 9"),
+            std::string::npos);
+  EXPECT_FALSE(ApplyConfigOverride("env.steer=1,x", &*c).ok());
+  EXPECT_FALSE(ApplyConfigOverride("env.steer=1] steer: [2", &*c).ok());
+  ASSERT_TRUE(ApplyConfigOverride("env.steer=", &*c).ok());
+  EXPECT_EQ(c->env().steer_size(), 0);
+  EXPECT_TRUE(ValidateEnvConfig(*c).ok());
+}
+
 // The state canvas: cpu unless the config names osmesa; anything else is
 // refused with the field's name.
 TEST(ConfigLoaderTest, StateBackendDefaultsToCpuAndUnknownNamesAreRefused) {
