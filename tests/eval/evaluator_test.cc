@@ -263,24 +263,16 @@ TEST_F(EvaluatorTest, RejectsBadOptionsAndAMismatchedCheckpoint) {
 
 // A run with env.steer's finer set (20 actions): the evaluator steps every
 // index, counts the set's own braking actions, and scores all 20.
-TEST(EvaluatorActionSetTest, AFinerSteerSetIsSteppedCountedAndScored) {
-  proto::RunConfig config = PaperConfig();
+TEST_F(EvaluatorTest, AFinerSteerSetIsSteppedCountedAndScored) {
+  proto::RunConfig config = *config_;
   const std::vector<float> steer = {-1, -0.2f, 0, 0.2f, 1};
   for (float v : steer) config.mutable_env()->add_steer(v);
   config.mutable_env()->set_num_actions(20);
   StatusOr<CheckpointWeights> w = LoadCheckpointWeights(
       config, WriteCheckpoint(config, "eval_test_steer5.ckpt"));
   ASSERT_TRUE(w.ok()) << w.status();
-  EvalOptions o;
-  o.episodes = 2;
-  o.seed_base = 40;
+  EvalOptions o = SmallOptions();
   o.epsilon = 1;  // uniform over the 20 actions
-  o.max_frames = 300;
-  o.calibration_episodes = 1;
-  o.calibration_interval = 40;
-  o.rollouts_per_action = 1;
-  o.calibration_epsilon = 1;
-  o.horizon_steps = 2;
   StatusOr<EvalResult> r = RunEvaluation(config, w->weights, o);
   ASSERT_TRUE(r.ok()) << r.status();
   auto set = env::DiscreteActionSet::Create(steer, env::kPaperBrake);
