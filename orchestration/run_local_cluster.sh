@@ -281,7 +281,10 @@ start() {
   setsid "$@" >> "$log" 2>&1 < /dev/null &
   PID[$name]=$!
   NAME_OF[$!]=$name
-  echo "$!" > "$RUN_DIR/$name.pid"  # for operators and tests
+  # For operators and tests; renamed into place, so a reader never sees the
+  # file empty.
+  echo "$!" > "$RUN_DIR/$name.pid.tmp"
+  mv -f "$RUN_DIR/$name.pid.tmp" "$RUN_DIR/$name.pid"
 }
 
 stop_one() {  # stop_one NAME TIMEOUT_S: SIGTERM, wait, SIGKILL if needed

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "proto/accounting.pb.h"
 #include "tests/integration/frame_mutator.h"
@@ -505,6 +507,22 @@ std::string Pgrep(const std::string& pattern) {
   return out;
 }
 
+// The pid in the script's RUN_DIR/NAME.pid once it names a process other
+// than `other` (0: any), or -1 after timeout_s. The script writes the file
+// after it spawns the process, which may already be logging by then.
+pid_t WaitForPidFile(const std::string& path, pid_t other, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(int64_t(timeout_s * 1000));
+  while (std::chrono::steady_clock::now() < end) {
+    const std::string text = ReadFile(path);
+    char* rest = nullptr;
+    const long pid = std::strtol(text.c_str(), &rest, 10);
+    if (rest != text.c_str() && pid > 0 && pid != other) return pid_t(pid);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
 // run_local_cluster.sh on this build's binaries: smoke preset, 2 actors,
 // 240 s, progress every 2 s, kSets (further --set values may be appended).
 std::vector<std::string> ScriptArgs(const std::string& run_dir) {
@@ -559,7 +577,8 @@ TEST(ClusterScriptTest, ChaosKillsEveryRoleInTurnAndEveryTransitionIsCounted) {
                                     120, &text))
       << script->Log();
   auto kill_and_await = [&](const std::string& role, const std::string& ready) {
-    const pid_t victim = std::stoi(ReadFile(run_dir + "/" + role + ".pid"));
+    const pid_t victim = WaitForPidFile(run_dir + "/" + role + ".pid", 0, 10);
+    ASSERT_GT(victim, 0) << role;
     const int ready_before =
         testing::CountOf(ReadFile(logs + role + ".log"), ready);
     ASSERT_EQ(kill(victim, SIGKILL), 0);
@@ -651,7 +670,8 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   ASSERT_TRUE(banner) << text;
   const std::string replay_port = (*banner)[1];
 
-  const pid_t victim = std::stoi(ReadFile(run_dir + "/actor-0.pid"));
+  const pid_t victim = WaitForPidFile(run_dir + "/actor-0.pid", 0, 10);
+  ASSERT_GT(victim, 0);
   // Literal counts, not a regex spanning the log: std::regex recurses once
   // per character a [\s\S]* spans, and a fast learner's actor log grows
   // long enough to overflow the stack.
@@ -661,7 +681,7 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
   ASSERT_TRUE(testing::WaitForCount(a0, "]: episode 0 ", 2, 60))
       << ReadFile(a0);
   ASSERT_TRUE(testing::WaitForCount(a1, "]: episode ", a1_before + 1, 60));
-  EXPECT_NE(std::stoi(ReadFile(run_dir + "/actor-0.pid")), victim);
+  EXPECT_GT(WaitForPidFile(run_dir + "/actor-0.pid", victim, 10), 0);
 
   EXPECT_EQ(script->Stop(SIGINT, 120), 0) << script->Log();
   const std::string summary = script->Log();
