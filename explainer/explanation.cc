@@ -284,7 +284,7 @@ std::string GroundTruthText(const proto::GroundTruthReply& reply,
     char line[256];
     std::snprintf(
         line, sizeof(line),
-        "  %2u %-24s MC %.2f [%.2f, %.2f] (%u/%u%s)  learning %s  "
+        "  %2u %-26s MC %.2f [%.2f, %.2f] (%u/%u%s)  learning %s  "
         "introspection %.2f (normalised %.2f)%s\n",
         a.action(),
         a.action() < static_cast<uint32_t>(e.actions_size())

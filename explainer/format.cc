@@ -33,7 +33,8 @@ std::string FormatExplanation(const proto::Explanation& e) {
   const bool success = e.actions_size() > 0 && e.actions(0).has_p_success();
   const bool calibrated =
       e.actions_size() > 0 && e.actions(0).calibrated_size();
-  out << "  #  action                        Q   P_learn"
+  // The widest name of a 9-steer set, "right 0.25 + coast + brake", fits.
+  out << "  #  action                          Q   P_learn"
       << (success ? "  P_success" : "") << "  P_intro_raw  "
       << "P_intro_rect  P_intro_norm"
       << (calibrated ? "   calibrated (95% interval)" : "") << "\n";
@@ -56,7 +57,7 @@ std::string FormatExplanation(const proto::Explanation& e) {
     char line[512];
     std::snprintf(
         line, sizeof(line),
-        "%3u  %-24s %8.3f  %8s%s  %11.3f  %12.3f  %12.3f%s%s%s%s\n", a.action(),
+        "%3u  %-26s %8.3f  %8s%s  %11.3f  %12.3f  %12.3f%s%s%s%s\n", a.action(),
         a.name().c_str(), a.q(), p_learning, p_success, a.p_introspection_raw(),
         a.p_introspection_rectified(), a.p_introspection_normalized(),
         a.introspection_defined() ? "" : "  (Q<=0: P=0)",
