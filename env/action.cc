@@ -59,18 +59,9 @@ const std::array<Action, kNumDiscreteActions>& DiscreteActions() {
 }
 
 StatusOr<Action> DiscreteAction(int index, float brake) {
-  if (index < 0 || index >= kNumDiscreteActions) {
-    return OutOfRangeError("discrete action index " + std::to_string(index) +
-                           " is not in [0, " +
-                           std::to_string(kNumDiscreteActions) + ")");
-  }
-  if (!(brake > 0 && brake <= 1)) {
-    return InvalidArgumentError("discrete action brake " +
-                                std::to_string(brake) + " is not in (0, 1]");
-  }
-  Action a = DiscreteActions()[index];
-  if (a.brake > 0) a.brake = brake;
-  return a;
+  XG_ASSIGN_OR_RETURN(const DiscreteActionSet set,
+                      DiscreteActionSet::Create({}, brake));
+  return set.At(index);
 }
 
 namespace {

@@ -36,8 +36,10 @@ inline constexpr float kPaperBrake = 0.2f;
 // 0.2, gas 0 with brake 0; steer -1, 0, +1 fastest.
 const std::array<Action, kNumDiscreteActions>& DiscreteActions();
 
-// OutOfRange unless 0 <= index < kNumDiscreteActions; InvalidArgument
-// unless 0 < brake <= 1. The braking actions (0-2, 6-8) brake at `brake`.
+// The paper's set's action `index` (DiscreteActionSet::Create({}, brake)
+// .At(index)): InvalidArgument unless 0 < brake <= 1, OutOfRange unless
+// 0 <= index < kNumDiscreteActions. The braking actions (0-2, 6-8) brake at
+// `brake`.
 StatusOr<Action> DiscreteAction(int index, float brake = kPaperBrake);
 
 // A discrete set a preset chooses (env.steer, env.brake): the paper's four

@@ -218,15 +218,14 @@ Status ScoreEpisodeStates(const proto::EnvConfig& env_config,
 }
 
 // The introspection pass in (episode, step) order through the explainer's
-// own BuildExplanation, so the normalisation window is the served one.
+// own BuildExplanation, so the normalisation window is the served one;
+// `actions` names the actions.
 StatusOr<std::vector<CalibrationSample>> BuildSamples(
-    const proto::RunConfig& config,
+    const proto::RunConfig& config, const env::DiscreteActionSet& actions,
     const std::vector<std::vector<StateRecord>>& per_episode) {
   const proto::ExplainerConfig& ec = config.explainer();
   explainer::RollingMinMax window(
       ec.normalization_window() > 0 ? ec.normalization_window() : 256);
-  XG_ASSIGN_OR_RETURN(const env::DiscreteActionSet actions,
-                      agent::ActionSetOf(config.env()));
   std::vector<CalibrationSample> samples;
   for (const std::vector<StateRecord>& records : per_episode) {
     for (const StateRecord& r : records) {
@@ -312,7 +311,8 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
   XG_RETURN_IF_ERROR(ValidateOptions(options));
   const proto::EnvConfig env_config =
       EvalEnvConfig(config.env(), options.max_frames);
-  XG_RETURN_IF_ERROR(agent::ActionSetOf(env_config).status());
+  XG_ASSIGN_OR_RETURN(const env::DiscreteActionSet actions,
+                      agent::ActionSetOf(env_config));
   const auto start = std::chrono::steady_clock::now();
   const int n = options.episodes;
   EvalResult out;
@@ -362,7 +362,7 @@ StatusOr<EvalResult> RunEvaluation(const proto::RunConfig& config,
 
   XG_RETURN_IF_ERROR(setup_error);
   for (const Status& s : errors) XG_RETURN_IF_ERROR(s);
-  XG_ASSIGN_OR_RETURN(out.calibration, BuildSamples(config, records));
+  XG_ASSIGN_OR_RETURN(out.calibration, BuildSamples(config, actions, records));
   for (uint64_t s : rollout_steps) out.rollout_agent_steps += s;
   out.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)

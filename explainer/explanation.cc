@@ -160,9 +160,9 @@ StatusOr<proto::Explanation> BuildExplanation(const ExplainInputs& inputs,
       "the raw values of all actions in the last " +
       std::to_string(range.states) + " explained states (window " +
       std::to_string(window->window_states()) + ", this one included)");
-  const env::DiscreteActionSet paper;
+  static const env::DiscreteActionSet kPaper;
   const env::DiscreteActionSet& names =
-      inputs.actions != nullptr ? *inputs.actions : paper;
+      inputs.actions != nullptr ? *inputs.actions : kPaper;
   for (int i = 0; i < n; ++i) {
     proto::ActionExplanation* a = e.add_actions();
     a->set_action(i);

@@ -50,12 +50,12 @@ Status ReplaceRepeatedScalar(const std::string& assignment,
     return InvalidArgumentError("override '" + assignment +
                                 "': a list of values is a,b,c");
   }
-  pb::Message* parsed = message->New();
-  std::unique_ptr<pb::Message> owner(parsed);
+  std::unique_ptr<pb::Message> parsed(message->New());
   FirstErrorCollector errors;
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
-  if (!parser.ParseFromString(field->name() + ": [" + list + "]", parsed)) {
+  if (!parser.ParseFromString(field->name() + ": [" + list + "]",
+                              parsed.get())) {
     return InvalidArgumentError(
         "override '" + assignment + "': bad values for " + field->full_name() +
         (errors.error().empty() ? std::string() : " (" + errors.error() + ")"));
