@@ -14,7 +14,9 @@
 #          prints the best row's lap-finish rate and mean return of
 #          RUN_DIR/validation.csv ("95% laps, 921.4"; nothing when there is
 #          no row yet)
-# Environment: XGDRL_BUILD_DIR (default build/).
+# Environment: XGDRL_BUILD_DIR (default build/); XGDRL_VALIDATION_KEEP_DIR,
+#   when set, keeps every scored copy there as step-N.ckpt (a hard link:
+#   for choosing among a run's checkpoints afterwards).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
@@ -39,6 +41,9 @@ fi
 [ $# -eq 3 ] || { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3"
 [ -f "$RUN_DIR/learner.ckpt" ] || exit 0
+# Nothing new since the last score (the stamp has that checkpoint's mtime).
+stamp="$RUN_DIR/validation/validated.stamp"
+[ ! -f "$stamp" ] || [ "$RUN_DIR/learner.ckpt" -nt "$stamp" ] || exit 0
 mkdir -p "$RUN_DIR/validation"
 candidate="$RUN_DIR/validation/candidate.ckpt"
 out="$RUN_DIR/validation/latest"
@@ -51,6 +56,10 @@ mean="$(field return_mean)" laps="$(field lap_finish_rate)" step="$(field learne
 csv="$RUN_DIR/validation.csv"
 best="$(best_of "$csv")"
 [ -f "$csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$csv"
+if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then
+  mkdir -p "$XGDRL_VALIDATION_KEEP_DIR"
+  ln -f "$candidate" "$XGDRL_VALIDATION_KEEP_DIR/step-$step.ckpt"
+fi
 is_best=0
 if beats "$laps" "$mean" "$best"; then
   mv "$candidate" "$RUN_DIR/best.ckpt"
@@ -58,6 +67,5 @@ if beats "$laps" "$mean" "$best"; then
 fi
 echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$csv"
 # The supervisor validates the final checkpoint unless this one is it.
-touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" \
-  "$RUN_DIR/validation/validated.stamp"
+touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" "$stamp"
 rm -f "$candidate"

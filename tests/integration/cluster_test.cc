@@ -744,13 +744,16 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
 
 // A preset budget (learner.max_wall_time_s) ends the run by itself, with
 // no --episodes or --duration; periodic validation scores the learner's
-// checkpoints and keeps the best as best.ckpt, also after the final one.
+// checkpoints and keeps the best as best.ckpt, also after the final one;
+// XGDRL_VALIDATION_KEEP_DIR keeps every scored checkpoint, none twice.
 TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   const std::string dir = TempDir("budget");
   const std::string run_dir = dir + "/run";
+  const std::string keep_dir = dir + "/kept";
   const std::string build_dir =
       std::filesystem::path(XGDRL_ACTOR_BIN).parent_path().parent_path();
   setenv("XGDRL_BUILD_DIR", build_dir.c_str(), 1);
+  setenv("XGDRL_VALIDATION_KEEP_DIR", keep_dir.c_str(), 1);
   std::vector<std::string> args = {"/bin/bash",
                                    "orchestration/run_local_cluster.sh",
                                    "--no-build",
@@ -771,7 +774,9 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
     args.push_back(set);
   }
   Process script(args, dir + "/script.log");
-  EXPECT_EQ(script.Wait(240), 0) << script.Log();
+  const int exit_code = script.Wait(240);
+  unsetenv("XGDRL_VALIDATION_KEEP_DIR");
+  EXPECT_EQ(exit_code, 0) << script.Log();
   const std::string log = script.Log();
   EXPECT_NE(log.find("the learner reached its budget"), std::string::npos)
       << log;
@@ -789,6 +794,7 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   EXPECT_EQ(line, "unix_time_s,learner_step,return_mean,lap_finish_rate,best");
   int n = 0;
   double best = -1e300, best_laps = -1;
+  std::set<std::string> steps;
   while (std::getline(rows, line)) {
     std::vector<std::string> cells;
     std::stringstream cell(line);
@@ -798,9 +804,24 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
     const bool better = laps > best_laps || (laps == best_laps && mean > best);
     EXPECT_EQ(cells[4], better ? "1" : "0") << line;
     if (better) best = mean, best_laps = laps;
+    EXPECT_TRUE(
+        std::filesystem::exists(keep_dir + "/step-" + cells[1] + ".ckpt"))
+        << line;
+    steps.insert(cells[1]);
     ++n;
   }
   EXPECT_GE(n, 2);
+  EXPECT_EQ(static_cast<size_t>(
+                std::distance(std::filesystem::directory_iterator(keep_dir),
+                              std::filesystem::directory_iterator())),
+            steps.size());
+  // The final checkpoint was scored, so scoring again adds no row.
+  const std::string csv = ReadFile(run_dir + "/validation.csv");
+  Process again({"/bin/bash", "orchestration/validate_checkpoint.sh", run_dir,
+                 "1", "2000000"},
+                dir + "/again.log");
+  EXPECT_EQ(again.Wait(60), 0) << again.Log();
+  EXPECT_EQ(ReadFile(run_dir + "/validation.csv"), csv);
   EXPECT_EQ(Pgrep(run_dir), "");
 }
 
