@@ -19,3 +19,9 @@ add_test(NAME missed_tiles_report
           ${PROJECT_SOURCE_DIR} $<TARGET_FILE:xgdrl-env>
           ${CMAKE_CURRENT_BINARY_DIR}/missed_tiles_out)
 set_tests_properties(missed_tiles_report PROPERTIES LABELS unit TIMEOUT 60)
+
+# orchestration/report/checkpoint_selection.py with a stand-in xgdrl-eval.
+add_test(NAME checkpoint_selection_report
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_checkpoint_selection.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_selection_out)
+set_tests_properties(checkpoint_selection_report PROPERTIES LABELS unit TIMEOUT 60)
