@@ -2,24 +2,25 @@
 """Which checkpoint each selection rule would keep, from a run's validation.
 
 Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--cadence S]
-           [--confirm-top K] [--confirm-episodes N] [--confirm-seed-base B]
-           [--validation-episodes V] RUN_DIR KEPT_DIR
+           [--validation-episodes V] [--confirm-episodes N]
+           [--judge-episodes J] [--judge-seed-base B] RUN_DIR KEPT_DIR
 
-RUN_DIR/validation.csv has one row per scored checkpoint (its learner step,
-mean return and lap-finish rate on the validation seeds) and KEPT_DIR holds
-each one as step-N.ckpt (validate_checkpoint.sh with
-XGDRL_VALIDATION_KEEP_DIR). Three rules, all on validation seeds only:
+RUN_DIR/validation.csv has one row per scored checkpoint, in time order (its
+learner step, mean return and lap-finish rate on V validation seeds from
+2000000, default 100), and KEPT_DIR holds each one as step-N.ckpt
+(validate_checkpoint.sh with XGDRL_VALIDATION_KEEP_DIR). Three rules, all on
+validation seeds:
   every    the best row (most laps, then the higher mean): best.ckpt;
   cadence  the best of the rows a validation every S seconds would have
            scored (default 300: the first row at or after each multiple of
            S since the first row);
-  confirm  the top K rows (default 5) scored again on N more validation
-           seeds (default 200, from B, default 2000100: after the run's
-           V, default 100), the best of the pooled scores.
-Prints a markdown table (rule, step, laps and mean on the validation, the
-confirmation's pooled laps and mean) and writes RUN_DIR/selection.csv; the
-test evaluation of the picks is left to xgdrl-eval. Exit status 2 on bad
-input.
+  confirm  rows in time order; one that beats the best so far is scored
+           again on N more validation seeds (default 200, from 2000000 + V)
+           and its pooled score (V + N seeds) is what later rows must beat.
+Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
+neither validation nor test seeds), so rules are compared without the test
+tracks. Prints a markdown table and writes RUN_DIR/selection.csv (one row
+per pick, then one per confirmed row). Exit status 2 on bad input.
 """
 import argparse
 import csv
@@ -29,24 +30,21 @@ import subprocess
 import sys
 import tempfile
 
+VALIDATION_SEED_BASE = 2000000
+
 
 def fail(message):
     print(f"checkpoint_selection.py: {message}", file=sys.stderr)
     sys.exit(2)
 
 
-def rank(row):
-    return (row["laps"], row["mean"])
-
-
 def read_rows(path):
     try:
         with open(path, newline="") as f:
             rows = [{"time": int(r["unix_time_s"]), "step": int(r["learner_step"]),
-                     "mean": float(r["return_mean"]),
-                     "laps": float(r["lap_finish_rate"])}
+                     "score": (float(r["lap_finish_rate"]), float(r["return_mean"]))}
                     for r in csv.DictReader(f)]
-    except (OSError, KeyError, ValueError) as e:
+    except (OSError, KeyError, ValueError, TypeError) as e:
         fail(f"{path}: {e}")
     if not rows:
         fail(f"{path}: no rows")
@@ -62,15 +60,43 @@ def cadence_rows(rows, period):
     return taken
 
 
-def score(xgdrl_eval, checkpoint, episodes, seed_base):
-    with tempfile.TemporaryDirectory() as out:
-        subprocess.run([xgdrl_eval, "--checkpoint", checkpoint, "--episodes",
-                        str(episodes), "--seed-base", str(seed_base),
-                        "--workers", "2", "--out", out],
-                       check=True, stdout=subprocess.DEVNULL)
-        with open(os.path.join(out, "eval_summary.json")) as f:
-            summary = json.load(f)
-    return summary["lap_finish_rate"], summary["return_mean"]
+class Scorer:
+    """xgdrl-eval on a checkpoint: (lap-finish rate, mean return)."""
+
+    def __init__(self, xgdrl_eval):
+        self.xgdrl_eval = xgdrl_eval
+
+    def __call__(self, checkpoint, episodes, seed_base):
+        if not os.path.exists(checkpoint):
+            fail(f"{checkpoint} is missing")
+        with tempfile.TemporaryDirectory() as out:
+            subprocess.run([self.xgdrl_eval, "--checkpoint", checkpoint,
+                            "--episodes", str(episodes), "--seed-base",
+                            str(seed_base), "--workers", "2", "--out", out],
+                           check=True, stdout=subprocess.DEVNULL)
+            with open(os.path.join(out, "eval_summary.json")) as f:
+                summary = json.load(f)
+        return summary["lap_finish_rate"], summary["return_mean"]
+
+
+def pooled(a, n, b, m):
+    return tuple((x * n + y * m) / (n + m) for x, y in zip(a, b))
+
+
+def confirm_rule(rows, score, args):
+    """The confirm rule's pick and the rows it confirmed."""
+    best, confirmed = None, []
+    for row in rows:
+        if best is not None and row["score"] <= best["pooled"]:
+            continue
+        again = score(row["path"], args.confirm_episodes,
+                      VALIDATION_SEED_BASE + args.validation_episodes)
+        row = dict(row, pooled=pooled(row["score"], args.validation_episodes,
+                                      again, args.confirm_episodes))
+        confirmed.append(row)
+        if best is None or row["pooled"] > best["pooled"]:
+            best = row
+    return best, confirmed
 
 
 def main():
@@ -80,55 +106,55 @@ def main():
     parser.add_argument("--xgdrl-eval",
                         default=os.path.join(root, "build/bin/xgdrl-eval"))
     parser.add_argument("--cadence", type=int, default=300)
-    parser.add_argument("--confirm-top", type=int, default=5)
-    parser.add_argument("--confirm-episodes", type=int, default=200)
-    parser.add_argument("--confirm-seed-base", type=int, default=2000100)
     parser.add_argument("--validation-episodes", type=int, default=100)
+    parser.add_argument("--confirm-episodes", type=int, default=200)
+    parser.add_argument("--judge-episodes", type=int, default=200)
+    parser.add_argument("--judge-seed-base", type=int, default=3000000)
     parser.add_argument("run_dir")
     parser.add_argument("kept_dir")
     args = parser.parse_args()
-    if min(args.cadence, args.confirm_top, args.confirm_episodes,
-           args.validation_episodes) <= 0:
-        fail("--cadence, --confirm-top, --confirm-episodes and "
-             "--validation-episodes must be > 0")
+    if min(args.cadence, args.validation_episodes, args.confirm_episodes,
+           args.judge_episodes) <= 0:
+        fail("--cadence and the episode counts must be > 0")
     rows = read_rows(os.path.join(args.run_dir, "validation.csv"))
-    episodes = args.validation_episodes  # the rows' weight in the pooling
     for row in rows:
         row["path"] = os.path.join(args.kept_dir, f"step-{row['step']}.ckpt")
-    picks = [("every", max(rows, key=rank), None),
-             (f"cadence {args.cadence}s", max(cadence_rows(rows, args.cadence),
-                                              key=rank), None)]
-    top = sorted(rows, key=rank, reverse=True)[:args.confirm_top]
-    pooled = []
-    for row in top:
-        if not os.path.exists(row["path"]):
-            fail(f"{row['path']} is missing")
-        laps, mean = score(args.xgdrl_eval, row["path"], args.confirm_episodes,
-                           args.confirm_seed_base)
-        n = episodes + args.confirm_episodes
-        pooled.append((((row["laps"] * episodes + laps * args.confirm_episodes) / n,
-                        (row["mean"] * episodes + mean * args.confirm_episodes) / n),
-                       row))
-    best_pooled = max(pooled, key=lambda p: p[0])
-    picks.append((f"confirm top {args.confirm_top}", best_pooled[1],
-                  best_pooled[0]))
+    score = Scorer(args.xgdrl_eval)
+    best_key = lambda row: row["score"]
+    confirmed_pick, confirmed = confirm_rule(rows, score, args)
+    picks = [("every", max(rows, key=best_key)),
+             (f"cadence {args.cadence}s",
+              max(cadence_rows(rows, args.cadence), key=best_key)),
+             ("confirm", confirmed_pick)]
+    judged = {}
+    for _, row in picks:
+        if row["path"] not in judged:
+            judged[row["path"]] = score(row["path"], args.judge_episodes,
+                                        args.judge_seed_base)
     out_path = os.path.join(args.run_dir, "selection.csv")
     with open(out_path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["rule", "learner_step", "validation_laps", "validation_mean",
-                    "pooled_laps", "pooled_mean", "checkpoint"])
-        print("| rule | step | validation laps | validation mean | "
-              "pooled laps | pooled mean |\n|---|---|---|---|---|---|")
-        for name, row, pool in picks:
-            cells = [name, row["step"], f"{row['laps']:.2f}", f"{row['mean']:.1f}",
-                     f"{pool[0]:.3f}" if pool else "", f"{pool[1]:.1f}" if pool else ""]
-            print("| " + " | ".join(str(c) for c in cells) + " |")
+        w.writerow(["rule", "learner_step", "validation_laps",
+                    "validation_mean", "pooled_laps", "pooled_mean",
+                    "judge_laps", "judge_mean", "checkpoint"])
+        print("| rule | step | validation laps, mean | pooled laps, mean | "
+              f"judged on {args.judge_episodes} seeds from "
+              f"{args.judge_seed_base}: laps, mean |\n|---|---|---|---|---|")
+        for name, row in picks + [("confirmed", r) for r in confirmed]:
+            pool = row.get("pooled")
+            judge = judged.get(row["path"]) if name != "confirmed" else None
+            cells = [name, row["step"], f"{row['score'][0]:.2f}",
+                     f"{row['score'][1]:.1f}",
+                     f"{pool[0]:.3f}" if pool else "",
+                     f"{pool[1]:.1f}" if pool else "",
+                     f"{judge[0]:.3f}" if judge else "",
+                     f"{judge[1]:.1f}" if judge else ""]
             w.writerow(cells + [row["path"]])
-        for pool, row in pooled:
-            w.writerow(["confirmed", row["step"], f"{row['laps']:.2f}",
-                        f"{row['mean']:.1f}", f"{pool[0]:.3f}", f"{pool[1]:.1f}",
-                        row["path"]])
-    print(f"(wrote {out_path})")
+            if name != "confirmed":
+                pair = lambda a, b: f"{a}, {b}" if a else "-"
+                print(f"| {name} | {row['step']} | {pair(cells[2], cells[3])} | "
+                      f"{pair(cells[4], cells[5])} | {pair(cells[6], cells[7])} |")
+    print(f"({len(confirmed)} rows confirmed; wrote {out_path})")
 
 
 if __name__ == "__main__":

@@ -1,51 +1,64 @@
 #!/usr/bin/env bash
 # orchestration/report/checkpoint_selection.py on a made-up validation.csv,
 # with a stand-in xgdrl-eval that scores each checkpoint from a table: the
-# best row, the best of the rows a 300 s cadence scores, and the best of the
-# top 3 after their confirmation are three different checkpoints; a missing
-# checkpoint or an empty csv is refused with exit status 2.
+# best row, the best of the rows a 300 s cadence scores and the confirm
+# rule's pick are three different checkpoints, each judged once on the
+# judge seeds; a missing checkpoint, an empty csv or one without the score
+# columns is refused with exit status 2.
 set -euo pipefail
 ROOT="$1" OUT="$2"
-rm -rf "$OUT" && mkdir -p "$OUT/run" "$OUT/kept" "$OUT/empty"
+rm -rf "$OUT" && mkdir -p "$OUT/run" "$OUT/kept" "$OUT/empty" "$OUT/old"
+header="unix_time_s,learner_step,return_mean,lap_finish_rate,best"
 {
-  echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best"
+  echo "$header"
   echo "1000,1,800,0.50,1"
   echo "1060,2,900,0.90,1"
   echo "1120,3,890,0.80,0"
   echo "1300,4,905,0.85,0"
-  echo "1360,5,910,0.88,0"
+  echo "1360,5,910,0.89,0"
   echo "1600,6,880,0.70,0"
 } > "$OUT/run/validation.csv"
 for step in 1 2 3 4 5 6; do touch "$OUT/kept/step-$step.ckpt"; done
-# The confirmation's lap rates: step 5 confirms best once pooled.
+# Confirmation (seeds from 2000100) lap rates by checkpoint; 0.6 on the
+# judge's seeds (3000000). Pooled: step 2 0.833, step 4 0.883, step 5 0.930.
 cat > "$OUT/eval" <<'STUB'
 #!/usr/bin/env bash
 while [ $# -gt 0 ]; do
-  case "$1" in --checkpoint) ckpt="$2" ;; --out) out="$2" ;; esac; shift 2
+  case "$1" in
+    --checkpoint) ckpt="$2" ;; --out) out="$2" ;; --seed-base) base="$2" ;;
+  esac; shift 2
 done
-case "$(basename "$ckpt")" in
-  step-2.ckpt) laps=0.80 ;; step-4.ckpt) laps=0.90 ;; step-5.ckpt) laps=0.95 ;;
-  *) laps=0 ;;
+name="$(basename "$ckpt")"
+echo "$name $base" >> "$(dirname "$0")/calls"
+case "$base:$name" in
+  3000000:*) laps=0.60 ;;
+  2000100:step-1.ckpt) laps=0.50 ;; 2000100:step-2.ckpt) laps=0.80 ;;
+  2000100:step-4.ckpt) laps=0.90 ;; 2000100:step-5.ckpt) laps=0.95 ;;
+  *) echo "unexpected $base:$name" >&2; exit 1 ;;
 esac
 mkdir -p "$out"
 echo "{\"lap_finish_rate\": $laps, \"return_mean\": 900}" > "$out/eval_summary.json"
 STUB
 chmod +x "$OUT/eval"
 tool="$ROOT/orchestration/report/checkpoint_selection.py"
-table="$("$tool" --xgdrl-eval "$OUT/eval" --confirm-top 3 "$OUT/run" "$OUT/kept")"
-echo "$table"
-pick() { awk -F, -v r="$1" '$1 == r { print $2 }' "$OUT/run/selection.csv"; }
+"$tool" --xgdrl-eval "$OUT/eval" "$OUT/run" "$OUT/kept"
+csv="$OUT/run/selection.csv"
+pick() { awk -F, -v r="$1" '$1 == r { print $2 }' "$csv"; }
 [ "$(pick every)" = 2 ] || { echo "every picked $(pick every), not 2"; exit 1; }
 [ "$(pick 'cadence 300s')" = 4 ] || { echo "cadence picked $(pick 'cadence 300s'), not 4"; exit 1; }
-[ "$(pick 'confirm top 3')" = 5 ] || { echo "confirm picked $(pick 'confirm top 3'), not 5"; exit 1; }
-grep -q "^confirm top 3,5,0.88,910.0,0.927,903.3," "$OUT/run/selection.csv" ||
-  { echo "pooled score of step 5 wrong"; exit 1; }
-[ "$(grep -c '^confirmed,' "$OUT/run/selection.csv")" = 3 ] || { echo "not 3 confirmed rows"; exit 1; }
-echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$OUT/empty/validation.csv"
+[ "$(pick confirm)" = 5 ] || { echo "confirm picked $(pick confirm), not 5"; exit 1; }
+grep -q "^confirm,5,0.89,910.0,0.930,903.3,0.600,900.0," "$csv" ||
+  { echo "step 5's pooled or judged score is wrong"; exit 1; }
+[ "$(awk -F, '$1 == "confirmed" { printf "%s ", $2 }' "$csv")" = "1 2 4 5 " ] ||
+  { echo "confirmed rows are not steps 1 2 4 5"; exit 1; }
+[ "$(grep -c ' 3000000$' "$OUT/calls")" = 3 ] || { echo "picks not judged once each"; exit 1; }
+echo "$header" > "$OUT/empty/validation.csv"
+echo "unix_time_s,learner_step,return_mean" > "$OUT/old/validation.csv"
+echo "1000,1,800" >> "$OUT/old/validation.csv"
 rm "$OUT/kept/step-5.ckpt"
-for bad in "$OUT/run" "$OUT/empty"; do
+for bad in run empty old; do
   rc=0
-  "$tool" --xgdrl-eval "$OUT/eval" --confirm-top 3 "$bad" "$OUT/kept" >/dev/null 2>&1 || rc=$?
+  "$tool" --xgdrl-eval "$OUT/eval" "$OUT/$bad" "$OUT/kept" >/dev/null 2>&1 || rc=$?
   [ "$rc" -eq 2 ] || { echo "$bad gave exit $rc, not 2"; exit 1; }
 done
 echo "checkpoint selection ok"
