@@ -45,7 +45,9 @@
 # learner.ckpt is scored every every_s seconds by xgdrl-eval on
 # validation.episodes seeds from validation.seed_base (greedy, unshaped);
 # the best is kept as RUN_DIR/best.ckpt, scores in RUN_DIR/validation.csv,
-# and the progress line shows the latest and best score.
+# and the progress line shows the latest and best score; with
+# validation.confirm_episodes > 0 a new best is first scored on that many
+# more seeds (orchestration/validate_checkpoint.sh).
 #
 # Ctrl-C (or SIGTERM) stops actors first (they drain their unacknowledged
 # chunks), then the learner (checkpoint), then the replay (checkpoint), and
@@ -153,6 +155,7 @@ if [ -z "$EPISODES" ] && [ -z "$DURATION" ] && [ "$HAS_BUDGET" = 0 ]; then EPISO
 VALIDATE_EVERY="$(config_number every_s validation.every_s)"
 VALIDATE_EPISODES="$(config_number episodes validation.episodes)"
 VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
+VALIDATE_CONFIRM="$(config_number confirm_episodes validation.confirm_episodes)"
 [ "$VALIDATE_EPISODES" -ge 1 ] 2>/dev/null || VALIDATE_EPISODES=10
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
 mkdir -p "$RUN_DIR/logs" "$RUN_DIR/accounting" || die "cannot create $RUN_DIR"
@@ -556,7 +559,7 @@ else BUDGET_TEXT="the preset's (learner.max_env_frames / max_wall_time_s)"; fi
 ACTORS_TEXT="$ACTORS actors"
 [ "$REMOTE_ACTORS" = 0 ] || ACTORS_TEXT="$ACTORS actors here, $REMOTE_ACTORS elsewhere (orchestration/run_actors.sh --run-dir $RUN_DIR --first-id $ACTORS --count $REMOTE_ACTORS)"
 VALIDATION_TEXT=off
-[ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE -> $RUN_DIR/best.ckpt"
+[ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE$([ "$VALIDATE_CONFIRM" -gt 0 ] && echo " (a new best confirmed on $VALIDATE_CONFIRM more)") -> $RUN_DIR/best.ckpt"
 cat <<EOF
 xgdrl local cluster: $ACTORS_TEXT, config $CONFIG
   run dir    $RUN_DIR$RESUMED_TEXT
@@ -583,7 +586,7 @@ best_score() { "$ROOT/orchestration/validate_checkpoint.sh" --best "$RUN_DIR"; }
 start_validation() {
   [ -f "$RUN_DIR/learner.ckpt" ] || return 0
   XGDRL_BUILD_DIR="$BUILD_DIR" setsid "$ROOT/orchestration/validate_checkpoint.sh" \
-    "$RUN_DIR" "$VALIDATE_EPISODES" "$VALIDATE_SEED_BASE" \
+    "$RUN_DIR" "$VALIDATE_EPISODES" "$VALIDATE_SEED_BASE" "$VALIDATE_CONFIRM" \
     >> "$LOGS/validation.log" 2>&1 < /dev/null &
   VALIDATION_PID=$!
 }

@@ -1,31 +1,41 @@
 #!/usr/bin/env bash
 # Scores a copy of RUN_DIR/learner.ckpt with xgdrl-eval (greedy, unshaped
 # reward, 1000 frames) on EPISODES seeds from SEED_BASE, appends a row to
-# RUN_DIR/validation.csv (unix_time_s,learner_step,return_mean,
-# lap_finish_rate,best) and makes the copy RUN_DIR/best.ckpt when it beats
-# every earlier row: a higher lap-finish rate, or the same rate and a higher
-# mean return (laps first: the solve bar is laps on 90% of tracks, and a
-# lap missed by a few tiles costs the return little). Nothing is written unless the evaluation
-# finished, so a SIGTERM (run_local_cluster.sh sends one to the whole
-# process group on Ctrl-C) leaves the run as it was.
+# RUN_DIR/validation.csv and makes the copy RUN_DIR/best.ckpt when its score
+# beats the best row's: a higher lap-finish rate, or the same rate and a
+# higher mean return (laps first: the solve bar is laps on 90% of tracks,
+# and a lap missed by a few tiles costs the return little). With
+# CONFIRM_EPISODES > 0 a copy that beats the best on the EPISODES seeds is
+# scored again on CONFIRM_EPISODES more (from SEED_BASE + EPISODES), and its
+# score is the pooled one: of many checkpoints, the one with the highest
+# score on 100 seeds is likely the luckiest as well as good. Nothing is
+# written unless the evaluations finished, so a SIGTERM (run_local_cluster.sh
+# sends one to the whole process group on Ctrl-C) leaves the run as it was.
+# A checkpoint no newer than the last one scored is not scored again.
+#
+# validation.csv: unix_time_s,learner_step,return_mean,lap_finish_rate (on
+# the EPISODES seeds),best (1: became best.ckpt),confirm_episodes (0: not
+# confirmed),score_return_mean,score_lap_finish_rate (the score compared).
 #
 # Usage: orchestration/validate_checkpoint.sh RUN_DIR EPISODES SEED_BASE
+#            [CONFIRM_EPISODES]
 #        orchestration/validate_checkpoint.sh --best RUN_DIR
-#          prints the best row's lap-finish rate and mean return of
-#          RUN_DIR/validation.csv ("95% laps, 921.4"; nothing when there is
-#          no row yet)
+#          prints the best row's score ("95% laps, 921.4"; nothing when
+#          there is no row yet)
 # Environment: XGDRL_BUILD_DIR (default build/); XGDRL_VALIDATION_KEEP_DIR,
 #   when set, keeps every scored copy there as step-N.ckpt (a hard link:
 #   for choosing among a run's checkpoints afterwards).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
-# The best row so far as "lap_finish_rate return_mean" (the one reading of
+HEADER="unix_time_s,learner_step,return_mean,lap_finish_rate,best,confirm_episodes,score_return_mean,score_lap_finish_rate"
+# The best row's score as "lap_finish_rate return_mean" (the one reading of
 # validation.csv's scores), at full precision: awk's default %.6g once made
-# a better score look worse.
+# a better score look worse. The best row is the last one marked best; a
+# file from before the score columns is scored by its validation columns.
 best_of() {
-  awk -F, 'NR > 1 && (!n || $4 + 0 > l || ($4 + 0 == l && $3 + 0 > m)) {
-             l = $4 + 0; m = $3 + 0; n = 1 }
+  awk -F, 'NR > 1 && $5 == "1" { l = (NF >= 8 ? $8 : $4) + 0
+                                 m = (NF >= 8 ? $7 : $3) + 0; n = 1 }
            END { if (n) printf "%.17g %.17g\n", l, m }' "$1" 2>/dev/null || true
 }
 # Whether (laps, mean) beats the best row "L M" (or there is none).
@@ -38,34 +48,53 @@ if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
   [ -z "$best" ] || echo "$best" | awk '{ printf "%.0f%% laps, %.1f\n", 100 * $1, $2 }'
   exit 0
 fi
-[ $# -eq 3 ] || { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3"
+[ $# -eq 3 ] || [ $# -eq 4 ] || { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3" CONFIRM="${4:-0}"
 [ -f "$RUN_DIR/learner.ckpt" ] || exit 0
-# Nothing new since the last score (the stamp has that checkpoint's mtime).
-stamp="$RUN_DIR/validation/validated.stamp"
+stamp="$RUN_DIR/validation/validated.stamp"  # the last scored one's mtime
 [ ! -f "$stamp" ] || [ "$RUN_DIR/learner.ckpt" -nt "$stamp" ] || exit 0
 mkdir -p "$RUN_DIR/validation"
 candidate="$RUN_DIR/validation/candidate.ckpt"
-out="$RUN_DIR/validation/latest"
 cp -p "$RUN_DIR/learner.ckpt" "$candidate"  # -p: its mtime says which one
-"$BIN/xgdrl-eval" --checkpoint "$candidate" --episodes "$EPISODES" \
-  --seed-base "$SEED_BASE" --workers 1 --out "$out" > "$RUN_DIR/validation/eval.log" 2>&1
-field() { grep -oE "\"$1\": [-0-9.e+]+" "$out/eval_summary.json" | awk '{print $2}'; }
-mean="$(field return_mean)" laps="$(field lap_finish_rate)" step="$(field learner_step)"
-[ -n "$mean" ] || { echo "validate_checkpoint.sh: no return_mean in $out" >&2; exit 1; }
+# score OUT EPISODES SEED_BASE: xgdrl-eval into RUN_DIR/validation/OUT;
+# sets mean, laps and step.
+score() {
+  local out="$RUN_DIR/validation/$1"
+  "$BIN/xgdrl-eval" --checkpoint "$candidate" --episodes "$2" \
+    --seed-base "$3" --workers 1 --out "$out" > "$out.log" 2>&1 ||
+    { echo "validate_checkpoint.sh: xgdrl-eval failed, see $out.log" >&2; exit 1; }
+  field() { grep -oE "\"$1\": [-0-9.e+]+" "$out/eval_summary.json" | awk '{print $2}'; }
+  mean="$(field return_mean)" laps="$(field lap_finish_rate)" step="$(field learner_step)"
+  [ -n "$mean" ] || { echo "validate_checkpoint.sh: no return_mean in $out" >&2; exit 1; }
+}
+score latest "$EPISODES" "$SEED_BASE"
 csv="$RUN_DIR/validation.csv"
 best="$(best_of "$csv")"
-[ -f "$csv" ] || echo "unix_time_s,learner_step,return_mean,lap_finish_rate,best" > "$csv"
+score_mean="$mean" score_laps="$laps" confirmed=0
+if [ "$CONFIRM" -gt 0 ] && beats "$laps" "$mean" "$best"; then
+  first_mean="$mean" first_laps="$laps"
+  score confirm "$CONFIRM" "$((SEED_BASE + EPISODES))"
+  read -r score_mean score_laps < <(awk -v n="$EPISODES" -v k="$CONFIRM" \
+    -v m1="$first_mean" -v l1="$first_laps" -v m2="$mean" -v l2="$laps" 'BEGIN {
+      printf "%.17g %.17g\n", (m1 * n + m2 * k) / (n + k), (l1 * n + l2 * k) / (n + k) }')
+  mean="$first_mean" laps="$first_laps" confirmed="$CONFIRM"
+fi
+if [ ! -s "$csv" ]; then
+  echo "$HEADER" > "$csv"
+elif [ "$(head -1 "$csv")" != "$HEADER" ]; then  # a file from before the score columns
+  awk -F, -v h="$HEADER" 'NR == 1 { print h; next } { print $0 ",0," $3 "," $4 }' \
+    "$csv" > "$csv.tmp" && mv "$csv.tmp" "$csv"
+fi
 if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then
   mkdir -p "$XGDRL_VALIDATION_KEEP_DIR"
   ln -f "$candidate" "$XGDRL_VALIDATION_KEEP_DIR/step-$step.ckpt"
 fi
 is_best=0
-if beats "$laps" "$mean" "$best"; then
+if beats "$score_laps" "$score_mean" "$best"; then
   mv "$candidate" "$RUN_DIR/best.ckpt"
   is_best=1
 fi
-echo "$(date +%s),$step,$mean,$laps,$is_best" >> "$csv"
+echo "$(date +%s),$step,$mean,$laps,$is_best,$confirmed,$score_mean,$score_laps" >> "$csv"
 # The supervisor validates the final checkpoint unless this one is it.
 touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" "$stamp"
 rm -f "$candidate"

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <regex>
@@ -744,7 +746,8 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
 
 // A preset budget (learner.max_wall_time_s) ends the run by itself, with
 // no --episodes or --duration; periodic validation scores the learner's
-// checkpoints and keeps the best as best.ckpt, also after the final one;
+// checkpoints and keeps the best as best.ckpt, also after the final one; a
+// new best is confirmed on more seeds (validation.confirm_episodes);
 // XGDRL_VALIDATION_KEEP_DIR keeps every scored checkpoint, none twice.
 TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   const std::string dir = TempDir("budget");
@@ -770,7 +773,7 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   for (const char* set :
        {"learner.max_wall_time_s=20", "learner.checkpoint_period_s=4",
         "validation.every_s=5", "validation.episodes=1",
-        "validation.seed_base=2000000"}) {
+        "validation.seed_base=2000000", "validation.confirm_episodes=1"}) {
     args.push_back(set);
   }
   Process script(args, dir + "/script.log");
@@ -780,30 +783,49 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   const std::string log = script.Log();
   EXPECT_NE(log.find("the learner reached its budget"), std::string::npos)
       << log;
-  EXPECT_NE(log.find("validation every 5s, 1 seeds from 2000000"),
+  EXPECT_NE(log.find("validation every 5s, 1 seeds from 2000000 (a new best "
+                     "confirmed on 1 more)"),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("validation       best "), std::string::npos) << log;
   EXPECT_TRUE(std::filesystem::exists(run_dir + "/best.ckpt"));
-  // One row per validation, the final checkpoint's included; exactly the
-  // rows that improved on every earlier one (more laps, or as many and a
-  // higher mean return) are marked best.
+  // One row per validation, the final checkpoint's included. A row that
+  // beats the best score so far (more laps, or as many and a higher mean)
+  // on its one seed is confirmed on one more, and its score is the mean of
+  // the two; exactly the rows whose score beats the best so far are best.
   std::istringstream rows(ReadFile(run_dir + "/validation.csv"));
   std::string line;
   std::getline(rows, line);
-  EXPECT_EQ(line, "unix_time_s,learner_step,return_mean,lap_finish_rate,best");
+  EXPECT_EQ(line,
+            "unix_time_s,learner_step,return_mean,lap_finish_rate,best,"
+            "confirm_episodes,score_return_mean,score_lap_finish_rate");
   int n = 0;
   double best = -1e300, best_laps = -1;
   std::set<std::string> steps;
+  auto beats = [&](double laps, double mean) {
+    return laps > best_laps || (laps == best_laps && mean > best);
+  };
   while (std::getline(rows, line)) {
     std::vector<std::string> cells;
     std::stringstream cell(line);
     for (std::string c; std::getline(cell, c, ',');) cells.push_back(c);
-    ASSERT_EQ(cells.size(), 5u) << line;
+    ASSERT_EQ(cells.size(), 8u) << line;
     const double mean = std::stod(cells[2]), laps = std::stod(cells[3]);
-    const bool better = laps > best_laps || (laps == best_laps && mean > best);
+    const double score_mean = std::stod(cells[6]);
+    const double score_laps = std::stod(cells[7]);
+    EXPECT_EQ(cells[5], beats(laps, mean) ? "1" : "0") << line;
+    if (cells[5] == "0") {
+      EXPECT_EQ(score_mean, mean) << line;
+      EXPECT_EQ(score_laps, laps) << line;
+    } else {  // the second seed's lap is 0 or 1 of 1
+      const double second_laps = 2 * score_laps - laps;
+      EXPECT_TRUE(std::abs(second_laps) < 1e-9 ||
+                  std::abs(second_laps - 1) < 1e-9)
+          << line;
+    }
+    const bool better = beats(score_laps, score_mean);
     EXPECT_EQ(cells[4], better ? "1" : "0") << line;
-    if (better) best = mean, best_laps = laps;
+    if (better) best = score_mean, best_laps = score_laps;
     EXPECT_TRUE(
         std::filesystem::exists(keep_dir + "/step-" + cells[1] + ".ckpt"))
         << line;
@@ -823,6 +845,38 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   EXPECT_EQ(again.Wait(60), 0) << again.Log();
   EXPECT_EQ(ReadFile(run_dir + "/validation.csv"), csv);
   EXPECT_EQ(Pgrep(run_dir), "");
+
+  // A validation.csv from before the score columns gets them (its rows
+  // scored by their validation columns), and its best row still counts:
+  // no checkpoint beats every lap at 1000.
+  const std::string old_dir = dir + "/old";
+  std::filesystem::create_directories(old_dir);
+  std::filesystem::copy_file(run_dir + "/learner.ckpt",
+                             old_dir + "/learner.ckpt");
+  {
+    std::ofstream old(old_dir + "/validation.csv");
+    old << "unix_time_s,learner_step,return_mean,lap_finish_rate,best\n"
+        << "1,7,1000,1,1\n";
+  }
+  Process upgrade({"/bin/bash", "orchestration/validate_checkpoint.sh", old_dir,
+                   "1", "2000000", "1"},
+                  dir + "/upgrade.log");
+  EXPECT_EQ(upgrade.Wait(60), 0) << upgrade.Log();
+  std::istringstream upgraded(ReadFile(old_dir + "/validation.csv"));
+  std::getline(upgraded, line);
+  EXPECT_EQ(line,
+            "unix_time_s,learner_step,return_mean,lap_finish_rate,best,"
+            "confirm_episodes,score_return_mean,score_lap_finish_rate");
+  std::getline(upgraded, line);
+  EXPECT_EQ(line, "1,7,1000,1,1,0,1000,1");
+  std::getline(upgraded, line);
+  std::vector<std::string> cells;
+  std::stringstream cell(line);
+  for (std::string c; std::getline(cell, c, ',');) cells.push_back(c);
+  ASSERT_EQ(cells.size(), 8u) << line;
+  EXPECT_EQ(cells[4], "0") << line;  // not best,
+  EXPECT_EQ(cells[5], "0") << line;  // and not confirmed either
+  EXPECT_FALSE(std::filesystem::exists(old_dir + "/best.ckpt"));
 }
 
 }  // namespace
