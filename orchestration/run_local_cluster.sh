@@ -559,7 +559,9 @@ else BUDGET_TEXT="the preset's (learner.max_env_frames / max_wall_time_s)"; fi
 ACTORS_TEXT="$ACTORS actors"
 [ "$REMOTE_ACTORS" = 0 ] || ACTORS_TEXT="$ACTORS actors here, $REMOTE_ACTORS elsewhere (orchestration/run_actors.sh --run-dir $RUN_DIR --first-id $ACTORS --count $REMOTE_ACTORS)"
 VALIDATION_TEXT=off
-[ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE$([ "$VALIDATE_CONFIRM" -gt 0 ] && echo " (a new best confirmed on $VALIDATE_CONFIRM more)") -> $RUN_DIR/best.ckpt"
+CONFIRM_TEXT=""  # (no $(...) here: the INT/TERM trap is set, see above)
+[ "$VALIDATE_CONFIRM" -gt 0 ] && CONFIRM_TEXT=" (a new best confirmed on $VALIDATE_CONFIRM more)"
+[ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE$CONFIRM_TEXT -> $RUN_DIR/best.ckpt"
 cat <<EOF
 xgdrl local cluster: $ACTORS_TEXT, config $CONFIG
   run dir    $RUN_DIR$RESUMED_TEXT
@@ -691,7 +693,7 @@ echo "  episodes         $(episodes_done) total, $(( $(episodes_done) - EPISODES
 echo "  env frames       $FRAMES stepped in this run, $(awk -v f="$FRAMES" -v t="$ELAPSED" 'BEGIN { printf "%.1f", (t > 0 ? f / t : 0) }') frames/s over ${ELAPSED}s"
 echo "  learner updates  ${UPDATES:-n/a} (step count, across resumes)"
 echo "  mean return      $MEAN100, last 100 episodes"
-[ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (lap-finish rate, mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE): $RUN_DIR/best.ckpt"
+[ -f "$RUN_DIR/validation.csv" ] && echo "  validation       best $(best_score) (lap-finish rate, mean return on $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE$CONFIRM_TEXT): $RUN_DIR/best.ckpt"
 echo "  actor restarts   $(for ((i = 0; i < ACTORS; i++)); do printf '%s ' "${RESTART_COUNT[actor-$i]:-0}"; done)"
 echo "  other restarts   replay ${RESTART_COUNT[replay]:-0}, learner ${RESTART_COUNT[learner]:-0}, explainer ${RESTART_COUNT[explainer]:-0}"
 # Every transition the actors produced: stored, or lost and where

@@ -23,8 +23,9 @@
 #          prints the best row's score ("95% laps, 921.4"; nothing when
 #          there is no row yet)
 # Environment: XGDRL_BUILD_DIR (default build/); XGDRL_VALIDATION_KEEP_DIR,
-#   when set, keeps every scored copy there as step-N.ckpt (a hard link:
-#   for choosing among a run's checkpoints afterwards).
+#   when set, keeps every scored copy there as step-N.ckpt (a hard link
+#   where it can be; one directory per run: for choosing among a run's
+#   checkpoints afterwards).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${XGDRL_BUILD_DIR:-$ROOT/build}/bin"
@@ -55,6 +56,7 @@ stamp="$RUN_DIR/validation/validated.stamp"  # the last scored one's mtime
 [ ! -f "$stamp" ] || [ "$RUN_DIR/learner.ckpt" -nt "$stamp" ] || exit 0
 mkdir -p "$RUN_DIR/validation"
 candidate="$RUN_DIR/validation/candidate.ckpt"
+trap 'rm -f "$candidate"' EXIT
 cp -p "$RUN_DIR/learner.ckpt" "$candidate"  # -p: its mtime says which one
 # score OUT EPISODES SEED_BASE: xgdrl-eval into RUN_DIR/validation/OUT;
 # sets mean, laps and step.
@@ -76,18 +78,24 @@ if [ "$CONFIRM" -gt 0 ] && beats "$laps" "$mean" "$best"; then
   score confirm "$CONFIRM" "$((SEED_BASE + EPISODES))"
   read -r score_mean score_laps < <(awk -v n="$EPISODES" -v k="$CONFIRM" \
     -v m1="$first_mean" -v l1="$first_laps" -v m2="$mean" -v l2="$laps" 'BEGIN {
-      printf "%.17g %.17g\n", (m1 * n + m2 * k) / (n + k), (l1 * n + l2 * k) / (n + k) }')
+      printf "%.17g %.12g\n", (m1 * n + m2 * k) / (n + k), (l1 * n + l2 * k) / (n + k) }')
   mean="$first_mean" laps="$first_laps" confirmed="$CONFIRM"
 fi
+# The writes take milliseconds; a signal now would leave best.ckpt without
+# the row that names it, so they are not interrupted.
+trap '' INT TERM
 if [ ! -s "$csv" ]; then
   echo "$HEADER" > "$csv"
 elif [ "$(head -1 "$csv")" != "$HEADER" ]; then  # a file from before the score columns
-  awk -F, -v h="$HEADER" 'NR == 1 { print h; next } { print $0 ",0," $3 "," $4 }' \
-    "$csv" > "$csv.tmp" && mv "$csv.tmp" "$csv"
+  awk -F, -v h="$HEADER" 'NR == 1 { print h; next } NF == 0 { next }
+                          { print $0 ",0," $3 "," $4 }' "$csv" > "$csv.tmp" &&
+    mv "$csv.tmp" "$csv"
 fi
-if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then
-  mkdir -p "$XGDRL_VALIDATION_KEEP_DIR"
-  ln -f "$candidate" "$XGDRL_VALIDATION_KEEP_DIR/step-$step.ckpt"
+if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then  # best effort: never blocks scoring
+  kept="$XGDRL_VALIDATION_KEEP_DIR/step-$step.ckpt"
+  { mkdir -p "$XGDRL_VALIDATION_KEEP_DIR" &&
+    { ln -f "$candidate" "$kept" 2>/dev/null || cp -p "$candidate" "$kept"; }; } ||
+    echo "validate_checkpoint.sh: could not keep $kept" >&2
 fi
 is_best=0
 if beats "$score_laps" "$score_mean" "$best"; then
@@ -97,4 +105,3 @@ fi
 echo "$(date +%s),$step,$mean,$laps,$is_best,$confirmed,$score_mean,$score_laps" >> "$csv"
 # The supervisor validates the final checkpoint unless this one is it.
 touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" "$stamp"
-rm -f "$candidate"

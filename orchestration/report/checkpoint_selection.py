@@ -2,20 +2,23 @@
 """Which checkpoint each selection rule would keep, from a run's validation.
 
 Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--cadence S]
-           [--validation-episodes V] [--confirm-episodes N]
-           [--judge-episodes J] [--judge-seed-base B] RUN_DIR KEPT_DIR
+           [--validation-episodes V] [--validation-seed-base A]
+           [--confirm-episodes N] [--judge-episodes J] [--judge-seed-base B]
+           RUN_DIR KEPT_DIR
 
 RUN_DIR/validation.csv has one row per scored checkpoint, in time order (its
-learner step, mean return and lap-finish rate on V validation seeds from
-2000000, default 100), and KEPT_DIR holds each one as step-N.ckpt
+learner step, mean return and lap-finish rate on V validation seeds from A,
+defaults 100 and 2000000), and KEPT_DIR holds each one as step-N.ckpt
 (validate_checkpoint.sh with XGDRL_VALIDATION_KEEP_DIR). Three rules, all on
 validation seeds:
-  every    the best row (most laps, then the higher mean): best.ckpt;
+  every    the best row (most laps, then the higher mean): best.ckpt of a
+           run without validation.confirm_episodes;
   cadence  the best of the rows a validation every S seconds would have
            scored (default 300: the first row at or after each multiple of
-           S since the first row);
+           S since the first row; rows are timed when written, so a run
+           that confirmed online has later times than it scored at);
   confirm  rows in time order; one that beats the best so far is scored
-           again on N more validation seeds (default 200, from 2000000 + V)
+           again on N more validation seeds (default 200, from A + V)
            and its pooled score (V + N seeds) is what later rows must beat.
 Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
 neither validation nor test seeds), so rules are compared without the test
@@ -29,9 +32,6 @@ import os
 import subprocess
 import sys
 import tempfile
-
-VALIDATION_SEED_BASE = 2000000
-
 
 def fail(message):
     print(f"checkpoint_selection.py: {message}", file=sys.stderr)
@@ -70,13 +70,17 @@ class Scorer:
         if not os.path.exists(checkpoint):
             fail(f"{checkpoint} is missing")
         with tempfile.TemporaryDirectory() as out:
-            subprocess.run([self.xgdrl_eval, "--checkpoint", checkpoint,
-                            "--episodes", str(episodes), "--seed-base",
-                            str(seed_base), "--workers", "2", "--out", out],
-                           check=True, stdout=subprocess.DEVNULL)
-            with open(os.path.join(out, "eval_summary.json")) as f:
-                summary = json.load(f)
-        return summary["lap_finish_rate"], summary["return_mean"]
+            try:
+                subprocess.run([self.xgdrl_eval, "--checkpoint", checkpoint,
+                                "--episodes", str(episodes), "--seed-base",
+                                str(seed_base), "--workers", "2", "--out", out],
+                               check=True, stdout=subprocess.DEVNULL)
+                with open(os.path.join(out, "eval_summary.json")) as f:
+                    summary = json.load(f)
+                return summary["lap_finish_rate"], summary["return_mean"]
+            except (OSError, subprocess.CalledProcessError, ValueError,
+                    KeyError) as e:
+                fail(f"scoring {checkpoint}: {e}")
 
 
 def pooled(a, n, b, m):
@@ -90,7 +94,7 @@ def confirm_rule(rows, score, args):
         if best is not None and row["score"] <= best["pooled"]:
             continue
         again = score(row["path"], args.confirm_episodes,
-                      VALIDATION_SEED_BASE + args.validation_episodes)
+                      args.validation_seed_base + args.validation_episodes)
         row = dict(row, pooled=pooled(row["score"], args.validation_episodes,
                                       again, args.confirm_episodes))
         confirmed.append(row)
@@ -107,6 +111,7 @@ def main():
                         default=os.path.join(root, "build/bin/xgdrl-eval"))
     parser.add_argument("--cadence", type=int, default=300)
     parser.add_argument("--validation-episodes", type=int, default=100)
+    parser.add_argument("--validation-seed-base", type=int, default=2000000)
     parser.add_argument("--confirm-episodes", type=int, default=200)
     parser.add_argument("--judge-episodes", type=int, default=200)
     parser.add_argument("--judge-seed-base", type=int, default=3000000)

@@ -802,6 +802,8 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   int n = 0;
   double best = -1e300, best_laps = -1;
   std::set<std::string> steps;
+  std::map<std::string, int> step_rows;
+  std::string best_step;
   auto beats = [&](double laps, double mean) {
     return laps > best_laps || (laps == best_laps && mean > best);
   };
@@ -825,14 +827,22 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
     }
     const bool better = beats(score_laps, score_mean);
     EXPECT_EQ(cells[4], better ? "1" : "0") << line;
-    if (better) best = score_mean, best_laps = score_laps;
+    if (better) best = score_mean, best_laps = score_laps, best_step = cells[1];
     EXPECT_TRUE(
         std::filesystem::exists(keep_dir + "/step-" + cells[1] + ".ckpt"))
         << line;
     steps.insert(cells[1]);
+    ++step_rows[cells[1]];
     ++n;
   }
   EXPECT_GE(n, 2);
+  // best.ckpt is the last best row's checkpoint (its kept hard link),
+  // unless a later checkpoint of the same step (a stalled learner) took the
+  // name.
+  if (step_rows[best_step] == 1) {
+    EXPECT_TRUE(std::filesystem::equivalent(
+        run_dir + "/best.ckpt", keep_dir + "/step-" + best_step + ".ckpt"));
+  }
   EXPECT_EQ(static_cast<size_t>(
                 std::distance(std::filesystem::directory_iterator(keep_dir),
                               std::filesystem::directory_iterator())),

@@ -17,8 +17,9 @@ header="unix_time_s,learner_step,return_mean,lap_finish_rate,best"
   echo "1300,4,905,0.85,0"
   echo "1360,5,910,0.89,0"
   echo "1600,6,880,0.70,0"
+  echo "1660,7,920,0.90,0"
 } > "$OUT/run/validation.csv"
-for step in 1 2 3 4 5 6; do touch "$OUT/kept/step-$step.ckpt"; done
+for step in 1 2 3 4 5 6 7; do touch "$OUT/kept/step-$step.ckpt"; done
 # Confirmation (seeds from 2000100) lap rates by checkpoint; 0.6 on the
 # judge's seeds (3000000). Pooled: step 2 0.833, step 4 0.883, step 5 0.930.
 cat > "$OUT/eval" <<'STUB'
@@ -44,7 +45,8 @@ tool="$ROOT/orchestration/report/checkpoint_selection.py"
 "$tool" --xgdrl-eval "$OUT/eval" "$OUT/run" "$OUT/kept"
 csv="$OUT/run/selection.csv"
 pick() { awk -F, -v r="$1" '$1 == r { print $2 }' "$csv"; }
-[ "$(pick every)" = 2 ] || { echo "every picked $(pick every), not 2"; exit 1; }
+# Step 7 ties step 2's laps with a higher mean.
+[ "$(pick every)" = 7 ] || { echo "every picked $(pick every), not 7"; exit 1; }
 [ "$(pick 'cadence 300s')" = 4 ] || { echo "cadence picked $(pick 'cadence 300s'), not 4"; exit 1; }
 [ "$(pick confirm)" = 5 ] || { echo "confirm picked $(pick confirm), not 5"; exit 1; }
 grep -q "^confirm,5,0.89,910.0,0.930,903.3,0.600,900.0," "$csv" ||
