@@ -4,7 +4,7 @@
 Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--cadence S]
            [--validation-episodes V] [--validation-seed-base A]
            [--confirm-episodes N] [--judge-episodes J] [--judge-seed-base B]
-           RUN_DIR KEPT_DIR
+           [--workers W] [--cache FILE] RUN_DIR KEPT_DIR
 
 RUN_DIR/validation.csv has one row per scored checkpoint, in time order (its
 learner step, mean return and lap-finish rate on V validation seeds from A,
@@ -22,7 +22,9 @@ validation seeds:
            and its pooled score (V + N seeds) is what later rows must beat.
 Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
 neither validation nor test seeds), so rules are compared without the test
-tracks. Prints a markdown table and writes RUN_DIR/selection.csv (one row
+tracks. --cache keeps every score (checkpoint, episodes, seed base) in a
+JSON file, so a second pass over a grown csv scores only the new rows.
+Prints a markdown table and writes RUN_DIR/selection.csv (one row
 per pick, then one per confirmed row). Exit status 2 on bad input.
 """
 import argparse
@@ -63,17 +65,35 @@ def cadence_rows(rows, period):
 class Scorer:
     """xgdrl-eval on a checkpoint: (lap-finish rate, mean return)."""
 
-    def __init__(self, xgdrl_eval):
-        self.xgdrl_eval = xgdrl_eval
+    def __init__(self, xgdrl_eval, workers, cache_path):
+        self.xgdrl_eval, self.workers = xgdrl_eval, workers
+        self.cache_path, self.cache = cache_path, {}
+        if cache_path and os.path.exists(cache_path):
+            try:
+                with open(cache_path) as f:
+                    self.cache = json.load(f)
+            except (OSError, ValueError) as e:
+                fail(f"{cache_path}: {e}")
 
     def __call__(self, checkpoint, episodes, seed_base):
+        key = f"{os.path.abspath(checkpoint)} {episodes} {seed_base}"
+        if key not in self.cache:
+            self.cache[key] = self.run(checkpoint, episodes, seed_base)
+            if self.cache_path:
+                with open(self.cache_path + ".tmp", "w") as f:
+                    json.dump(self.cache, f, indent=1)
+                os.replace(self.cache_path + ".tmp", self.cache_path)
+        return tuple(self.cache[key])
+
+    def run(self, checkpoint, episodes, seed_base):
         if not os.path.exists(checkpoint):
             fail(f"{checkpoint} is missing")
         with tempfile.TemporaryDirectory() as out:
             try:
                 subprocess.run([self.xgdrl_eval, "--checkpoint", checkpoint,
                                 "--episodes", str(episodes), "--seed-base",
-                                str(seed_base), "--workers", "2", "--out", out],
+                                str(seed_base), "--workers",
+                                str(self.workers), "--out", out],
                                check=True, stdout=subprocess.DEVNULL)
                 with open(os.path.join(out, "eval_summary.json")) as f:
                     summary = json.load(f)
@@ -115,16 +135,18 @@ def main():
     parser.add_argument("--confirm-episodes", type=int, default=200)
     parser.add_argument("--judge-episodes", type=int, default=200)
     parser.add_argument("--judge-seed-base", type=int, default=3000000)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--cache", default="")
     parser.add_argument("run_dir")
     parser.add_argument("kept_dir")
     args = parser.parse_args()
     if min(args.cadence, args.validation_episodes, args.confirm_episodes,
-           args.judge_episodes) <= 0:
+           args.judge_episodes, args.workers) <= 0:
         fail("--cadence and the episode counts must be > 0")
     rows = read_rows(os.path.join(args.run_dir, "validation.csv"))
     for row in rows:
         row["path"] = os.path.join(args.kept_dir, f"step-{row['step']}.ckpt")
-    score = Scorer(args.xgdrl_eval)
+    score = Scorer(args.xgdrl_eval, args.workers, args.cache)
     best_key = lambda row: row["score"]
     confirmed_pick, confirmed = confirm_rule(rows, score, args)
     picks = [("every", max(rows, key=best_key)),

@@ -3,7 +3,8 @@
 # with a stand-in xgdrl-eval that scores each checkpoint from a table: the
 # best row, the best of the rows a 300 s cadence scores and the confirm
 # rule's pick are three different checkpoints, each judged once on the
-# judge seeds; a missing checkpoint, an empty csv or one without the score
+# judge seeds, and a cache of the scores makes a second pass score nothing;
+# a missing checkpoint, an empty csv or one without the score
 # columns is refused with exit status 2.
 set -euo pipefail
 ROOT="$1" OUT="$2"
@@ -54,6 +55,12 @@ grep -q "^confirm,5,0.89,910.0,0.930,903.3,0.600,900.0," "$csv" ||
 [ "$(awk -F, '$1 == "confirmed" { printf "%s ", $2 }' "$csv")" = "1 2 4 5 " ] ||
   { echo "confirmed rows are not steps 1 2 4 5"; exit 1; }
 [ "$(grep -c ' 3000000$' "$OUT/calls")" = 3 ] || { echo "picks not judged once each"; exit 1; }
+# With --cache a second pass scores nothing again.
+"$tool" --xgdrl-eval "$OUT/eval" --cache "$OUT/cache.json" "$OUT/run" "$OUT/kept" >/dev/null
+calls="$(wc -l < "$OUT/calls")"
+"$tool" --xgdrl-eval "$OUT/eval" --cache "$OUT/cache.json" "$OUT/run" "$OUT/kept" >/dev/null
+[ "$(wc -l < "$OUT/calls")" = "$calls" ] || { echo "the cache was not used"; exit 1; }
+[ "$(pick confirm)" = 5 ] || { echo "confirm picked $(pick confirm) from the cache"; exit 1; }
 echo "$header" > "$OUT/empty/validation.csv"
 echo "unix_time_s,learner_step,return_mean" > "$OUT/old/validation.csv"
 echo "1000,1,800" >> "$OUT/old/validation.csv"
