@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Which checkpoint each selection rule would keep, from a run's validation.
 
-Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--cadence S]
+Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--xgdrl-average PATH]
+           [--cadence S] [--window K] [--judge-top T]
            [--validation-episodes V] [--validation-seed-base A]
            [--confirm-episodes N] [--judge-episodes J] [--judge-seed-base B]
            [--workers W] [--cache FILE] RUN_DIR KEPT_DIR
@@ -20,9 +21,17 @@ validation seeds:
   confirm  rows in time order; one that beats the best so far is scored
            again on N more validation seeds (default 200, from A + V)
            and its pooled score (V + N seeds) is what later rows must beat.
+  window K  (with --window K) the best row of the K consecutive rows whose
+           mean validation score (laps, then return) is highest: a pick
+           that a single lucky validation cannot make;
+  average K  the same K rows' online weights averaged
+           (xgdrl-average-checkpoints; written once to
+           RUN_DIR/selection/average-FIRST-LAST.ckpt).
 Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
 neither validation nor test seeds), so rules are compared without the test
-tracks. --cache keeps every score (checkpoint, episodes, seed base) in a
+tracks. --judge-top T also judges the T best rows by validation score, and
+prints how far their validation lap rate lies above the judged one (the
+selection's optimism). --cache keeps every score (checkpoint, episodes, seed base) in a
 JSON file, so a second pass over a grown csv scores only the new rows.
 Prints a markdown table and writes RUN_DIR/selection.csv (one row
 per pick, then one per confirmed row). Exit status 2 on bad input.
@@ -123,13 +132,41 @@ def confirm_rule(rows, score, args):
     return best, confirmed
 
 
+def best_window(rows, k):
+    """The k consecutive rows with the highest mean score."""
+    means = [tuple(sum(r["score"][i] for r in rows[j:j + k]) / k
+                   for i in range(2)) for j in range(len(rows) - k + 1)]
+    start = max(range(len(means)), key=lambda j: means[j])
+    return rows[start:start + k], means[start]
+
+
+def average_row(window, tool, run_dir):
+    """A row for the window's averaged weights (written once)."""
+    first, last = window[0]["step"], window[-1]["step"]
+    path = os.path.join(run_dir, "selection", f"average-{first}-{last}.ckpt")
+    if not os.path.exists(path):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        try:
+            subprocess.run([tool, "--out", path] + [r["path"] for r in window],
+                           check=True, stdout=subprocess.DEVNULL)
+        except (OSError, subprocess.CalledProcessError) as e:
+            fail(f"averaging steps {first}-{last}: {e}")
+    mean = tuple(sum(r["score"][i] for r in window) / len(window)
+                 for i in range(2))
+    return {"step": f"{first}-{last}", "score": mean, "path": path}
+
+
 def main():
     root = os.path.dirname(os.path.dirname(os.path.dirname(
         os.path.abspath(__file__))))
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--xgdrl-eval",
                         default=os.path.join(root, "build/bin/xgdrl-eval"))
+    parser.add_argument("--xgdrl-average", default=os.path.join(
+        root, "build/bin/xgdrl-average-checkpoints"))
     parser.add_argument("--cadence", type=int, default=300)
+    parser.add_argument("--window", type=int, default=0)
+    parser.add_argument("--judge-top", type=int, default=0)
     parser.add_argument("--validation-episodes", type=int, default=100)
     parser.add_argument("--validation-seed-base", type=int, default=2000000)
     parser.add_argument("--confirm-episodes", type=int, default=200)
@@ -143,7 +180,11 @@ def main():
     if min(args.cadence, args.validation_episodes, args.confirm_episodes,
            args.judge_episodes, args.workers) <= 0:
         fail("--cadence and the episode counts must be > 0")
+    if args.window < 0 or args.judge_top < 0:
+        fail("--window and --judge-top must be >= 0")
     rows = read_rows(os.path.join(args.run_dir, "validation.csv"))
+    if args.window > len(rows):
+        fail(f"--window {args.window} is longer than the {len(rows)} rows")
     for row in rows:
         row["path"] = os.path.join(args.kept_dir, f"step-{row['step']}.ckpt")
     score = Scorer(args.xgdrl_eval, args.workers, args.cache)
@@ -153,21 +194,28 @@ def main():
              (f"cadence {args.cadence}s",
               max(cadence_rows(rows, args.cadence), key=best_key)),
              ("confirm", confirmed_pick)]
+    if args.window:
+        window, _ = best_window(rows, args.window)
+        picks += [(f"window {args.window}", max(window, key=best_key)),
+                  (f"average {args.window}",
+                   average_row(window, args.xgdrl_average, args.run_dir))]
+    top = sorted(rows, key=best_key, reverse=True)[:args.judge_top]
     judged = {}
-    for _, row in picks:
+    for _, row in picks + [("top", r) for r in top]:
         if row["path"] not in judged:
             judged[row["path"]] = score(row["path"], args.judge_episodes,
                                         args.judge_seed_base)
     out_path = os.path.join(args.run_dir, "selection.csv")
     with open(out_path, "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(["rule", "learner_step", "validation_laps",
                     "validation_mean", "pooled_laps", "pooled_mean",
                     "judge_laps", "judge_mean", "checkpoint"])
         print("| rule | step | validation laps, mean | pooled laps, mean | "
               f"judged on {args.judge_episodes} seeds from "
               f"{args.judge_seed_base}: laps, mean |\n|---|---|---|---|---|")
-        for name, row in picks + [("confirmed", r) for r in confirmed]:
+        for name, row in (picks + [("confirmed", r) for r in confirmed] +
+                          [("top", r) for r in top]):
             pool = row.get("pooled")
             judge = judged.get(row["path"]) if name != "confirmed" else None
             cells = [name, row["step"], f"{row['score'][0]:.2f}",
@@ -177,10 +225,17 @@ def main():
                      f"{judge[0]:.3f}" if judge else "",
                      f"{judge[1]:.1f}" if judge else ""]
             w.writerow(cells + [row["path"]])
-            if name != "confirmed":
+            if name not in ("confirmed", "top"):
                 pair = lambda a, b: f"{a}, {b}" if a else "-"
                 print(f"| {name} | {row['step']} | {pair(cells[2], cells[3])} | "
                       f"{pair(cells[4], cells[5])} | {pair(cells[6], cells[7])} |")
+    if top:
+        gaps = [r["score"][0] - judged[r["path"]][0] for r in top]
+        print(f"the {len(top)} best rows by validation: laps "
+              f"{sum(r['score'][0] for r in top) / len(top):.3f} on validation, "
+              f"{sum(judged[r['path']][0] for r in top) / len(top):.3f} judged "
+              f"(validation above the judge by {sum(gaps) / len(gaps):.3f} "
+              "on average)")
     print(f"({len(confirmed)} rows confirmed; wrote {out_path})")
 
 

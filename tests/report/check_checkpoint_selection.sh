@@ -4,6 +4,7 @@
 # best row, the best of the rows a 300 s cadence scores and the confirm
 # rule's pick are three different checkpoints, each judged once on the
 # judge seeds, and a cache of the scores makes a second pass score nothing;
+# the best window of consecutive rows, its average and the top rows;
 # a missing checkpoint, an empty csv or one without the score
 # columns is refused with exit status 2.
 set -euo pipefail
@@ -33,6 +34,7 @@ done
 name="$(basename "$ckpt")"
 echo "$name $base" >> "$(dirname "$0")/calls"
 case "$base:$name" in
+  3000000:average-4-5.ckpt) laps=0.70 ;;
   3000000:*) laps=0.60 ;;
   2000100:step-1.ckpt) laps=0.50 ;; 2000100:step-2.ckpt) laps=0.80 ;;
   2000100:step-4.ckpt) laps=0.90 ;; 2000100:step-5.ckpt) laps=0.95 ;;
@@ -61,6 +63,33 @@ calls="$(wc -l < "$OUT/calls")"
 "$tool" --xgdrl-eval "$OUT/eval" --cache "$OUT/cache.json" "$OUT/run" "$OUT/kept" >/dev/null
 [ "$(wc -l < "$OUT/calls")" = "$calls" ] || { echo "the cache was not used"; exit 1; }
 [ "$(pick confirm)" = 5 ] || { echo "confirm picked $(pick confirm) from the cache"; exit 1; }
+# --window 2: steps 4 and 5 have the best mean (0.87 laps); the window
+# pick is step 5 and their average is judged at 0.70. --judge-top 2 judges
+# steps 7 and 2 (0.90 on validation, 0.60 judged). A second pass does not
+# average again.
+cat > "$OUT/average" <<'STUB'
+#!/usr/bin/env bash
+[ "$1" = --out ] || exit 1
+echo "$(basename "$3") $(basename "$4") $#" >> "$(dirname "$0")/average_calls"
+touch "$2"
+STUB
+chmod +x "$OUT/average"
+for pass in 1 2; do
+  "$tool" --xgdrl-eval "$OUT/eval" --xgdrl-average "$OUT/average" --window 2 \
+    --judge-top 2 "$OUT/run" "$OUT/kept" > "$OUT/window.txt"
+done
+[ "$(pick 'window 2')" = 5 ] || { echo "window picked $(pick 'window 2'), not 5"; exit 1; }
+grep -q "^average 2,4-5,0.87,907.5,,,0.700,900.0,$OUT/run/selection/average-4-5.ckpt$" "$csv" ||
+  { echo "the averaged window's row is wrong"; exit 1; }
+[ "$(cat "$OUT/average_calls")" = "step-4.ckpt step-5.ckpt 4" ] ||
+  { echo "averaged: $(cat "$OUT/average_calls")"; exit 1; }
+[ "$(awk -F, '$1 == "top" { printf "%s ", $2 }' "$csv")" = "7 2 " ] ||
+  { echo "the top rows are not steps 7 2"; exit 1; }
+grep -q "validation above the judge by 0.300" "$OUT/window.txt" ||
+  { echo "the optimism is not 0.300"; cat "$OUT/window.txt"; exit 1; }
+rc=0
+"$tool" --xgdrl-eval "$OUT/eval" --window 8 "$OUT/run" "$OUT/kept" >/dev/null 2>&1 || rc=$?
+[ "$rc" -eq 2 ] || { echo "--window 8 of 7 rows gave exit $rc, not 2"; exit 1; }
 echo "$header" > "$OUT/empty/validation.csv"
 echo "unix_time_s,learner_step,return_mean" > "$OUT/old/validation.csv"
 echo "1000,1,800" >> "$OUT/old/validation.csv"
