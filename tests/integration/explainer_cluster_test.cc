@@ -100,8 +100,13 @@ TEST(ExplainerClusterTest, ActorsAndServersReportToTheScriptsExplainer) {
     testing::FrameMutator mutator("fuzz/corpus/explain_envelope", 16);
     ASSERT_FALSE(mutator.empty());
     transport::Context context;
-    auto socket =
-        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    // The explainer drains its 100-message queue at its own pace, slowly
+    // under a sanitizer on a loaded machine: the test is that it survives
+    // the frames, so a full queue waits rather than failing the send.
+    transport::SocketOptions options;
+    options.send_timeout_ms = 30000;
+    auto socket = transport::Socket::Create(
+        &context, transport::SocketKind::kDealer, options);
     ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
     for (int i = 0; i < 1500; ++i) {
       ASSERT_TRUE(socket->Send(mutator.Next()).ok());
