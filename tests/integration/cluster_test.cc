@@ -291,10 +291,14 @@ TEST(ClusterTest, MutatedFramesAtEveryServerLeaveTrainingRunning) {
 
   transport::Context context;
   const uint64_t step_before = LatestLearnerStep(c.learner()->Log());
+  // A full queue waits for the server (slow under a sanitizer on a loaded
+  // machine) instead of failing the send after the default 1 s.
+  transport::SocketOptions options;
+  options.send_timeout_ms = 30000;
   for (const std::string& endpoint :
        {c.replay_endpoint(), c.stats_endpoint()}) {
-    auto socket =
-        transport::Socket::Create(&context, transport::SocketKind::kDealer);
+    auto socket = transport::Socket::Create(
+        &context, transport::SocketKind::kDealer, options);
     ASSERT_TRUE(socket.ok() && socket->Connect(endpoint).ok());
     for (int i = 0; i < 1500; ++i) {
       ASSERT_TRUE(socket->Send(mutator.Next()).ok());
