@@ -34,7 +34,7 @@ prints how far their validation lap rate lies above the judged one (the
 selection's optimism). --cache keeps every score (checkpoint, episodes, seed base) in a
 JSON file, so a second pass over a grown csv scores only the new rows.
 Prints a markdown table and writes RUN_DIR/selection.csv (one row
-per pick, then one per confirmed row). Exit status 2 on bad input.
+per pick, then one per confirmed row, then one per top row). Exit status 2 on bad input.
 """
 import argparse
 import csv
@@ -132,12 +132,15 @@ def confirm_rule(rows, score, args):
     return best, confirmed
 
 
+def mean_score(rows):
+    return tuple(sum(r["score"][i] for r in rows) / len(rows) for i in range(2))
+
+
 def best_window(rows, k):
     """The k consecutive rows with the highest mean score."""
-    means = [tuple(sum(r["score"][i] for r in rows[j:j + k]) / k
-                   for i in range(2)) for j in range(len(rows) - k + 1)]
-    start = max(range(len(means)), key=lambda j: means[j])
-    return rows[start:start + k], means[start]
+    start = max(range(len(rows) - k + 1),
+                key=lambda j: mean_score(rows[j:j + k]))
+    return rows[start:start + k]
 
 
 def average_row(window, tool, run_dir):
@@ -151,9 +154,8 @@ def average_row(window, tool, run_dir):
                            check=True, stdout=subprocess.DEVNULL)
         except (OSError, subprocess.CalledProcessError) as e:
             fail(f"averaging steps {first}-{last}: {e}")
-    mean = tuple(sum(r["score"][i] for r in window) / len(window)
-                 for i in range(2))
-    return {"step": f"{first}-{last}", "score": mean, "path": path}
+    return {"step": f"{first}-{last}", "score": mean_score(window),
+            "path": path}
 
 
 def main():
@@ -195,7 +197,7 @@ def main():
               max(cadence_rows(rows, args.cadence), key=best_key)),
              ("confirm", confirmed_pick)]
     if args.window:
-        window, _ = best_window(rows, args.window)
+        window = best_window(rows, args.window)
         picks += [(f"window {args.window}", max(window, key=best_key)),
                   (f"average {args.window}",
                    average_row(window, args.xgdrl_average, args.run_dir))]
