@@ -36,6 +36,18 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
   XG_ASSIGN_OR_RETURN(
       std::unique_ptr<nn::Network> q,
       ParseNetwork(update.network(), "WeightsUpdate.network", spec_));
+  std::vector<std::unique_ptr<nn::Network>> members;
+  for (int i = 0; i < update.q_ensemble_size(); ++i) {
+    const std::string what =
+        "WeightsUpdate.q_ensemble[" + std::to_string(i) + "]";
+    XG_ASSIGN_OR_RETURN(
+        std::unique_ptr<nn::Network> member,
+        ParseNetwork(update.q_ensemble(i), what.c_str(), spec_));
+    if (member->config().extra_inputs > 0) {
+      return InvalidArgumentError(what + ": a Q-network takes no side inputs");
+    }
+    members.push_back(std::move(member));
+  }
   std::unique_ptr<nn::Network> p;
   if (!update.p_network().empty()) {
     XG_ASSIGN_OR_RETURN(
@@ -59,6 +71,7 @@ StatusOr<bool> LocalPolicy::Install(const proto::WeightsUpdate& update) {
     }
   }
   q_ = std::move(q);
+  q_members_ = std::move(members);
   p_ = std::move(p);
   s_ = std::move(success);
   version_ = update.version();
@@ -71,6 +84,13 @@ const std::vector<float>& LocalPolicy::Q(const float* state) {
   XG_CHECK(q_ != nullptr) << "no Q-network yet";
   auto out = q_->Forward(state, 1);
   out_.assign(out.data(), out.data() + spec_.num_actions);
+  if (q_members_.empty()) return out_;
+  for (const auto& member : q_members_) {
+    auto q = member->Forward(state, 1);
+    for (int a = 0; a < spec_.num_actions; ++a) out_[a] += q.data()[a];
+  }
+  const float n = static_cast<float>(1 + q_members_.size());
+  for (float& v : out_) v /= n;
   return out_;
 }
 

@@ -2,6 +2,8 @@
 // (optionally) the paper-mode P-network and the success network S,
 // switched atomically when a new WeightsUpdate arrives (proto/wire.proto:
 // `network`, `p_network` and `p_success_network` are serialized NnWeights).
+// An update with a Q ensemble (`q_ensemble`, from a checkpoint) makes Q()
+// the mean of the Q-values of `network` and the members.
 //
 // Before the first weights there is no network (version() == 0) and the
 // actor acts uniformly at random: with epsilon starting at 1 that is what a
@@ -40,6 +42,11 @@ class LocalPolicy {
   bool has_q() const { return q_ != nullptr; }
   bool has_p() const { return p_ != nullptr; }
   bool has_s() const { return s_ != nullptr; }
+  // Q-networks Q() averages: 1 + the update's q_ensemble members (0 before
+  // the first weights).
+  int q_networks() const {
+    return q_ == nullptr ? 0 : 1 + static_cast<int>(q_members_.size());
+  }
   // Whether S takes the fraction of time left (nn extra_inputs >= 1), and
   // the part of the lap left after it (extra_inputs 2).
   bool s_time_aware() const {
@@ -54,8 +61,9 @@ class LocalPolicy {
 
   const StateSpec& spec() const { return spec_; }
 
-  // Q (or P) values of one state (spec().input_size() floats). REQUIRES:
-  // has_q() (has_p()). The result is valid until the next call.
+  // Q (or P) values of one state (spec().input_size() floats); Q is the
+  // mean over q_networks(). REQUIRES: has_q() (has_p()). The result is
+  // valid until the next call.
   const std::vector<float>& Q(const float* state);
   const std::vector<float>& P(const float* state);
   // S values of one state with time_left and lap_left (nn::TimeLeftFraction,
@@ -67,6 +75,7 @@ class LocalPolicy {
  private:
   StateSpec spec_;
   std::unique_ptr<nn::Network> q_;
+  std::vector<std::unique_ptr<nn::Network>> q_members_;
   std::unique_ptr<nn::Network> p_;
   std::unique_ptr<nn::Network> s_;
   uint64_t version_ = 0;

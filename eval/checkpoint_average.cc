@@ -74,6 +74,7 @@ StatusOr<nn::LearnerCheckpointFile> AverageCheckpoints(
     }
     last = std::move(file);
   }
+  last.q_ensemble.clear();  // members of the last file only: not the mean's
   q.Store(&last.q.online);
   if (p) p->Store(&last.p->online);
   if (success) success->Store(&last.success->online);

@@ -6,6 +6,7 @@
 // state, target networks, header counters, the recorded RunConfig) is the
 // last file's, so the result evaluates and explains like any checkpoint;
 // resuming training from it restarts Adam's moments from the last file's.
+// A file's Q ensemble (checkpoint_ensemble.h) is not carried over.
 //
 // Errors: file errors as nn::ReadLearnerCheckpointFile (NotFound, DataLoss);
 // InvalidArgument for no input or files that disagree on an architecture or

@@ -107,6 +107,10 @@ StatusOr<CheckpointWeights> LoadCheckpointWeights(
   if (file->success.has_value()) {
     out.weights.set_p_success_network(OnlineWeights(*file->success, version));
   }
+  for (proto::NnWeights member : file->q_ensemble) {
+    member.set_version(version);
+    out.weights.add_q_ensemble(member.SerializeAsString());
+  }
   return out;
 }
 

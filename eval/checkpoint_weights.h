@@ -1,7 +1,8 @@
 // The networks a learner checkpoint holds (nn/io/learner_checkpoint_file.h),
 // as the WeightsUpdate an actor-side agent::LocalPolicy installs: the online
-// Q and, if the checkpoint has them, the online P and success networks. No
-// trainer is built: the weights are read as stored.
+// Q and, if the checkpoint has them, the online P and success networks and
+// the Q ensemble's further members. No trainer is built: the weights are
+// read as stored.
 //
 // The RunConfig (the one the checkpoint records, CheckpointRunConfig, or
 // one the caller supplies) must agree with the checkpoint on

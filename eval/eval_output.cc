@@ -141,6 +141,7 @@ std::string SummaryJson(const EvalReport& rep) {
   std::ostringstream os;
   os << "{\n  \"checkpoint\": " << JsonString(rep.checkpoint)
      << ",\n  \"learner_step\": " << rep.learner_step
+     << ",\n  \"q_networks\": " << rep.q_networks
      << ",\n  \"episodes\": " << s.n << ",\n  \"seed_base\": " << o.seed_base
      << ",\n  \"epsilon\": " << Num(o.epsilon)
      << ",\n  \"max_frames\": " << o.max_frames
@@ -222,9 +223,13 @@ std::string FormatEvalSummary(const EvalReport& report) {
   const DrivingFigures d = Driving(r);
   std::ostringstream os;
   os << "evaluation of " << report.checkpoint << " (learner step "
-     << report.learner_step << "): " << s.n << " episodes, seeds "
-     << report.options.seed_base << ".." << report.options.seed_base + s.n - 1
-     << ", epsilon " << report.options.epsilon << ", unshaped reward, "
+     << report.learner_step
+     << (report.q_networks > 1
+             ? ", a Q ensemble of " + std::to_string(report.q_networks)
+             : std::string())
+     << "): " << s.n << " episodes, seeds " << report.options.seed_base << ".."
+     << report.options.seed_base + s.n - 1 << ", epsilon "
+     << report.options.epsilon << ", unshaped reward, "
      << report.options.max_frames << "-frame limit\n"
      << "  return        mean " << Fixed(s.mean, 1) << "  std "
      << Fixed(s.std, 1) << "  median " << Fixed(s.median, 1) << "  min "

@@ -15,7 +15,8 @@
 //                         (subset "all" or "greedy"; empty: undefined)
 //   reliability.csv       method,subset,bin_lower,bin_upper,count,
 //                         mean_predicted,mean_observed
-//   eval_summary.json     the headline numbers (return, laps, the median
+//   eval_summary.json     the checkpoint, its learner step and Q networks,
+//                         the headline numbers (return, laps, the median
 //                         env frames of the finished laps, the share of
 //                         agent steps on a braking action) and the options
 // Numbers are printed with 17 significant digits where they are results
@@ -36,6 +37,7 @@ struct EvalReport {
   EvalOptions options;
   std::string checkpoint;
   uint64_t learner_step = 0;
+  int q_networks = 1;  // > 1: the checkpoint's policy is a Q ensemble
   EvalResult result;
   std::vector<MethodScore> scores_all;     // ScoreCalibration(..., false)
   std::vector<MethodScore> scores_greedy;  // ScoreCalibration(..., true)

@@ -158,6 +158,7 @@ Status Main(int argc, char** argv) {
   }
   report.checkpoint = checkpoint;
   report.learner_step = weights.header.learner_step();
+  report.q_networks = 1 + weights.weights.q_ensemble_size();
 
   const bool tty = isatty(STDERR_FILENO) == 1;
   XG_ASSIGN_OR_RETURN(

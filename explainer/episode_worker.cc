@@ -27,23 +27,34 @@ proto::ExplainEnvelope EpisodeWorker::Answer(const EpisodeJob& job,
   return std::move(reply).value();
 }
 
-StatusOr<std::vector<nn::Network*>> EpisodeWorker::BatchQ(
+StatusOr<std::vector<std::vector<nn::Network*>>> EpisodeWorker::BatchQ(
     const proto::WeightsUpdate& weights, size_t copies) {
+  const size_t per_copy = 1 + static_cast<size_t>(weights.q_ensemble_size());
   if (batch_q_version_ != policy_.version()) batch_q_.clear();
-  if (batch_q_.size() < copies) {
-    proto::NnWeights q;
-    if (!q.ParseFromString(weights.network())) {
-      return DataLossError("WeightsUpdate.network: not an NnWeights");
+  if (batch_q_.size() < copies * per_copy) {
+    std::vector<proto::NnWeights> nets(per_copy);
+    for (size_t k = 0; k < per_copy; ++k) {
+      const std::string& bytes =
+          k == 0 ? weights.network()
+                 : weights.q_ensemble(static_cast<int>(k - 1));
+      if (!nets[k].ParseFromString(bytes)) {
+        return DataLossError("WeightsUpdate: a Q-network is not an NnWeights");
+      }
     }
-    while (batch_q_.size() < copies) {
-      StatusOr<std::unique_ptr<nn::Network>> net = nn::NetworkFromProto(q);
+    while (batch_q_.size() < copies * per_copy) {
+      StatusOr<std::unique_ptr<nn::Network>> net =
+          nn::NetworkFromProto(nets[batch_q_.size() % per_copy]);
       if (!net.ok()) return net.status().WithContext("Q-network");
       batch_q_.push_back(std::move(net).value());
     }
     batch_q_version_ = policy_.version();
   }
-  std::vector<nn::Network*> out;
-  for (size_t i = 0; i < copies; ++i) out.push_back(batch_q_[i].get());
+  std::vector<std::vector<nn::Network*>> out(copies);
+  for (size_t i = 0; i < copies; ++i) {
+    for (size_t k = 0; k < per_copy; ++k) {
+      out[i].push_back(batch_q_[i * per_copy + k].get());
+    }
+  }
   return out;
 }
 
@@ -136,7 +147,7 @@ StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
       std::max<size_t>(1, std::min(settings.ground_truth_threads, rollouts));
   const size_t width = std::max<size_t>(
       1, std::min(settings.rollout_envs, (rollouts + threads - 1) / threads));
-  XG_ASSIGN_OR_RETURN(std::vector<nn::Network*> qs,
+  XG_ASSIGN_OR_RETURN(const std::vector<std::vector<nn::Network*>> qs,
                       BatchQ(*job.weights, threads));
   std::vector<RestoredEpisode> extra;
   extra.reserve(threads * width);
@@ -154,7 +165,10 @@ StatusOr<proto::ExplainEnvelope> EpisodeWorker::Run(
     extra.push_back(std::move(again).value());
     workers[i / width].starts.push_back(&extra.back());
   }
-  for (size_t t = 0; t < threads; ++t) workers[t].q = qs[t];
+  for (size_t t = 0; t < threads; ++t) {
+    workers[t].q = qs[t][0];
+    workers[t].members.assign(qs[t].begin() + 1, qs[t].end());
+  }
   XG_ASSIGN_OR_RETURN(GroundTruthResult result,
                       RunGroundTruthParallel(workers, options));
   proto::GroundTruthReply* gt = reply.mutable_ground_truth();

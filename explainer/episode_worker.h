@@ -43,9 +43,10 @@ class EpisodeWorker {
  private:
   StatusOr<proto::ExplainEnvelope> Run(const EpisodeJob& job,
                                        const std::atomic<bool>* cancel);
-  // The batch Q-networks at the policy's version, one per ground-truth
-  // thread (parsed once per version).
-  StatusOr<std::vector<nn::Network*>> BatchQ(
+  // The batch Q-networks at the policy's version, one set per ground-truth
+  // thread (parsed once per version): the Q-network, then the members of
+  // its Q ensemble if the weights carry one.
+  StatusOr<std::vector<std::vector<nn::Network*>>> BatchQ(
       const proto::WeightsUpdate& weights, size_t copies);
 
   ExplainerCore* core_;

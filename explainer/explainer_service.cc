@@ -128,7 +128,8 @@ Status ExplainerService::InstallWeights(const proto::WeightsUpdate& update) {
     latest_weights_ = std::make_shared<const proto::WeightsUpdate>(update);
     log_.Line() << "weights v" << update.version() << " (learner step "
                 << update.learner_step() << ", P "
-                << (policy_.has_p() ? "yes" : "no") << ")";
+                << (policy_.has_p() ? "yes" : "no") << ", Q networks "
+                << policy_.q_networks() << ")";
   }
   return Status::Ok();
 }

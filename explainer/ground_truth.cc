@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <random>
 #include <thread>
@@ -256,12 +257,25 @@ Status CheckNetwork(const RestoredEpisode& start, const nn::Network* q,
   return Status::Ok();
 }
 
-GreedyFn BatchGreedy(nn::Network* q, int num_actions) {
-  return [q, num_actions](const float* states, int n, int* out) {
+GreedyFn BatchGreedy(nn::Network* q, std::vector<nn::Network*> members,
+                     int num_actions) {
+  auto mean = std::make_shared<std::vector<float>>();
+  return [q, members, num_actions, mean](const float* states, int n, int* out) {
     // num_actions x n, one column per state.
     const nn::ConstMatrixMapT<float> values = q->Forward(states, n);
+    const float* best = values.data();
+    if (!members.empty()) {  // the mean, summed in LocalPolicy::Q's order
+      mean->assign(values.data(), values.data() + values.size());
+      for (nn::Network* member : members) {
+        const nn::ConstMatrixMapT<float> m = member->Forward(states, n);
+        for (int64_t i = 0; i < m.size(); ++i) (*mean)[i] += m.data()[i];
+      }
+      const float count = static_cast<float>(1 + members.size());
+      for (float& v : *mean) v /= count;
+      best = mean->data();
+    }
     for (int j = 0; j < n; ++j) {
-      out[j] = FirstMax(values.data() + int64_t{j} * num_actions, num_actions);
+      out[j] = FirstMax(best + int64_t{j} * num_actions, num_actions);
     }
     return Status::Ok();
   };
@@ -291,7 +305,7 @@ StatusOr<GroundTruthResult> RunGroundTruth(RestoredEpisode* start,
 StatusOr<GroundTruthResult> RunGroundTruthLockstep(
     const std::vector<RestoredEpisode*>& starts, nn::Network* q,
     const GroundTruthOptions& options) {
-  return RunGroundTruthParallel({RolloutWorker{starts, q}}, options);
+  return RunGroundTruthParallel({RolloutWorker{starts, q, {}}}, options);
 }
 
 StatusOr<GroundTruthResult> RunGroundTruthParallel(
@@ -311,13 +325,17 @@ StatusOr<GroundTruthResult> RunGroundTruthParallel(
     }
     XG_RETURN_IF_ERROR(
         CheckNetwork(*workers[i].starts[0], workers[i].q, options));
+    for (const nn::Network* member : workers[i].members) {
+      XG_RETURN_IF_ERROR(CheckNetwork(*workers[i].starts[0], member, options));
+    }
   }
   RolloutQueue queue(options);
   const int num_actions = options.state.num_actions;
   std::vector<Status> status(workers.size());
   auto run = [&](size_t i) {
     status[i] =
-        RunLockstep(workers[i].starts, BatchGreedy(workers[i].q, num_actions),
+        RunLockstep(workers[i].starts,
+                    BatchGreedy(workers[i].q, workers[i].members, num_actions),
                     options, &queue);
     int none = -1;
     if (!status[i].ok()) {

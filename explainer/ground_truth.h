@@ -122,10 +122,14 @@ StatusOr<GroundTruthResult> RunGroundTruthLockstep(
 
 // One thread's share of a parallel run: its restored envs (the same
 // snapshot as every other worker's) and its own Q-network (borrowed; no
-// two workers may share one, nor one env).
+// two workers may share one, nor one env). With members (a Q ensemble, as
+// agent::LocalPolicy holds one), the greedy action is the argmax of the
+// mean of q's and the members' Q-values, computed as LocalPolicy::Q does;
+// the members are borrowed and the worker's own too.
 struct RolloutWorker {
   std::vector<RestoredEpisode*> starts;
   nn::Network* q = nullptr;
+  std::vector<nn::Network*> members;
 };
 
 // The same rollouts (the same result, bitwise) on one thread per worker;

@@ -23,12 +23,15 @@ Status Restore(const nn::CheckpointedNetwork& n, nn::Network* online,
 
 Status SaveLearnerCheckpoint(const std::string& path,
                              proto::LearnerCheckpointHeader header,
-                             UpdateCore* core) {
+                             UpdateCore* core,
+                             std::vector<proto::NnWeights> q_ensemble) {
   nn::LearnerCheckpointFile file;
   file.header = std::move(header);
+  file.q_ensemble = std::move(q_ensemble);
   file.q = Checkpointed(core->q(), core->q_trainer().adam(), core->q_target());
   if (core->has_p()) {
-    file.p = Checkpointed(core->p(), core->p_trainer().adam(), core->p_target());
+    file.p =
+        Checkpointed(core->p(), core->p_trainer().adam(), core->p_target());
   }
   if (core->has_s()) {
     file.success =
@@ -38,9 +41,23 @@ Status SaveLearnerCheckpoint(const std::string& path,
 }
 
 StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
-    const std::string& path, UpdateCore* core) {
-  XG_ASSIGN_OR_RETURN(const nn::LearnerCheckpointFile file,
+    const std::string& path, UpdateCore* core,
+    std::vector<proto::NnWeights>* q_ensemble) {
+  XG_ASSIGN_OR_RETURN(nn::LearnerCheckpointFile file,
                       nn::ReadLearnerCheckpointFile(path));
+  if (q_ensemble != nullptr) {
+    const std::string architecture =
+        file.q.online.weights().architecture().SerializeAsString();
+    for (const proto::NnWeights& member : file.q_ensemble) {
+      if (member.architecture().SerializeAsString() != architecture) {
+        return InvalidArgumentError(
+            path +
+            ": a member of its Q ensemble has another architecture "
+            "than its Q-network");
+      }
+    }
+    *q_ensemble = std::move(file.q_ensemble);
+  }
   if (file.p.has_value() != core->has_p()) {
     return FailedPreconditionError(
         path + (file.p.has_value()

@@ -13,6 +13,7 @@
 #define XGDRL_LEARNER_CHECKPOINT_H_
 
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "learner/update_core.h"
@@ -21,17 +22,22 @@
 
 namespace xgdrl::learner {
 
-// header.format_version and has_p are filled in here.
+// header.format_version and has_p are filled in here. q_ensemble: further
+// Q-networks stored with the file (nn::LearnerCheckpointFile::q_ensemble).
 Status SaveLearnerCheckpoint(const std::string& path,
                              proto::LearnerCheckpointHeader header,
-                             UpdateCore* core);
+                             UpdateCore* core,
+                             std::vector<proto::NnWeights> q_ensemble = {});
 
 // The header alone: nn::ReadLearnerCheckpointHeader.
 
 // Loads into `core` (which must have the checkpoint's architecture and the
-// same train_p) and returns the header.
+// same train_p) and returns the header. The file's Q ensemble goes to
+// q_ensemble when given (InvalidArgument for a member of another
+// architecture than core's Q), and is dropped otherwise.
 StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
-    const std::string& path, UpdateCore* core);
+    const std::string& path, UpdateCore* core,
+    std::vector<proto::NnWeights>* q_ensemble = nullptr);
 
 }  // namespace xgdrl::learner
 

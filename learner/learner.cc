@@ -96,10 +96,16 @@ StatusOr<std::unique_ptr<Learner>> Learner::Create(
   }
 
   if (options.resume) {
-    XG_ASSIGN_OR_RETURN(
-        proto::LearnerCheckpointHeader h,
-        LoadLearnerCheckpoint(options.checkpoint_path, l->core_.get()));
+    XG_ASSIGN_OR_RETURN(proto::LearnerCheckpointHeader h,
+                        LoadLearnerCheckpoint(options.checkpoint_path,
+                                              l->core_.get(), &l->q_ensemble_));
     l->step_ = h.learner_step();
+    if (!l->q_ensemble_.empty()) {
+      *options.log << "xgdrl-learner: the checkpoint's Q ensemble of "
+                   << 1 + l->q_ensemble_.size()
+                   << " networks is broadcast until the first update"
+                   << std::endl;
+    }
     l->weights_version_ = h.weights_version();
     l->episodes_ = h.episodes();
     l->episodes_at_target_copy_ = h.episodes_at_target_copy();
@@ -316,7 +322,8 @@ Status Learner::Broadcast() {
   ++weights_version_;
   broadcast_step_ = step_;
   last_republish_ = Clock::now();
-  return publisher_->Publish(weights_version_, step_, env_frames_, core_.get());
+  return publisher_->Publish(weights_version_, step_, env_frames_, core_.get(),
+                             q_ensemble_);
 }
 
 Status Learner::Checkpoint() {
@@ -334,7 +341,8 @@ Status Learner::Checkpoint() {
   h.set_env_frames(env_frames_);
   *h.mutable_run_config() = config_;
   if (metrics_open_) XG_RETURN_IF_ERROR(metrics_.Flush());
-  return SaveLearnerCheckpoint(options_.checkpoint_path, h, core_.get());
+  return SaveLearnerCheckpoint(options_.checkpoint_path, h, core_.get(),
+                               q_ensemble_);
 }
 
 Status Learner::RequestSample(uint64_t* request_id) {
@@ -425,6 +433,13 @@ Status Learner::Update(const StatusOr<const DecodedBatch*>& decoded) {
   }
   ++step_;
   samples_ += n;
+  if (!q_ensemble_.empty()) {
+    // The members stay as they were: the ensemble is not this policy now.
+    *options_.log << "xgdrl-learner: the checkpoint's Q ensemble is dropped "
+                     "(its first network trains)"
+                  << std::endl;
+    q_ensemble_.clear();
+  }
   if (prioritized_) {
     proto::Envelope request;
     proto::PriorityUpdate* update = request.mutable_priority_update();

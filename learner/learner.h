@@ -60,6 +60,7 @@
 #include "learner/weights_publisher.h"
 #include "nn/thread_pool.h"
 #include "proto/config.pb.h"
+#include "proto/nn.pb.h"
 
 namespace xgdrl::learner {
 
@@ -155,6 +156,10 @@ class Learner {
 
   uint64_t step_ = 0;
   uint64_t weights_version_ = 0;
+  // The Q ensemble of the checkpoint resumed from (proto
+  // LearnerCheckpointHeader.q_ensemble_members), broadcast and checkpointed
+  // until the first update; empty after it.
+  std::vector<proto::NnWeights> q_ensemble_;
   uint64_t episodes_ = 0;
   uint64_t episodes_at_target_copy_ = 0;
   uint64_t step_at_target_copy_ = 0;

@@ -19,8 +19,9 @@ StatusOr<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(
       new WeightsPublisher(std::move(socket), std::move(bound)));
 }
 
-Status WeightsPublisher::Publish(uint64_t version, uint64_t learner_step,
-                                 uint64_t env_frames, UpdateCore* core) {
+Status WeightsPublisher::Publish(
+    uint64_t version, uint64_t learner_step, uint64_t env_frames,
+    UpdateCore* core, const std::vector<proto::NnWeights>& q_ensemble) {
   proto::Envelope envelope;
   proto::WeightsUpdate* update = envelope.mutable_weights();
   update->set_version(version);
@@ -38,6 +39,10 @@ Status WeightsPublisher::Publish(uint64_t version, uint64_t learner_step,
     update->set_p_success_network(
         nn::WeightsToProto(core->s(), nn::TensorEncoding::kRawBytes, version)
             .SerializeAsString());
+  }
+  for (proto::NnWeights member : q_ensemble) {
+    member.set_version(version);
+    update->add_q_ensemble(member.SerializeAsString());
   }
   last_payload_ = transport::EncodeEnvelope(std::move(envelope));
   last_version_ = version;

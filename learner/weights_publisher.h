@@ -7,6 +7,8 @@
 //                  (nn/io/proto_convert.h, tensors as raw float32 bytes,
 //                  NnWeights.version = version)
 //   p_network    = the same for the online P-network; empty if not trained
+//   q_ensemble   = the Q ensemble of a checkpoint resumed from, until the
+//                  first update (Learner); empty otherwise
 // Republish() resends the newest broadcast unchanged, for subscribers that
 // connected after it (PUB drops messages for peers not yet connected).
 //
@@ -18,9 +20,11 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "learner/update_core.h"
+#include "proto/nn.pb.h"
 #include "transport/socket.h"
 
 namespace xgdrl::learner {
@@ -32,10 +36,12 @@ class WeightsPublisher {
 
   const std::string& endpoint() const { return endpoint_; }
 
-  // Serializes the online networks of `core` and publishes them.
-  // env_frames: the frames of every episode counted (WeightsUpdate.env_frames).
+  // Serializes the online networks of `core` (and q_ensemble, if any) and
+  // publishes them. env_frames: the frames of every episode counted
+  // (WeightsUpdate.env_frames).
   Status Publish(uint64_t version, uint64_t learner_step, uint64_t env_frames,
-                 UpdateCore* core);
+                 UpdateCore* core,
+                 const std::vector<proto::NnWeights>& q_ensemble = {});
   // Resends the last broadcast (no-op before the first).
   Status Republish();
 

@@ -85,6 +85,8 @@ Status WriteLearnerCheckpointFile(const std::string& path,
   file.header.set_format_version(kLearnerCheckpointFormat);
   file.header.set_has_p(file.p.has_value());
   file.header.set_has_p_success(file.success.has_value());
+  file.header.set_q_ensemble_members(
+      static_cast<uint32_t>(file.q_ensemble.size()));
   std::string payload;
   {
     google::protobuf::io::StringOutputStream out(&payload);
@@ -92,6 +94,9 @@ Status WriteLearnerCheckpointFile(const std::string& path,
               WriteNetwork(file.q, &out);
     if (ok && file.p.has_value()) ok = WriteNetwork(*file.p, &out);
     if (ok && file.success.has_value()) ok = WriteNetwork(*file.success, &out);
+    for (const proto::NnWeights& member : file.q_ensemble) {
+      ok = ok && SerializeDelimitedToZeroCopyStream(member, &out);
+    }
     if (!ok) return InternalError("cannot serialize the learner checkpoint");
   }
   std::string bytes(kMagic, sizeof(kMagic));
@@ -114,6 +119,12 @@ StatusOr<LearnerCheckpointFile> ReadLearnerCheckpointFile(
   }
   if (ok && file.header.has_p_success()) {
     ok = ReadNetwork(&stream, &file.success.emplace());
+  }
+  // Bounded by the payload: each member takes at least one byte.
+  if (ok && file.header.q_ensemble_members() > payload.size()) ok = false;
+  for (uint32_t i = 0; ok && i < file.header.q_ensemble_members(); ++i) {
+    ok = ParseDelimitedFromZeroCopyStream(&file.q_ensemble.emplace_back(),
+                                          &stream, nullptr);
   }
   if (!ok) return DataLossError(path + ": cannot parse the networks");
   return file;

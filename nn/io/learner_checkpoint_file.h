@@ -6,7 +6,8 @@
 // little-endian), then the payload: length-delimited LearnerCheckpointHeader
 // (proto/wire.proto), then per network the online NnCheckpoint (parameters
 // and Adam state) and the target NnWeights: Q always, the paper's P if
-// header.has_p, the success network if header.has_p_success.
+// header.has_p, the success network if header.has_p_success; then
+// header.q_ensemble_members NnWeights, the Q ensemble's further members.
 // Written atomically (WriteFileAtomically). Reads check magic, size, CRC,
 // format version and that the header's flags match the networks present
 // (NotFound / DataLoss). Blocking file I/O; thread-compatible.
@@ -15,6 +16,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "proto/nn.pb.h"
@@ -34,9 +36,13 @@ struct LearnerCheckpointFile {
   CheckpointedNetwork q;
   std::optional<CheckpointedNetwork> p;        // the paper's P
   std::optional<CheckpointedNetwork> success;  // the success network
+  // Further Q-networks the policy averages with q's online one (weights
+  // only: nothing trains them).
+  std::vector<proto::NnWeights> q_ensemble;
 };
 
-// Sets header.format_version, has_p and has_p_success from `file`.
+// Sets header.format_version, has_p, has_p_success and q_ensemble_members
+// from `file`.
 Status WriteLearnerCheckpointFile(const std::string& path,
                                   LearnerCheckpointFile file);
 StatusOr<LearnerCheckpointFile> ReadLearnerCheckpointFile(

@@ -14,8 +14,9 @@ xgdrl_add_test(eval_binary_tests
   DEPS xgdrl_learner xgdrl_transport
   LABELS integration)
 target_compile_definitions(eval_binary_tests PRIVATE
-  XGDRL_EVAL_BIN="$<TARGET_FILE:xgdrl-eval>")
-add_dependencies(eval_binary_tests xgdrl-eval)
+  XGDRL_EVAL_BIN="$<TARGET_FILE:xgdrl-eval>"
+  XGDRL_ENSEMBLE_BIN="$<TARGET_FILE:xgdrl-ensemble-checkpoints>")
+add_dependencies(eval_binary_tests xgdrl-eval xgdrl-ensemble-checkpoints)
 
 xgdrl_add_test(eval_success_fit_tests
   SOURCES success_fit_test.cc
@@ -30,4 +31,9 @@ xgdrl_add_test(eval_checkpoint_average_tests
 xgdrl_add_test(eval_output_tests
   SOURCES eval_output_test.cc
   DEPS xgdrl_eval
+  LABELS unit)
+
+xgdrl_add_test(eval_checkpoint_ensemble_tests
+  SOURCES checkpoint_ensemble_test.cc
+  DEPS xgdrl_eval xgdrl_learner xgdrl_transport
   LABELS unit)

@@ -1,12 +1,14 @@
 // The real xgdrl-eval process on a checkpoint that records its run's
 // configuration: no --config needed, from any working directory; --set
 // still applies; a checkpoint without a recorded config is refused with
-// a pointer to --config.
+// a pointer to --config; a Q ensemble written by the real
+// xgdrl-ensemble-checkpoints evaluates as one.
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -76,6 +78,30 @@ TEST(EvalBinaryTest, AsksForConfigWhenTheCheckpointRecordsNone) {
       RunEval("--checkpoint /nonexistent/learner.ckpt", "cannot open");
   EXPECT_EQ(missing, 1);
   EXPECT_NE(why.find("/nonexistent/learner.ckpt"), std::string::npos) << why;
+}
+
+TEST(EvalBinaryTest, EvaluatesAQEnsembleOfCheckpoints) {
+  const std::string a = WriteCheckpoint("binary_ens_a.ckpt", true);
+  const std::string b = WriteCheckpoint("binary_ens_b.ckpt", true);
+  const std::string ens = ::testing::TempDir() + "/binary_ens.ckpt";
+  ChildProcess tool({XGDRL_ENSEMBLE_BIN, "--out", ens, a, b});
+  ASSERT_EQ(tool.Wait(60), 0);
+  const std::string out =
+      ::testing::TempDir() + "/binary_ens_out_" + std::to_string(getpid());
+  std::filesystem::remove_all(out);
+  auto [code, line] = RunEval(
+      "--checkpoint " + ens + " --episodes 1 --max-frames 20 --out " + out,
+      "learner step");
+  EXPECT_EQ(code, 0);
+  EXPECT_NE(line.find("a Q ensemble of 2"), std::string::npos) << line;
+  std::ifstream summary(out + "/eval_summary.json");
+  const std::string json((std::istreambuf_iterator<char>(summary)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"q_networks\": 2"), std::string::npos) << json;
+  std::filesystem::remove_all(out);
+  // No checkpoint given is a usage error.
+  ChildProcess none({XGDRL_ENSEMBLE_BIN, "--out", ens});
+  EXPECT_EQ(none.Wait(60), 2);
 }
 
 }  // namespace

@@ -100,6 +100,76 @@ Direct DirectCount(const proto::EpisodeSnapshot& snapshot,
   return d;
 }
 
+// A member whose Q is -2 x that of `network` (the head's parameters
+// scaled): with two of them the ensemble's mean is -Q, so it takes the first
+// network's worst action.
+std::string FlippedQ(const std::string& network) {
+  proto::NnWeights first;
+  XG_CHECK(first.ParseFromString(network));
+  auto flipped = nn::NetworkFromProto(first);
+  XG_CHECK(flipped.ok());
+  int64_t head = 0;
+  for (const nn::ParamSpec& spec : (*flipped)->layers().back()->param_specs()) {
+    head += spec.size();
+  }
+  XG_CHECK(head > 0);
+  (*flipped)->flat_params().tail(head) *= -2.0f;
+  return nn::WeightsToProto(**flipped).SerializeAsString();
+}
+
+// The service's threaded ground truth of a Q ensemble (its batch networks
+// rebuilt per thread, members included) counts what the ensemble policy
+// does, step by step.
+TEST(GroundTruthTest, ServiceCountsTheQEnsemblesRollouts) {
+  proto::WeightsUpdate weights = testing::MakeWeights(1, 11);
+  const proto::WeightsUpdate alone = weights;
+  for (int m = 0; m < 2; ++m) {
+    weights.add_q_ensemble(FlippedQ(weights.network()));
+  }
+  proto::RunConfig config = testing::TestConfig();
+  config.mutable_explainer()->set_ground_truth_threads(3);
+  transport::Context context;
+  auto pub = transport::Socket::Create(&context, transport::SocketKind::kPub);
+  ASSERT_TRUE(pub.ok());
+  ASSERT_TRUE(pub->Bind("tcp://127.0.0.1:*").ok());
+  testing::RunningService service(config, *pub->LastEndpoint());
+  auto client = ExplainClient::Connect(&context, service.endpoint());
+  ASSERT_TRUE(client.ok());
+  proto::Envelope envelope;
+  *envelope.mutable_weights() = weights;
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_TRUE(pub->Send(transport::EncodeEnvelope(envelope)).ok());
+    if ((*client)->GetStatus(milliseconds(5000))->weights_version() == 1) break;
+  }
+  constexpr int kK = 2, kHorizon = 30;
+  constexpr double kEpsilon = 0;
+  proto::GroundTruthRequest request;
+  *request.mutable_state()->mutable_snapshot() = FixedSnapshot();
+  request.set_rollouts_per_action(kK);
+  request.set_seed(77);
+  request.set_epsilon(kEpsilon);
+  request.set_horizon_steps(kHorizon);
+  auto gt = (*client)->GroundTruth(request, milliseconds(120000));
+  ASSERT_TRUE(gt.ok()) << gt.status() << service.log();
+  ASSERT_EQ(gt->actions_size(), 12);
+  agent::LocalPolicy policy(StateSpec{});
+  ASSERT_TRUE(policy.Install(weights).ok());
+  ASSERT_EQ(policy.q_networks(), 3);
+  agent::LocalPolicy first(StateSpec{});
+  ASSERT_TRUE(first.Install(alone).ok());
+  bool differs_from_first = false;
+  for (int a : {0, 5, 11}) {
+    const Direct d =
+        DirectCount(FixedSnapshot(), &policy, a, kK, 77, kEpsilon, kHorizon);
+    EXPECT_DOUBLE_EQ(gt->actions(a).mean_steps(), double(d.steps) / kK) << a;
+    EXPECT_NEAR(gt->actions(a).mean_return(), d.ret / kK, 1e-9) << a;
+    const Direct f =
+        DirectCount(FixedSnapshot(), &first, a, kK, 77, kEpsilon, kHorizon);
+    differs_from_first |= std::abs(f.ret - d.ret) > 1e-6;
+  }
+  EXPECT_TRUE(differs_from_first);  // else the members would go unseen
+}
+
 TEST(GroundTruthTest, ServiceMatchesADirectRolloutCount) {
   const proto::WeightsUpdate weights = testing::MakeWeights(1, 99);
   transport::Context context;
@@ -508,12 +578,69 @@ TEST(GroundTruthTest, ThreadsGiveBitwiseTheOneThreadResult) {
     envs[i]->frames().WriteUint8(pixels.data());
     EXPECT_EQ(pixels, restored[i].pixels()) << i;
   }
-  std::vector<RolloutWorker> sharing = {{{&restored[0]}, nets[0].get()},
-                                        {{&restored[2]}, nets[0].get()}};
+  std::vector<RolloutWorker> sharing = {{{&restored[0]}, nets[0].get(), {}},
+                                        {{&restored[2]}, nets[0].get(), {}}};
   EXPECT_EQ(RunGroundTruthParallel(sharing, o).status().code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(RunGroundTruthParallel({}, o).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// With a Q ensemble the threaded rollouts act on the mean of the members'
+// Q-values bitwise as LocalPolicy (the sequential path) does, and that is
+// another policy than the first network's alone.
+TEST(GroundTruthTest, AQEnsembleActsOnTheMeanInEveryPath) {
+  constexpr int kWorkers = 2, kMembers = 2;
+  auto [envs, restored] = RestoreFixedSnapshot(kWorkers);
+  proto::WeightsUpdate weights = testing::MakeWeights(1, 11);
+  const proto::WeightsUpdate alone = weights;
+  for (int m = 0; m < kMembers; ++m) {
+    weights.add_q_ensemble(FlippedQ(weights.network()));
+  }
+  agent::LocalPolicy policy(StateSpec{}), first(StateSpec{});
+  ASSERT_TRUE(policy.Install(weights).ok());
+  ASSERT_EQ(policy.q_networks(), 1 + kMembers);
+  ASSERT_TRUE(first.Install(alone).ok());
+  std::vector<std::unique_ptr<nn::Network>> nets;
+  std::vector<RolloutWorker> workers(kWorkers);
+  for (int t = 0; t < kWorkers; ++t) {
+    workers[t].starts = {&restored[t]};
+    for (int k = 0; k <= kMembers; ++k) {
+      proto::NnWeights net_proto;
+      ASSERT_TRUE(net_proto.ParseFromString(
+          k == 0 ? weights.network() : weights.q_ensemble(k - 1)));
+      auto q = nn::NetworkFromProto(net_proto);
+      ASSERT_TRUE(q.ok());
+      nets.push_back(std::move(q).value());
+      if (k == 0) {
+        workers[t].q = nets.back().get();
+      } else {
+        workers[t].members.push_back(nets.back().get());
+      }
+    }
+  }
+  GroundTruthOptions o;
+  o.rollouts_per_action = 2;
+  o.seed = 5;
+  o.epsilon = 0;
+  o.horizon_steps = 30;
+  auto sequential = RunGroundTruth(&restored[0], &policy, o);
+  ASSERT_TRUE(sequential.ok()) << sequential.status();
+  auto threaded = RunGroundTruthParallel(workers, o);
+  ASSERT_TRUE(threaded.ok()) << threaded.status();
+  auto of_first = RunGroundTruth(&restored[0], &first, o);
+  ASSERT_TRUE(of_first.ok()) << of_first.status();
+  ASSERT_EQ(threaded->actions.size(), sequential->actions.size());
+  bool differs_from_first = false;
+  for (size_t a = 0; a < sequential->actions.size(); ++a) {
+    const ActionOutcome& x = threaded->actions[a];
+    const ActionOutcome& y = sequential->actions[a];
+    EXPECT_EQ(x.sum_steps, y.sum_steps) << a;
+    EXPECT_EQ(std::memcmp(&x.sum_return, &y.sum_return, sizeof(double)), 0)
+        << a;
+    differs_from_first |= of_first->actions[a].sum_return != y.sum_return;
+  }
+  EXPECT_TRUE(differs_from_first);
 }
 
 // A subset of first actions gets exactly the full request's rollouts for

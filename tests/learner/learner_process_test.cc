@@ -478,12 +478,25 @@ TEST_F(TrainedLearnerTest, TheCheckpointRecordsTheRunConfiguration) {
 // checkpoint's weights as version saved + 1 at the saved step; when the
 // replay comes back on the same port (empty, now prioritised) it
 // reconnects, finishes its updates, sends priorities, and its losses.csv
-// goes on without a gap or a second header. (Last in the suite: it
-// continues the run in the shared directory.)
+// goes on without a gap or a second header. The checkpoint's Q ensemble
+// is broadcast until the first update, and is not in the checkpoint after.
+// (Last in the suite: it continues the run in the shared directory.)
 TEST_F(TrainedLearnerTest, ResumesWhileTheReplayIsDownAndReconnects) {
   proto::LearnerCheckpointHeader header;
   auto core = LoadTrained(&header);
   const uint64_t saved_step = header.learner_step();
+  // The checkpoint gets a Q ensemble of one member (the target network):
+  // broadcast until the first update, then dropped from broadcasts and
+  // checkpoints.
+  const std::string ckpt = *dir_ + "/learner.ckpt";
+  const proto::NnWeights member =
+      nn::WeightsToProto(core->q_target(), nn::TensorEncoding::kRawBytes);
+  {
+    auto file = nn::ReadLearnerCheckpointFile(ckpt);
+    ASSERT_TRUE(file.ok()) << file.status();
+    file->q_ensemble = {member};
+    ASSERT_TRUE(nn::WriteLearnerCheckpointFile(ckpt, *std::move(file)).ok());
+  }
   cluster_->replay->Signal(SIGTERM);
   ASSERT_EQ(cluster_->replay->Wait(10), 0);
   cluster_->replay.reset();
@@ -510,6 +523,12 @@ TEST_F(TrainedLearnerTest, ResumesWhileTheReplayIsDownAndReconnects) {
   auto q_net = nn::NetworkFromProto(q_weights);
   ASSERT_TRUE(q_net.ok()) << q_net.status();
   EXPECT_EQ(Params(**q_net), Params(core->q()));  // bitwise
+  ASSERT_EQ(resumed->q_ensemble_size(), 1);
+  proto::NnWeights member_weights;
+  ASSERT_TRUE(member_weights.ParseFromString(resumed->q_ensemble(0)));
+  auto member_net = nn::NetworkFromProto(member_weights);
+  ASSERT_TRUE(member_net.ok()) << member_net.status();
+  EXPECT_EQ(Params(**member_net), Params(core->q_target()));
 
   auto replay = std::make_unique<Subprocess>(std::vector<std::string>{
       XGDRL_REPLAY_BIN, "--config", *config_, "--endpoint", replay_ep, "--set",
@@ -532,6 +551,7 @@ TEST_F(TrainedLearnerTest, ResumesWhileTheReplayIsDownAndReconnects) {
   proto::LearnerCheckpointHeader after;
   LoadTrained(&after);
   EXPECT_EQ(after.learner_step(), saved_step + 30);
+  EXPECT_EQ(after.q_ensemble_members(), 0u);
   int headers = 0;
   const std::vector<uint64_t> steps =
       LossSteps(*dir_ + "/losses.csv", &headers);
