@@ -47,7 +47,8 @@
 # the best is kept as RUN_DIR/best.ckpt, scores in RUN_DIR/validation.csv,
 # and the progress line shows the latest and best score; with
 # validation.confirm_episodes > 0 a new best is first scored on that many
-# more seeds (orchestration/validate_checkpoint.sh).
+# more seeds, and with validation.ensemble_size > 1 best.ckpt is the Q
+# ensemble of that many best (orchestration/validate_checkpoint.sh).
 #
 # Ctrl-C (or SIGTERM) stops actors first (they drain their unacknowledged
 # chunks), then the learner (checkpoint), then the replay (checkpoint), and
@@ -156,6 +157,7 @@ VALIDATE_EVERY="$(config_number every_s validation.every_s)"
 VALIDATE_EPISODES="$(config_number episodes validation.episodes)"
 VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
 VALIDATE_CONFIRM="$(config_number confirm_episodes validation.confirm_episodes)"
+VALIDATE_ENSEMBLE="$(config_number ensemble_size validation.ensemble_size)"
 [ "$VALIDATE_EPISODES" -ge 1 ] 2>/dev/null || VALIDATE_EPISODES=10
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
 mkdir -p "$RUN_DIR/logs" "$RUN_DIR/accounting" || die "cannot create $RUN_DIR"
@@ -187,7 +189,10 @@ for f in "$RUN_DIR"/accounting/actor-*.counters; do [ -f "$f" ] && OLD_COUNTERS[
 if [ "$BUILD" = 1 ] || [ ! -x "$BIN/xgdrl-actor" ]; then
   XGDRL_BUILD_DIR="$BUILD_DIR" "$ROOT/orchestration/build.sh" || die "build failed"
 fi
-for b in xgdrl-replay xgdrl-learner xgdrl-actor xgdrl-accounting; do
+NEEDED="xgdrl-replay xgdrl-learner xgdrl-actor xgdrl-accounting"
+[ "$VALIDATE_EVERY" -gt 0 ] && NEEDED="$NEEDED xgdrl-eval"
+[ "$VALIDATE_EVERY" -gt 0 ] && [ "$VALIDATE_ENSEMBLE" -gt 1 ] && NEEDED="$NEEDED xgdrl-ensemble-checkpoints"
+for b in $NEEDED; do
   [ -x "$BIN/$b" ] || die "missing $BIN/$b (build failed?)"
 done
 # --secure: fresh keys per invocation, like the token; every process (and a
@@ -561,6 +566,7 @@ ACTORS_TEXT="$ACTORS actors"
 VALIDATION_TEXT=off
 CONFIRM_TEXT=""  # (no $(...) here: the INT/TERM trap is set, see above)
 [ "$VALIDATE_CONFIRM" -gt 0 ] && CONFIRM_TEXT=" (a new best confirmed on $VALIDATE_CONFIRM more)"
+[ "$VALIDATE_ENSEMBLE" -gt 1 ] && CONFIRM_TEXT="$CONFIRM_TEXT, the best $VALIDATE_ENSEMBLE as a Q ensemble"
 [ "$VALIDATE_EVERY" -gt 0 ] && VALIDATION_TEXT="every ${VALIDATE_EVERY}s, $VALIDATE_EPISODES seeds from $VALIDATE_SEED_BASE$CONFIRM_TEXT -> $RUN_DIR/best.ckpt"
 cat <<EOF
 xgdrl local cluster: $ACTORS_TEXT, config $CONFIG
@@ -588,7 +594,7 @@ best_score() { "$ROOT/orchestration/validate_checkpoint.sh" --best "$RUN_DIR"; }
 start_validation() {
   [ -f "$RUN_DIR/learner.ckpt" ] || return 0
   XGDRL_BUILD_DIR="$BUILD_DIR" setsid "$ROOT/orchestration/validate_checkpoint.sh" \
-    "$RUN_DIR" "$VALIDATE_EPISODES" "$VALIDATE_SEED_BASE" "$VALIDATE_CONFIRM" \
+    "$RUN_DIR" "$VALIDATE_EPISODES" "$VALIDATE_SEED_BASE" "$VALIDATE_CONFIRM" "$VALIDATE_ENSEMBLE" \
     >> "$LOGS/validation.log" 2>&1 < /dev/null &
   VALIDATION_PID=$!
 }

@@ -13,12 +13,20 @@
 # sends one to the whole process group on Ctrl-C) leaves the run as it was.
 # A checkpoint no newer than the last one scored is not scored again.
 #
+# With ENSEMBLE_SIZE > 1 the copies with the ENSEMBLE_SIZE best scores stay
+# in RUN_DIR/validation/top/ (top.csv: step,score_lap_finish_rate,
+# score_return_mean, best first, ties in the order scored), and best.ckpt is
+# their Q ensemble (xgdrl-ensemble-checkpoints: the best one with the
+# others' Q-networks; its policy acts on the mean of their Q-values),
+# rewritten whenever a copy enters the top.
+#
 # validation.csv: unix_time_s,learner_step,return_mean,lap_finish_rate (on
-# the EPISODES seeds),best (1: became best.ckpt),confirm_episodes (0: not
+# the EPISODES seeds),best (1: became best.ckpt, or with an ensemble its
+# first network),confirm_episodes (0: not
 # confirmed),score_return_mean,score_lap_finish_rate (the score compared).
 #
 # Usage: orchestration/validate_checkpoint.sh RUN_DIR EPISODES SEED_BASE
-#            [CONFIRM_EPISODES]
+#            [CONFIRM_EPISODES [ENSEMBLE_SIZE]]
 #        orchestration/validate_checkpoint.sh --best RUN_DIR
 #          prints the best row's score ("95% laps, 921.4"; nothing when
 #          there is no row yet)
@@ -49,8 +57,8 @@ if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
   [ -z "$best" ] || echo "$best" | awk '{ printf "%.0f%% laps, %.1f\n", 100 * $1, $2 }'
   exit 0
 fi
-[ $# -eq 3 ] || [ $# -eq 4 ] || { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3" CONFIRM="${4:-0}"
+[ $# -ge 3 ] && [ $# -le 5 ] || { sed -n '2,36p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3" CONFIRM="${4:-0}" ENSEMBLE="${5:-0}"
 [ -f "$RUN_DIR/learner.ckpt" ] || exit 0
 stamp="$RUN_DIR/validation/validated.stamp"  # the last scored one's mtime
 [ ! -f "$stamp" ] || [ "$RUN_DIR/learner.ckpt" -nt "$stamp" ] || exit 0
@@ -81,7 +89,37 @@ if [ "$CONFIRM" -gt 0 ] && beats "$laps" "$mean" "$best"; then
       printf "%.17g %.12g\n", (m1 * n + m2 * k) / (n + k), (l1 * n + l2 * k) / (n + k) }')
   mean="$first_mean" laps="$first_laps" confirmed="$CONFIRM"
 fi
-# The writes take milliseconds; a signal now would leave best.ckpt without
+# update_top: puts the candidate into validation/top/ if its score is among
+# the ENSEMBLE best there (dropping the worst beyond ENSEMBLE) and, if it
+# entered, rewrites best.ckpt as the ensemble of top/, best first.
+update_top() {
+  local dir="$RUN_DIR/validation/top" index entries
+  index="$dir/top.csv"
+  mkdir -p "$dir"
+  [ -f "$index" ] || : > "$index"
+  # The index with the candidate inserted after every entry its score does
+  # not beat (so ties keep the order scored), cut to ENSEMBLE lines.
+  entries="$(awk -F, -v s="$step" -v l="$score_laps" -v m="$score_mean" -v k="$ENSEMBLE" '
+    function beats(l1, m1, l2, m2) { return l1 > l2 || (l1 == l2 && m1 > m2) }
+    { if (!done && beats(l, m, $2 + 0, $3 + 0)) { out[++n] = s "," l "," m; done = 1 }
+      out[++n] = $0 }
+    END { if (!done) out[++n] = s "," l "," m
+          for (i = 1; i <= n && i <= k; ++i) print out[i] }' "$index")"
+  grep -q "^$step," <<< "$entries" || return 0  # not among the best
+  { ln -f "$candidate" "$dir/step-$step.ckpt" 2>/dev/null ||
+    cp -p "$candidate" "$dir/step-$step.ckpt"; }
+  echo "$entries" > "$index.tmp" && mv "$index.tmp" "$index"
+  local f keep
+  for f in "$dir"/step-*.ckpt; do  # the one pushed out of the top
+    keep="$(basename "$f" .ckpt)"; keep="${keep#step-}"
+    grep -q "^$keep," "$index" || rm -f "$f"
+  done
+  local paths=()
+  while IFS=, read -r keep _; do paths+=("$dir/step-$keep.ckpt"); done < "$index"
+  "$BIN/xgdrl-ensemble-checkpoints" --out "$RUN_DIR/best.ckpt" "${paths[@]}" > /dev/null ||
+    { echo "validate_checkpoint.sh: xgdrl-ensemble-checkpoints failed" >&2; exit 1; }
+}
+# The writes take at most a second; a signal now would leave best.ckpt without
 # the row that names it, so they are not interrupted.
 trap '' INT TERM
 if [ ! -s "$csv" ]; then
@@ -97,11 +135,13 @@ if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then  # best effort: never blocks sc
     { ln -f "$candidate" "$kept" 2>/dev/null || cp -p "$candidate" "$kept"; }; } ||
     echo "validate_checkpoint.sh: could not keep $kept" >&2
 fi
+# The supervisor validates the final checkpoint unless this one is it.
+touch -r "$candidate" "$stamp"
 is_best=0
-if beats "$score_laps" "$score_mean" "$best"; then
+beats "$score_laps" "$score_mean" "$best" && is_best=1
+if [ "$ENSEMBLE" -gt 1 ]; then
+  update_top
+elif [ "$is_best" = 1 ]; then
   mv "$candidate" "$RUN_DIR/best.ckpt"
-  is_best=1
 fi
 echo "$(date +%s),$step,$mean,$laps,$is_best,$confirmed,$score_mean,$score_laps" >> "$csv"
-# The supervisor validates the final checkpoint unless this one is it.
-touch -r "$([ "$is_best" = 1 ] && echo "$RUN_DIR/best.ckpt" || echo "$candidate")" "$stamp"

@@ -2,7 +2,8 @@
 """Which checkpoint each selection rule would keep, from a run's validation.
 
 Usage: checkpoint_selection.py [--xgdrl-eval PATH] [--xgdrl-average PATH]
-           [--cadence S] [--window K] [--judge-top T]
+           [--xgdrl-ensemble PATH] [--cadence S] [--window K]
+           [--ensemble K[,K...]] [--judge-top T]
            [--validation-episodes V] [--validation-seed-base A]
            [--confirm-episodes N] [--judge-episodes J] [--judge-seed-base B]
            [--workers W] [--cache FILE] RUN_DIR KEPT_DIR
@@ -27,6 +28,12 @@ validation seeds:
   average K  the same K rows' online weights averaged
            (xgdrl-average-checkpoints; written once to
            RUN_DIR/selection/average-FIRST-LAST.ckpt).
+  ensemble K  (with --ensemble K) the Q ensemble of the K best rows, each
+           scored as the confirm rule scores it (pooled if it confirmed
+           it): best.ckpt of validation.ensemble_size K with
+           confirm_episodes N (xgdrl-ensemble-checkpoints, best first;
+           written once to RUN_DIR/selection/ensemble-K-FIRST.ckpt; its
+           validation score shown is the members' mean).
 Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
 neither validation nor test seeds), so rules are compared without the test
 tracks. --judge-top T also judges the T best rows by validation score, and
@@ -158,6 +165,25 @@ def average_row(window, tool, run_dir):
             "path": path}
 
 
+def ensemble_row(rows, confirmed, k, tool, run_dir):
+    """A row for the Q ensemble of the k best rows (written once)."""
+    pooled_by_step = {r["step"]: r["pooled"] for r in confirmed}
+    key = lambda r: pooled_by_step.get(r["step"], r["score"])
+    members = sorted(rows, key=key, reverse=True)[:k]  # stable: ties by time
+    path = os.path.join(run_dir, "selection",
+                        f"ensemble-{k}-{members[0]['step']}.ckpt")
+    if not os.path.exists(path):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        try:
+            subprocess.run([tool, "--out", path] + [r["path"] for r in members],
+                           check=True, stdout=subprocess.DEVNULL)
+        except (OSError, subprocess.CalledProcessError) as e:
+            fail(f"the ensemble of {k}: {e}")
+    return {"step": "+".join(str(r["step"]) for r in members),
+            "score": mean_score([{"score": key(r)} for r in members]),
+            "path": path}
+
+
 def main():
     root = os.path.dirname(os.path.dirname(os.path.dirname(
         os.path.abspath(__file__))))
@@ -166,6 +192,9 @@ def main():
                         default=os.path.join(root, "build/bin/xgdrl-eval"))
     parser.add_argument("--xgdrl-average", default=os.path.join(
         root, "build/bin/xgdrl-average-checkpoints"))
+    parser.add_argument("--xgdrl-ensemble", default=os.path.join(
+        root, "build/bin/xgdrl-ensemble-checkpoints"))
+    parser.add_argument("--ensemble", default="")
     parser.add_argument("--cadence", type=int, default=300)
     parser.add_argument("--window", type=int, default=0)
     parser.add_argument("--judge-top", type=int, default=0)
@@ -184,6 +213,12 @@ def main():
         fail("--cadence and the episode counts must be > 0")
     if args.window < 0 or args.judge_top < 0:
         fail("--window and --judge-top must be >= 0")
+    try:
+        ensembles = [int(k) for k in args.ensemble.split(",") if k]
+    except ValueError:
+        fail(f"--ensemble {args.ensemble}: not a list of sizes")
+    if any(k < 1 for k in ensembles):
+        fail("--ensemble sizes must be >= 1")
     rows = read_rows(os.path.join(args.run_dir, "validation.csv"))
     if args.window > len(rows):
         fail(f"--window {args.window} is longer than the {len(rows)} rows")
@@ -201,6 +236,9 @@ def main():
         picks += [(f"window {args.window}", max(window, key=best_key)),
                   (f"average {args.window}",
                    average_row(window, args.xgdrl_average, args.run_dir))]
+    for k in ensembles:
+        picks.append((f"ensemble {k}", ensemble_row(
+            rows, confirmed, k, args.xgdrl_ensemble, args.run_dir)))
     top = sorted(rows, key=best_key, reverse=True)[:args.judge_top]
     judged = {}
     for _, row in picks + [("top", r) for r in top]:

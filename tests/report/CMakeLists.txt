@@ -25,3 +25,10 @@ add_test(NAME checkpoint_selection_report
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_checkpoint_selection.sh
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_selection_out)
 set_tests_properties(checkpoint_selection_report PROPERTIES LABELS unit TIMEOUT 60)
+
+# orchestration/validate_checkpoint.sh keeping a Q ensemble of the best
+# (validation.ensemble_size), with stand-in tools.
+add_test(NAME validation_ensemble
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_validation_ensemble.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_ensemble_out)
+set_tests_properties(validation_ensemble PROPERTIES LABELS unit TIMEOUT 60)

@@ -4,7 +4,8 @@
 # best row, the best of the rows a 300 s cadence scores and the confirm
 # rule's pick are three different checkpoints, each judged once on the
 # judge seeds, and a cache of the scores makes a second pass score nothing;
-# the best window of consecutive rows, its average and the top rows;
+# the best window of consecutive rows, its average and the top rows; the
+# Q ensemble of the best rows as the preset ranks them;
 # a missing checkpoint, an empty csv or one without the score
 # columns is refused with exit status 2.
 set -euo pipefail
@@ -87,6 +88,27 @@ grep -q "^average 2,4-5,0.87,907.5,,,0.700,900.0,$OUT/run/selection/average-4-5.
   { echo "the top rows are not steps 7 2"; exit 1; }
 grep -q "validation above the judge by 0.300" "$OUT/window.txt" ||
   { echo "the optimism is not 0.300"; cat "$OUT/window.txt"; exit 1; }
+# --ensemble 3 ranks rows as the preset does (pooled for confirmed rows):
+# step 5 (0.930), step 7 (0.90, 920), step 4 (0.883), best first.
+cat > "$OUT/ensemble" <<'STUB'
+#!/usr/bin/env bash
+[ "$1" = --out ] || exit 1
+out="$2"; shift 2
+echo "$@" | xargs -n1 basename | tr '\n' ' ' >> "$(dirname "$0")/ensemble_calls"
+touch "$out"
+STUB
+chmod +x "$OUT/ensemble"
+"$tool" --xgdrl-eval "$OUT/eval" --xgdrl-ensemble "$OUT/ensemble" --ensemble 3 \
+  "$OUT/run" "$OUT/kept" > "$OUT/ensemble.txt"
+grep -q "^ensemble 3,5+7+4,0.90,908.3,,,0.600,900.0,$OUT/run/selection/ensemble-3-5.ckpt$" "$csv" ||
+  { echo "the ensemble's row is wrong"; grep ensemble "$csv"; exit 1; }
+[ "$(cat "$OUT/ensemble_calls")" = "step-5.ckpt step-7.ckpt step-4.ckpt " ] ||
+  { echo "ensembled: $(cat "$OUT/ensemble_calls")"; exit 1; }
+for bad in 0 x; do
+  rc=0
+  "$tool" --xgdrl-eval "$OUT/eval" --ensemble "$bad" "$OUT/run" "$OUT/kept" >/dev/null 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || { echo "--ensemble $bad gave exit $rc, not 2"; exit 1; }
+done
 rc=0
 "$tool" --xgdrl-eval "$OUT/eval" --window 8 "$OUT/run" "$OUT/kept" >/dev/null 2>&1 || rc=$?
 [ "$rc" -eq 2 ] || { echo "--window 8 of 7 rows gave exit $rc, not 2"; exit 1; }
