@@ -7,8 +7,11 @@
 // the outputs. A member's own ensemble is not carried over.
 //
 // Errors: file errors as nn::ReadLearnerCheckpointFile (NotFound, DataLoss);
-// InvalidArgument for no input or a member whose Q architecture differs
-// from the first's. Blocking file I/O; thread-safe.
+// InvalidArgument for no input, a member whose Q architecture differs from
+// the first's or whose tensors do not make a network, more than
+// nn::kMaxQEnsembleMembers + 1 checkpoints, or networks that would not fit
+// in one WeightsUpdate (transport::kMaxWeightsMessageBytes). Blocking file
+// I/O; thread-safe.
 #ifndef XGDRL_EVAL_CHECKPOINT_ENSEMBLE_H_
 #define XGDRL_EVAL_CHECKPOINT_ENSEMBLE_H_
 

@@ -30,7 +30,9 @@ proto::ExplainEnvelope EpisodeWorker::Answer(const EpisodeJob& job,
 StatusOr<std::vector<std::vector<nn::Network*>>> EpisodeWorker::BatchQ(
     const proto::WeightsUpdate& weights, size_t copies) {
   const size_t per_copy = 1 + static_cast<size_t>(weights.q_ensemble_size());
-  if (batch_q_version_ != policy_.version()) batch_q_.clear();
+  if (batch_q_version_ != policy_.version() || batch_q_per_copy_ != per_copy) {
+    batch_q_.clear();
+  }
   if (batch_q_.size() < copies * per_copy) {
     std::vector<proto::NnWeights> nets(per_copy);
     for (size_t k = 0; k < per_copy; ++k) {
@@ -48,6 +50,7 @@ StatusOr<std::vector<std::vector<nn::Network*>>> EpisodeWorker::BatchQ(
       batch_q_.push_back(std::move(net).value());
     }
     batch_q_version_ = policy_.version();
+    batch_q_per_copy_ = per_copy;
   }
   std::vector<std::vector<nn::Network*>> out(copies);
   for (size_t i = 0; i < copies; ++i) {

@@ -55,6 +55,7 @@ class EpisodeWorker {
   std::vector<std::unique_ptr<env::CarRacingEnv>> rollout_envs_;
   std::vector<std::unique_ptr<nn::Network>> batch_q_;
   uint64_t batch_q_version_ = 0;
+  size_t batch_q_per_copy_ = 1;  // networks per copy in batch_q_
 };
 
 }  // namespace xgdrl::explainer

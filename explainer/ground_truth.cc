@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "common/seed.h"
@@ -317,17 +318,22 @@ StatusOr<GroundTruthResult> RunGroundTruthParallel(
   }
   XG_RETURN_IF_ERROR(CheckRequest(*workers[0].starts[0], options));
   for (size_t i = 0; i < workers.size(); ++i) {
-    for (size_t j = 0; j < i; ++j) {
-      if (workers[i].q == workers[j].q) {
-        return InvalidArgumentError(
-            "ground-truth workers share a Q-network (each needs its own)");
-      }
-    }
     XG_RETURN_IF_ERROR(
         CheckNetwork(*workers[i].starts[0], workers[i].q, options));
     for (const nn::Network* member : workers[i].members) {
       XG_RETURN_IF_ERROR(CheckNetwork(*workers[i].starts[0], member, options));
     }
+  }
+  std::set<const nn::Network*> networks;  // every worker owns its own
+  size_t network_count = 0;
+  for (const RolloutWorker& w : workers) {
+    networks.insert(w.q);
+    networks.insert(w.members.begin(), w.members.end());
+    network_count += 1 + w.members.size();
+  }
+  if (networks.size() != network_count) {
+    return InvalidArgumentError(
+        "ground-truth workers share a Q-network (each needs its own)");
   }
   RolloutQueue queue(options);
   const int num_actions = options.state.num_actions;

@@ -158,9 +158,15 @@ Status Main(int argc, char** argv) {
   }
   agent::LocalPolicy policy(spec);
   XG_RETURN_IF_ERROR(policy.Install(update).status());
-  proto::NnWeights q_weights;
-  if (!q_weights.ParseFromString(update.network())) {
-    return DataLossError("the Q-network weights do not parse");
+  // The Q-network, then the members of its Q ensemble (if the checkpoint
+  // holds one): each lockstep worker gets its own copy of every one.
+  std::vector<proto::NnWeights> q_weights(1 + update.q_ensemble_size());
+  for (size_t k = 0; k < q_weights.size(); ++k) {
+    if (!q_weights[k].ParseFromString(
+            k == 0 ? update.network()
+                   : update.q_ensemble(static_cast<int>(k - 1)))) {
+      return DataLossError("the Q-network weights do not parse");
+    }
   }
 
   SnapshotLimits limits;
@@ -215,16 +221,19 @@ Status Main(int argc, char** argv) {
     results.push_back(std::move(sequential));
   }
   if (mode != "sequential") {
+    // nets[t * q_weights.size() + k]: worker t's copy of network k.
     std::vector<std::unique_ptr<nn::Network>> nets;
     std::vector<std::unique_ptr<nn::ThreadPool>> pools;
     for (int t = 0; t < max_workers; ++t) {
-      XG_ASSIGN_OR_RETURN(auto net, nn::NetworkFromProto(q_weights));
       if (threads > 1) {
         pools.push_back(
             std::make_unique<nn::ThreadPool>(static_cast<int>(threads)));
-        net->set_thread_pool(pools.back().get());
       }
-      nets.push_back(std::move(net));
+      for (const proto::NnWeights& weights : q_weights) {
+        XG_ASSIGN_OR_RETURN(auto net, nn::NetworkFromProto(weights));
+        if (threads > 1) net->set_thread_pool(pools.back().get());
+        nets.push_back(std::move(net));
+      }
     }
     for (int count : worker_counts) {
       std::vector<RolloutWorker> workers(count);
@@ -232,7 +241,11 @@ Status Main(int argc, char** argv) {
         for (int e = 0; e < envs; ++e) {
           workers[t].starts.push_back(&restored[t * envs + e]);
         }
-        workers[t].q = nets[t].get();
+        const size_t first = t * q_weights.size();
+        workers[t].q = nets[first].get();
+        for (size_t k = 1; k < q_weights.size(); ++k) {
+          workers[t].members.push_back(nets[first + k].get());
+        }
       }
       const auto t0 = Clock::now();
       XG_ASSIGN_OR_RETURN(GroundTruthResult r,

@@ -2,6 +2,7 @@
 
 #include "nn/io/learner_checkpoint_file.h"
 #include "nn/io/proto_convert.h"
+#include "transport/wire_limits.h"
 
 namespace xgdrl::learner {
 namespace {
@@ -55,6 +56,22 @@ StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
             ": a member of its Q ensemble has another architecture "
             "than its Q-network");
       }
+      // Broadcast as they are: a member actors would refuse is refused here.
+      XG_RETURN_IF_ERROR(nn::NetworkFromProto(member).status().WithContext(
+          path + ": a member of its Q ensemble"));
+    }
+    int64_t bytes = file.q.online.weights().ByteSizeLong();
+    if (file.p) bytes += file.p->online.weights().ByteSizeLong();
+    if (file.success) bytes += file.success->online.weights().ByteSizeLong();
+    for (const proto::NnWeights& member : file.q_ensemble) {
+      bytes += member.ByteSizeLong();
+    }
+    if (!file.q_ensemble.empty() &&
+        bytes > transport::kMaxWeightsMessageBytes) {
+      return InvalidArgumentError(
+          path + ": its networks with the Q ensemble take " +
+          std::to_string(bytes) +
+          " bytes, more than a WeightsUpdate may carry");
     }
     *q_ensemble = std::move(file.q_ensemble);
   }

@@ -22,8 +22,9 @@
 
 namespace xgdrl::learner {
 
-// header.format_version and has_p are filled in here. q_ensemble: further
-// Q-networks stored with the file (nn::LearnerCheckpointFile::q_ensemble).
+// header.format_version, has_p and q_ensemble_members are filled in here.
+// q_ensemble: further Q-networks stored with the file
+// (nn::LearnerCheckpointFile::q_ensemble).
 Status SaveLearnerCheckpoint(const std::string& path,
                              proto::LearnerCheckpointHeader header,
                              UpdateCore* core,
@@ -33,8 +34,9 @@ Status SaveLearnerCheckpoint(const std::string& path,
 
 // Loads into `core` (which must have the checkpoint's architecture and the
 // same train_p) and returns the header. The file's Q ensemble goes to
-// q_ensemble when given (InvalidArgument for a member of another
-// architecture than core's Q), and is dropped otherwise.
+// q_ensemble when given (each member parsed as a network: InvalidArgument
+// for another architecture than core's Q, bad tensors, or more bytes than
+// one WeightsUpdate may carry), and is dropped otherwise.
 StatusOr<proto::LearnerCheckpointHeader> LoadLearnerCheckpoint(
     const std::string& path, UpdateCore* core,
     std::vector<proto::NnWeights>* q_ensemble = nullptr);

@@ -14,11 +14,12 @@
 # A checkpoint no newer than the last one scored is not scored again.
 #
 # With ENSEMBLE_SIZE > 1 the copies with the ENSEMBLE_SIZE best scores stay
-# in RUN_DIR/validation/top/ (top.csv: step,score_lap_finish_rate,
-# score_return_mean, best first, ties in the order scored), and best.ckpt is
-# their Q ensemble (xgdrl-ensemble-checkpoints: the best one with the
-# others' Q-networks; its policy acts on the mean of their Q-values),
-# rewritten whenever a copy enters the top.
+# in RUN_DIR/validation/top/ (top.csv: row,learner_step,
+# score_lap_finish_rate,score_return_mean, best first, ties in the order
+# scored; row N of validation.csv is top/row-N.ckpt), and best.ckpt is their
+# Q ensemble (xgdrl-ensemble-checkpoints: the best one with the others'
+# Q-networks; its policy acts on the mean of their Q-values), rewritten
+# whenever the top changes.
 #
 # validation.csv: unix_time_s,learner_step,return_mean,lap_finish_rate (on
 # the EPISODES seeds),best (1: became best.ckpt, or with an ensemble its
@@ -57,7 +58,7 @@ if [ "${1:-}" = --best ] && [ $# -eq 2 ]; then
   [ -z "$best" ] || echo "$best" | awk '{ printf "%.0f%% laps, %.1f\n", 100 * $1, $2 }'
   exit 0
 fi
-[ $# -ge 3 ] && [ $# -le 5 ] || { sed -n '2,36p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 3 ] && [ $# -le 5 ] || { sed -n '2,37p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 RUN_DIR="$1" EPISODES="$2" SEED_BASE="$3" CONFIRM="${4:-0}" ENSEMBLE="${5:-0}"
 [ -f "$RUN_DIR/learner.ckpt" ] || exit 0
 stamp="$RUN_DIR/validation/validated.stamp"  # the last scored one's mtime
@@ -89,35 +90,57 @@ if [ "$CONFIRM" -gt 0 ] && beats "$laps" "$mean" "$best"; then
       printf "%.17g %.12g\n", (m1 * n + m2 * k) / (n + k), (l1 * n + l2 * k) / (n + k) }')
   mean="$first_mean" laps="$first_laps" confirmed="$CONFIRM"
 fi
-# update_top: puts the candidate into validation/top/ if its score is among
-# the ENSEMBLE best there (dropping the worst beyond ENSEMBLE) and, if it
-# entered, rewrites best.ckpt as the ensemble of top/, best first.
+# update_top: the index validation/top/top.csv (row,learner_step,
+# score_lap_finish_rate,score_return_mean; row: the candidate's row number
+# in validation.csv, which names its copy top/row-N.ckpt) with the candidate
+# inserted after every entry its score does not beat, cut to ENSEMBLE lines;
+# a candidate scored exactly as an entry of its step (the same weights
+# scored again) is not inserted. If that changes the index, best.ckpt is
+# written first as the ensemble of the new index, best first, then the
+# index, then the copies left out are removed. A run that validated
+# without an ensemble so far starts its top with its best row and best.ckpt.
 update_top() {
-  local dir="$RUN_DIR/validation/top" index entries
-  index="$dir/top.csv"
+  local dir="$RUN_DIR/validation/top"
+  local index="$dir/top.csv" row entries f keep
+  row="$(wc -l < "$csv")"  # the header and the rows before this one
   mkdir -p "$dir"
-  [ -f "$index" ] || : > "$index"
-  # The index with the candidate inserted after every entry its score does
-  # not beat (so ties keep the order scored), cut to ENSEMBLE lines.
-  entries="$(awk -F, -v s="$step" -v l="$score_laps" -v m="$score_mean" -v k="$ENSEMBLE" '
+  if [ ! -f "$index" ]; then
+    local best_row
+    # The best row as an index line (scored as best_of scores it).
+    best_row="$(awk -F, 'NR > 1 && $5 == "1" {
+      r = (NR - 1) "," $2 "," (NF >= 8 ? $8 "," $7 : $4 "," $3) } END { print r }' "$csv")"
+    if [ -n "$best_row" ] && [ -f "$RUN_DIR/best.ckpt" ]; then
+      { ln -f "$RUN_DIR/best.ckpt" "$dir/row-${best_row%%,*}.ckpt" 2>/dev/null ||
+        cp -p "$RUN_DIR/best.ckpt" "$dir/row-${best_row%%,*}.ckpt"; }
+      echo "$best_row" > "$index.tmp" && mv "$index.tmp" "$index"
+    else
+      : > "$index"
+    fi
+  fi
+  entries="$(awk -F, -v r="$row" -v s="$step" -v l="$score_laps" -v m="$score_mean" -v k="$ENSEMBLE" '
     function beats(l1, m1, l2, m2) { return l1 > l2 || (l1 == l2 && m1 > m2) }
-    { if (!done && beats(l, m, $2 + 0, $3 + 0)) { out[++n] = s "," l "," m; done = 1 }
+    $2 == s && $3 + 0 == l + 0 && $4 + 0 == m + 0 { done = 1 }
+    { if (!done && beats(l, m, $3 + 0, $4 + 0)) { out[++n] = r "," s "," l "," m; done = 1 }
       out[++n] = $0 }
-    END { if (!done) out[++n] = s "," l "," m
+    END { if (!done) out[++n] = r "," s "," l "," m
           for (i = 1; i <= n && i <= k; ++i) print out[i] }' "$index")"
-  grep -q "^$step," <<< "$entries" || return 0  # not among the best
-  { ln -f "$candidate" "$dir/step-$step.ckpt" 2>/dev/null ||
-    cp -p "$candidate" "$dir/step-$step.ckpt"; }
-  echo "$entries" > "$index.tmp" && mv "$index.tmp" "$index"
-  local f keep
-  for f in "$dir"/step-*.ckpt; do  # the one pushed out of the top
-    keep="$(basename "$f" .ckpt)"; keep="${keep#step-}"
-    grep -q "^$keep," "$index" || rm -f "$f"
-  done
+  [ "$entries" != "$(cat "$index")" ] || return 0
+  if grep -q "^$row," <<< "$entries"; then
+    { ln -f "$candidate" "$dir/row-$row.ckpt" 2>/dev/null ||
+      cp -p "$candidate" "$dir/row-$row.ckpt"; }
+  fi
   local paths=()
-  while IFS=, read -r keep _; do paths+=("$dir/step-$keep.ckpt"); done < "$index"
-  "$BIN/xgdrl-ensemble-checkpoints" --out "$RUN_DIR/best.ckpt" "${paths[@]}" > /dev/null ||
-    { echo "validate_checkpoint.sh: xgdrl-ensemble-checkpoints failed" >&2; exit 1; }
+  while IFS=, read -r keep _; do paths+=("$dir/row-$keep.ckpt"); done <<< "$entries"
+  if ! "$BIN/xgdrl-ensemble-checkpoints" --out "$RUN_DIR/best.ckpt" "${paths[@]}" > /dev/null; then
+    grep -q "^$row," "$index" || rm -f "$dir/row-$row.ckpt"
+    echo "validate_checkpoint.sh: xgdrl-ensemble-checkpoints failed" >&2
+    exit 1
+  fi
+  echo "$entries" > "$index.tmp" && mv "$index.tmp" "$index"
+  for f in "$dir"/row-*.ckpt; do
+    keep="$(basename "$f" .ckpt)"
+    grep -q "^${keep#row-}," "$index" || rm -f "$f"
+  done
 }
 # The writes take at most a second; a signal now would leave best.ckpt without
 # the row that names it, so they are not interrupted.
@@ -135,13 +158,15 @@ if [ -n "${XGDRL_VALIDATION_KEEP_DIR:-}" ]; then  # best effort: never blocks sc
     { ln -f "$candidate" "$kept" 2>/dev/null || cp -p "$candidate" "$kept"; }; } ||
     echo "validate_checkpoint.sh: could not keep $kept" >&2
 fi
-# The supervisor validates the final checkpoint unless this one is it.
-touch -r "$candidate" "$stamp"
 is_best=0
 beats "$score_laps" "$score_mean" "$best" && is_best=1
+scored="$candidate"  # the scored copy, by its mtime
 if [ "$ENSEMBLE" -gt 1 ]; then
   update_top
 elif [ "$is_best" = 1 ]; then
   mv "$candidate" "$RUN_DIR/best.ckpt"
+  scored="$RUN_DIR/best.ckpt"
 fi
 echo "$(date +%s),$step,$mean,$laps,$is_best,$confirmed,$score_mean,$score_laps" >> "$csv"
+# The supervisor validates the final checkpoint unless this one is it.
+touch -r "$scored" "$stamp"

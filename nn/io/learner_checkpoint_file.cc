@@ -59,9 +59,19 @@ Status ParseHeader(const std::string& path,
                    google::protobuf::io::ZeroCopyInputStream* stream,
                    proto::LearnerCheckpointHeader* header) {
   const bool ok = ParseDelimitedFromZeroCopyStream(header, stream, nullptr);
-  if (!ok || header->format_version() != kLearnerCheckpointFormat) {
+  if (!ok || (header->format_version() != kLearnerCheckpointFormat &&
+              header->format_version() != kLearnerCheckpointFormatEnsemble)) {
     return DataLossError(path + ": unknown checkpoint format " +
                          std::to_string(header->format_version()));
+  }
+  const uint32_t members = header->q_ensemble_members();
+  if ((members > 0) !=
+          (header->format_version() == kLearnerCheckpointFormatEnsemble) ||
+      members > kMaxQEnsembleMembers) {
+    return DataLossError(path + ": a format " +
+                         std::to_string(header->format_version()) +
+                         " checkpoint with a Q ensemble of " +
+                         std::to_string(members) + " members");
   }
   return Status::Ok();
 }
@@ -82,7 +92,14 @@ bool ReadNetwork(google::protobuf::io::ZeroCopyInputStream* in,
 
 Status WriteLearnerCheckpointFile(const std::string& path,
                                   LearnerCheckpointFile file) {
-  file.header.set_format_version(kLearnerCheckpointFormat);
+  if (file.q_ensemble.size() > kMaxQEnsembleMembers) {
+    return InvalidArgumentError(
+        "a Q ensemble of " + std::to_string(file.q_ensemble.size()) +
+        " members; at most " + std::to_string(kMaxQEnsembleMembers));
+  }
+  file.header.set_format_version(file.q_ensemble.empty()
+                                     ? kLearnerCheckpointFormat
+                                     : kLearnerCheckpointFormatEnsemble);
   file.header.set_has_p(file.p.has_value());
   file.header.set_has_p_success(file.success.has_value());
   file.header.set_q_ensemble_members(
@@ -120,11 +137,12 @@ StatusOr<LearnerCheckpointFile> ReadLearnerCheckpointFile(
   if (ok && file.header.has_p_success()) {
     ok = ReadNetwork(&stream, &file.success.emplace());
   }
-  // Bounded by the payload: each member takes at least one byte.
-  if (ok && file.header.q_ensemble_members() > payload.size()) ok = false;
+  // ParseHeader bounded the count; a member without an architecture is not
+  // a network.
   for (uint32_t i = 0; ok && i < file.header.q_ensemble_members(); ++i) {
-    ok = ParseDelimitedFromZeroCopyStream(&file.q_ensemble.emplace_back(),
-                                          &stream, nullptr);
+    proto::NnWeights& member = file.q_ensemble.emplace_back();
+    ok = ParseDelimitedFromZeroCopyStream(&member, &stream, nullptr) &&
+         member.has_architecture();
   }
   if (!ok) return DataLossError(path + ": cannot parse the networks");
   return file;

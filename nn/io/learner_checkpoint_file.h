@@ -7,7 +7,8 @@
 // (proto/wire.proto), then per network the online NnCheckpoint (parameters
 // and Adam state) and the target NnWeights: Q always, the paper's P if
 // header.has_p, the success network if header.has_p_success; then
-// header.q_ensemble_members NnWeights, the Q ensemble's further members.
+// header.q_ensemble_members NnWeights, the Q ensemble's further members
+// (format 2; at most kMaxQEnsembleMembers, each with an architecture).
 // Written atomically (WriteFileAtomically). Reads check magic, size, CRC,
 // format version and that the header's flags match the networks present
 // (NotFound / DataLoss). Blocking file I/O; thread-compatible.
@@ -24,7 +25,12 @@
 
 namespace xgdrl::nn {
 
+// Format 2 is format 1 with a Q ensemble after the networks; a file without
+// one is written as format 1, so older readers refuse only ensembles.
 inline constexpr uint32_t kLearnerCheckpointFormat = 1;
+inline constexpr uint32_t kLearnerCheckpointFormatEnsemble = 2;
+// At most this many further Q-networks in a file (DataLoss above).
+inline constexpr uint32_t kMaxQEnsembleMembers = 64;
 
 struct CheckpointedNetwork {
   proto::NnCheckpoint online;  // parameters + Adam state
@@ -42,7 +48,7 @@ struct LearnerCheckpointFile {
 };
 
 // Sets header.format_version, has_p, has_p_success and q_ensemble_members
-// from `file`.
+// from `file`; InvalidArgument for more than kMaxQEnsembleMembers members.
 Status WriteLearnerCheckpointFile(const std::string& path,
                                   LearnerCheckpointFile file);
 StatusOr<LearnerCheckpointFile> ReadLearnerCheckpointFile(

@@ -32,7 +32,7 @@ validation seeds:
            scored as the confirm rule scores it (pooled if it confirmed
            it): best.ckpt of validation.ensemble_size K with
            confirm_episodes N (xgdrl-ensemble-checkpoints, best first;
-           written once to RUN_DIR/selection/ensemble-K-FIRST.ckpt; its
+           written once to RUN_DIR/selection/ensemble-S1+S2+...ckpt; its
            validation score shown is the members' mean).
 Each rule's pick is then judged on J seeds from B (default 200 from 3000000:
 neither validation nor test seeds), so rules are compared without the test
@@ -170,8 +170,10 @@ def ensemble_row(rows, confirmed, k, tool, run_dir):
     pooled_by_step = {r["step"]: r["pooled"] for r in confirmed}
     key = lambda r: pooled_by_step.get(r["step"], r["score"])
     members = sorted(rows, key=key, reverse=True)[:k]  # stable: ties by time
-    path = os.path.join(run_dir, "selection",
-                        f"ensemble-{k}-{members[0]['step']}.ckpt")
+    steps = "+".join(str(r["step"]) for r in members)
+    # Named by every member: the name (and the score cache's key) changes
+    # with the members.
+    path = os.path.join(run_dir, "selection", f"ensemble-{steps}.ckpt")
     if not os.path.exists(path):
         os.makedirs(os.path.dirname(path), exist_ok=True)
         try:
@@ -179,7 +181,7 @@ def ensemble_row(rows, confirmed, k, tool, run_dir):
                            check=True, stdout=subprocess.DEVNULL)
         except (OSError, subprocess.CalledProcessError) as e:
             fail(f"the ensemble of {k}: {e}")
-    return {"step": "+".join(str(r["step"]) for r in members),
+    return {"step": steps,
             "score": mean_score([{"score": key(r)} for r in members]),
             "path": path}
 

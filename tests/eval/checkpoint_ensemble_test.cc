@@ -3,12 +3,21 @@
 // from it acting on the mean of the members' Q-values.
 #include "eval/checkpoint_ensemble.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/util/delimited_message_util.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "agent/policy.h"
+#include "common/atomic_file.h"
 #include "eval/checkpoint_average.h"
 #include "eval/checkpoint_weights.h"
 #include "gtest/gtest.h"
@@ -109,6 +118,75 @@ TEST(EnsembleCheckpointsTest, RefusesAnotherArchitectureAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "/ens_refused.ckpt";
   EXPECT_FALSE(WriteEnsembleCheckpoint({a, larger}, out).ok());
   EXPECT_FALSE(nn::ReadLearnerCheckpointFile(out).ok());
+}
+
+// Rewrites the header of the learner checkpoint at `path` with `edit`,
+// keeping the rest of the payload and re-framing it (size, CRC): files the
+// writer would never produce.
+void EditHeader(
+    const std::string& path,
+    const std::function<void(proto::LearnerCheckpointHeader*)>& edit) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string file((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  const std::string payload = file.substr(20);
+  google::protobuf::io::ArrayInputStream stream(
+      payload.data(), static_cast<int>(payload.size()));
+  proto::LearnerCheckpointHeader header;
+  ASSERT_TRUE(google::protobuf::util::ParseDelimitedFromZeroCopyStream(
+      &header, &stream, nullptr));
+  const std::string rest = payload.substr(stream.ByteCount());
+  edit(&header);
+  std::string out_payload;
+  {
+    google::protobuf::io::StringOutputStream out(&out_payload);
+    ASSERT_TRUE(google::protobuf::util::SerializeDelimitedToZeroCopyStream(
+        header, &out));
+  }
+  out_payload += rest;
+  std::string bytes = file.substr(0, 8);
+  for (int i = 0; i < 8; ++i) {
+    bytes.push_back(static_cast<char>(uint64_t{out_payload.size()} >> (8 * i)));
+  }
+  const uint32_t crc = Crc32(out_payload.data(), out_payload.size());
+  for (int i = 0; i < 4; ++i)
+    bytes.push_back(static_cast<char>(crc >> (8 * i)));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      << bytes + out_payload;
+}
+
+// The file format: an ensemble is format 2 and a plain file format 1; a
+// header that disagrees with its members, too many members or an empty one
+// are DataLoss, and the writer refuses more than kMaxQEnsembleMembers.
+TEST(EnsembleCheckpointsTest, TheFileFormatBoundsItsMembers) {
+  const std::string a = testing::WriteCheckpoint(Config(1), "ens_fmt_a.ckpt");
+  EXPECT_EQ(Read(a).header.format_version(), nn::kLearnerCheckpointFormat);
+  const std::string ens = ::testing::TempDir() + "/ens_fmt.ckpt";
+  ASSERT_TRUE(WriteEnsembleCheckpoint({a, a}, ens).ok());
+  EXPECT_EQ(Read(ens).header.format_version(),
+            nn::kLearnerCheckpointFormatEnsemble);
+
+  const std::string bad = ::testing::TempDir() + "/ens_fmt_bad.ckpt";
+  for (const auto& edit :
+       std::vector<std::function<void(proto::LearnerCheckpointHeader*)>>{
+           [](auto* h) { h->set_format_version(1); },  // members in format 1
+           [](auto* h) { h->set_q_ensemble_members(0); },  // none in format 2
+           [](auto* h) { h->set_q_ensemble_members(1000000000); },
+           [](auto* h) { h->set_q_ensemble_members(2); }}) {  // one missing
+    std::filesystem::copy_file(
+        ens, bad, std::filesystem::copy_options::overwrite_existing);
+    EditHeader(bad, edit);
+    EXPECT_EQ(nn::ReadLearnerCheckpointFile(bad).status().code(),
+              StatusCode::kDataLoss);
+  }
+  nn::LearnerCheckpointFile file = Read(a);
+  file.q_ensemble.assign(nn::kMaxQEnsembleMembers + 1, file.q.online.weights());
+  EXPECT_EQ(nn::WriteLearnerCheckpointFile(bad, file).code(),
+            StatusCode::kInvalidArgument);
+  file.q_ensemble.assign(1, proto::NnWeights());  // no architecture
+  ASSERT_TRUE(nn::WriteLearnerCheckpointFile(bad, file).ok());
+  EXPECT_EQ(nn::ReadLearnerCheckpointFile(bad).status().code(),
+            StatusCode::kDataLoss);
 }
 
 // A member that does not take the config's states is refused by the policy,

@@ -582,6 +582,12 @@ TEST(GroundTruthTest, ThreadsGiveBitwiseTheOneThreadResult) {
                                         {{&restored[2]}, nets[0].get(), {}}};
   EXPECT_EQ(RunGroundTruthParallel(sharing, o).status().code(),
             StatusCode::kInvalidArgument);
+  // Nor may one worker's ensemble member be another's Q-network.
+  std::vector<RolloutWorker> sharing_member = {
+      {{&restored[0]}, nets[0].get(), {}},
+      {{&restored[2]}, nets[1].get(), {nets[0].get()}}};
+  EXPECT_EQ(RunGroundTruthParallel(sharing_member, o).status().code(),
+            StatusCode::kInvalidArgument);
   EXPECT_EQ(RunGroundTruthParallel({}, o).status().code(),
             StatusCode::kInvalidArgument);
 }

@@ -100,7 +100,7 @@ STUB
 chmod +x "$OUT/ensemble"
 "$tool" --xgdrl-eval "$OUT/eval" --xgdrl-ensemble "$OUT/ensemble" --ensemble 3 \
   "$OUT/run" "$OUT/kept" > "$OUT/ensemble.txt"
-grep -q "^ensemble 3,5+7+4,0.90,908.3,,,0.600,900.0,$OUT/run/selection/ensemble-3-5.ckpt$" "$csv" ||
+grep -q "^ensemble 3,5+7+4,0.90,908.3,,,0.600,900.0,$OUT/run/selection/ensemble-5+7+4.ckpt$" "$csv" ||
   { echo "the ensemble's row is wrong"; grep ensemble "$csv"; exit 1; }
 [ "$(cat "$OUT/ensemble_calls")" = "step-5.ckpt step-7.ckpt step-4.ckpt " ] ||
   { echo "ensembled: $(cat "$OUT/ensemble_calls")"; exit 1; }
