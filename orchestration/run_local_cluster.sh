@@ -158,6 +158,8 @@ VALIDATE_EPISODES="$(config_number episodes validation.episodes)"
 VALIDATE_SEED_BASE="$(config_number seed_base validation.seed_base)"
 VALIDATE_CONFIRM="$(config_number confirm_episodes validation.confirm_episodes)"
 VALIDATE_ENSEMBLE="$(config_number ensemble_size validation.ensemble_size)"
+# The first checkpoint and at most 64 more (nn::kMaxQEnsembleMembers).
+[ "$VALIDATE_ENSEMBLE" -le 65 ] || die "validation.ensemble_size must be at most 65"
 [ "$VALIDATE_EPISODES" -ge 1 ] 2>/dev/null || VALIDATE_EPISODES=10
 if [ -z "$RUN_DIR" ]; then RUN_DIR="$ROOT/runs/$(basename "$CONFIG" .textproto)"; fi
 mkdir -p "$RUN_DIR/logs" "$RUN_DIR/accounting" || die "cannot create $RUN_DIR"
