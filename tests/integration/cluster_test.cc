@@ -751,7 +751,8 @@ TEST(ClusterScriptTest, RestartsAKilledActorStopsCleanlyAndResumes) {
 // A preset budget (learner.max_wall_time_s) ends the run by itself, with
 // no --episodes or --duration; periodic validation scores the learner's
 // checkpoints and keeps the best as best.ckpt, also after the final one; a
-// new best is confirmed on more seeds (validation.confirm_episodes);
+// new best is confirmed on more seeds (validation.confirm_episodes), and
+// best.ckpt is the Q ensemble of the two best (validation.ensemble_size);
 // XGDRL_VALIDATION_KEEP_DIR keeps every scored checkpoint, none twice.
 TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   const std::string dir = TempDir("budget");
@@ -777,7 +778,8 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   for (const char* set :
        {"learner.max_wall_time_s=20", "learner.checkpoint_period_s=4",
         "validation.every_s=5", "validation.episodes=1",
-        "validation.seed_base=2000000", "validation.confirm_episodes=1"}) {
+        "validation.seed_base=2000000", "validation.confirm_episodes=1",
+        "validation.ensemble_size=2"}) {
     args.push_back(set);
   }
   Process script(args, dir + "/script.log");
@@ -788,7 +790,7 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
   EXPECT_NE(log.find("the learner reached its budget"), std::string::npos)
       << log;
   EXPECT_NE(log.find("validation every 5s, 1 seeds from 2000000 (a new best "
-                     "confirmed on 1 more)"),
+                     "confirmed on 1 more), the best 2 as a Q ensemble"),
             std::string::npos)
       << log;
   EXPECT_NE(log.find("validation       best "), std::string::npos) << log;
@@ -840,12 +842,34 @@ TEST(ClusterScriptTest, BudgetEndsTheRunAndTheBestValidatedCheckpointIsKept) {
     ++n;
   }
   EXPECT_GE(n, 2);
-  // best.ckpt is the last best row's checkpoint (its kept hard link),
-  // unless a later checkpoint of the same step (a stalled learner) took the
-  // name.
+  // best.ckpt is the Q ensemble of validation/top/ (validation.ensemble_size
+  // 2), whose first entry is the last best row's checkpoint (its kept hard
+  // link, unless a later checkpoint of the same step, a stalled learner,
+  // took the name); with two entries it holds one more Q-network.
+  std::istringstream top(ReadFile(run_dir + "/validation/top/top.csv"));
+  std::vector<std::vector<std::string>> entries;
+  for (std::string entry; std::getline(top, entry);) {
+    std::vector<std::string> cells;
+    std::stringstream cell(entry);
+    for (std::string c; std::getline(cell, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 4u) << entry;
+    entries.push_back(cells);
+  }
+  ASSERT_GE(entries.size(), 1u);
+  EXPECT_LE(entries.size(), 2u);
+  EXPECT_EQ(entries[0][1], best_step);
   if (step_rows[best_step] == 1) {
     EXPECT_TRUE(std::filesystem::equivalent(
-        run_dir + "/best.ckpt", keep_dir + "/step-" + best_step + ".ckpt"));
+        run_dir + "/validation/top/row-" + entries[0][0] + ".ckpt",
+        keep_dir + "/step-" + best_step + ".ckpt"));
+  }
+  const auto best_size = std::filesystem::file_size(run_dir + "/best.ckpt");
+  const auto first_size = std::filesystem::file_size(
+      run_dir + "/validation/top/row-" + entries[0][0] + ".ckpt");
+  if (entries.size() == 1) {
+    EXPECT_EQ(best_size, first_size);
+  } else {
+    EXPECT_GT(best_size, first_size);
   }
   EXPECT_EQ(static_cast<size_t>(
                 std::distance(std::filesystem::directory_iterator(keep_dir),
